@@ -1,0 +1,345 @@
+"""Bundled surrogate CFD: linear slender-body theory on the surface mesh (runs in seconds).
+
+It is driven exactly as a CFD code: it sees the surface mesh, the flight condition and the
+prescribed surface displacement over time, never modes or GAFs. From the mesh it reads the body
+of revolution (radius and slope per axial band of panels); from the surface displacement it reads
+the lateral displacement of the axis a(x, t) (area-weighted band mean of the panel displacement:
+rigid-section rotations and torsion average out). The pressure on a lateral panel is
+
+    Cp'(x, theta, t) = e_r . P(x, t),
+    P = (2 / V^2) [R D^2 a + 2 V R' D a] + (4 eta C_dc |alpha| / (pi V)) W D a,
+
+with D = d/dt + V d/dx, e_r the radial unit vector of the panel, and W = diag(1/2, 1) on the
+(y, z) components (linearised viscous crossflow of Allen-Perkins: the pitch plane x-z carries the
+full term, the yaw plane half of it). The first term is the apparent-mass section force of
+Munk/Lighthill with the axisymmetric source field carried by the moving axis. The base is open:
+its panels carry no unsteady pressure (S keeps its base value; the x = L- boundary terms stay).
+
+Steady pressure: subsonic slender-body source distribution with beta = sqrt(1 - M^2), plus the
+incidence terms -4 alpha R' cos(theta) + alpha^2 (1 - 4 sin^2 theta), theta from +z.
+
+Limits (state them to users): lateral slender-body loads are Mach-independent at leading order.
+Against 3-D Euler (SU2 8.1, Vega-like body, the paper's flight point) the open-base form agreed
+within about 5 % for omega <= 50 rad/s; above about 60 rad/s Euler's Re E_11 falls below it (about
+30 % at 125 rad/s) and Im E_11 grows about twice as negative (compressible lag, acoustic
+radiation). The surrogate is exact for its own theory, not for Euler.
+
+The exact frequency response of that theory, E(s) = A0 + A1 s + A2 s^2 for given surface fields,
+is computed independently of the time stepping (Gauss quadrature of the closed form on a spline of
+the ring data) and serves as the verification reference. Time derivatives of the prescribed
+motion are central differences, so the exact discrete response replaces i omega by
+i sin(omega dt) / dt (and omega^2 by (2 sin(omega dt / 2) / dt)^2).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from cfd_adapters.contract import (
+    CFDAdapter,
+    FlightCondition,
+    PrescribedMotion,
+    SteadySolution,
+    SurfaceMesh,
+    UnsteadySolution,
+    panel_geometry,
+)
+
+_BASE_NORMAL_COS = np.cos(np.radians(1.0))
+
+
+@dataclass(frozen=True)
+class _Bands:
+    """Axial bands of lateral panels (panels sharing one centroid station)."""
+
+    lateral: np.ndarray  # (n_panels,) bool
+    band_of_panel: np.ndarray  # (n_panels,) int, -1 for base panels
+    x_m: np.ndarray  # (n_bands,)
+    radius_m: np.ndarray  # (n_bands,)
+    slope: np.ndarray  # (n_bands,) dR/dx
+    e_r: np.ndarray  # (n_panels, 2) radial unit vector (y, z) of each panel centroid
+    weights: np.ndarray  # (n_panels,) area weight of the panel within its band
+
+
+def _panel_radius_and_slope(surface: SurfaceMesh):
+    """Body radius at the centroid station and dR/dx of every panel, from its nodes."""
+    r_all, s_all = [], []
+    nodes = surface.nodes_m
+    r_node = np.hypot(nodes[:, 1], nodes[:, 2])
+    for _, cells in surface.blocks:
+        x = nodes[cells, 0]
+        r = r_node[cells]
+        xmax = x.max(axis=1, keepdims=True)
+        xmin = x.min(axis=1, keepdims=True)
+        hi = np.isclose(x, xmax, rtol=0, atol=1e-9)
+        lo = np.isclose(x, xmin, rtol=0, atol=1e-9)
+        r_hi = (r * hi).sum(1) / hi.sum(1)
+        r_lo = (r * lo).sum(1) / lo.sum(1)
+        dx = (xmax - xmin)[:, 0]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            slope = np.where(dx > 0, (r_hi - r_lo) / dx, 0.0)
+        r_all.append(r.mean(axis=1))
+        s_all.append(slope)
+    return np.concatenate(r_all), np.concatenate(s_all)
+
+
+def _bands(surface: SurfaceMesh) -> _Bands:
+    geom = surface.panel_geometry()
+    n = geom.normal
+    lateral = n[:, 0] < _BASE_NORMAL_COS
+    c = geom.centroid_m
+    rc = np.hypot(c[:, 1], c[:, 2])
+    if np.any(rc[lateral] <= 0):
+        raise ValueError(
+            "surrogate: a lateral panel centroid lies on the axis; the surrogate needs a "
+            "body-of-revolution surface mesh about the x axis"
+        )
+    e_r = np.zeros((surface.n_panels, 2))
+    e_r[lateral] = c[lateral, 1:] / rc[lateral, None]
+    length = np.ptp(surface.nodes_m[:, 0])
+    key = np.round(c[:, 0] / (1e-7 * length)).astype(np.int64)
+    keys, inv = np.unique(key[lateral], return_inverse=True)
+    band = np.full(surface.n_panels, -1)
+    band[lateral] = inv
+    r_p, slope_p = _panel_radius_and_slope(surface)
+    nb = keys.size
+    area = geom.area_m2
+    wsum = np.bincount(inv, weights=area[lateral], minlength=nb)
+    weights = np.zeros(surface.n_panels)
+    weights[lateral] = area[lateral] / wsum[inv]
+    x_b = np.bincount(inv, weights=weights[lateral] * c[lateral, 0], minlength=nb)
+    r_b = np.bincount(inv, weights=weights[lateral] * r_p[lateral], minlength=nb)
+    s_b = np.bincount(inv, weights=weights[lateral] * slope_p[lateral], minlength=nb)
+    # a band must go all the way round the axis, else its lateral mean is not the axis motion
+    resid = np.abs(
+        np.stack(
+            [np.bincount(inv, weights=weights[lateral] * e_r[lateral, i], minlength=nb) for i in (0, 1)]
+        )
+    ).max()
+    if resid > 1e-6:
+        raise ValueError(
+            "surrogate: the lateral panels do not form closed rings about the x axis "
+            f"(ring imbalance {resid:.1e}); give a ring-structured body-of-revolution mesh"
+        )
+    return _Bands(lateral, band, x_b, r_b, s_b, e_r, weights)
+
+
+def _band_lateral_mean(bands: _Bands, field_panels: np.ndarray) -> np.ndarray:
+    """Area-weighted band mean of the lateral (y, z) part of a panel field: (n_bands, 2)."""
+    lat = bands.lateral
+    w = bands.weights[lat]
+    inv = bands.band_of_panel[lat]
+    nb = bands.x_m.size
+    return np.stack(
+        [np.bincount(inv, weights=w * field_panels[lat, i], minlength=nb) for i in (1, 2)],
+        axis=1,
+    )
+
+
+class SurrogateAdapter(CFDAdapter):
+    """Linear slender-body surrogate (see the module docstring for its theory and limits).
+
+    Options: ``crossflow_eta`` (Allen-Perkins eta, default 0.65) and ``crossflow_cdc`` (crossflow
+    drag coefficient of the circular section, default 0.35: supercritical at the paper's flight
+    point, crossflow Reynolds number about 7e5 on 3 m).
+    """
+
+    name = "surrogate"
+    version = "1.0"
+
+    def __init__(self, crossflow_eta: float = 0.65, crossflow_cdc: float = 0.35, **options):
+        for key, v in (("crossflow_eta", crossflow_eta), ("crossflow_cdc", crossflow_cdc)):
+            if not (isinstance(v, (int, float)) and v >= 0):
+                raise ValueError(f"cfd.surrogate.{key} = {v!r}: must be a number >= 0")
+        super().__init__(crossflow_eta=crossflow_eta, crossflow_cdc=crossflow_cdc, **options)
+        self.eta = float(crossflow_eta)
+        self.cdc = float(crossflow_cdc)
+
+    @classmethod
+    def resources(cls, kind: str, **options) -> dict:
+        return {"threads": 1, "mpi_tasks": 1, "mem_mb": 2000, "runtime_min": 10}
+
+    def _crossflow(self, flight: FlightCondition) -> np.ndarray:
+        """Coefficient vector (y, z) of W D a in P, 4 eta C_dc |alpha| / (pi V) * diag(1/2, 1)."""
+        c = 4.0 * self.eta * self.cdc * abs(flight.alpha_rad) / (np.pi * flight.speed_m_s)
+        return c * np.array([0.5, 1.0])
+
+    # ------------------------------------------------------------------ steady
+    def steady(self, surface: SurfaceMesh, flight: FlightCondition) -> SteadySolution:
+        bands = _bands(surface)
+        beta = np.sqrt(max(1.0 - flight.mach**2, 1e-6))
+        # rings of the lateral surface: exact S at ring stations, S' constant between rings
+        xr, rr = _rings(surface)
+        s_ring = np.pi * rr**2
+        ds = np.diff(s_ring) / np.diff(xr)
+        jump = np.diff(np.concatenate([[0.0], ds, [0.0]]))  # S'' as deltas at the rings
+        xb, rb = bands.x_m, bands.radius_m
+        d = xb[:, None] - xr[None, :]
+        g = (jump[None, :] * np.sign(d) * np.log(np.abs(d))).sum(axis=1)
+        dg = np.gradient(g, xb, edge_order=2)
+        s1 = 2.0 * np.pi * rb * bands.slope
+        s2 = np.gradient(s1, xb, edge_order=2)
+        phix_over_v = s2 * np.log(beta * rb / 2.0) / (2.0 * np.pi) - dg / (4.0 * np.pi)
+        cp0_band = -2.0 * phix_over_v - bands.slope**2
+        cp = np.zeros(surface.n_panels)
+        lat = bands.lateral
+        b = bands.band_of_panel[lat]
+        cos_t = bands.e_r[lat, 1]  # theta from +z (leeward)
+        sin_t = bands.e_r[lat, 0]
+        a = flight.alpha_rad
+        cp[lat] = cp0_band[b] - 4.0 * a * bands.slope[b] * cos_t + a**2 * (1.0 - 4.0 * sin_t**2)
+        # base pressure is outside slender-body theory: free-stream value; it cancels in the GAF
+        return SteadySolution(cp=cp, history={}, converged=True)
+
+    # ---------------------------------------------------------------- unsteady
+    def pressure_operators(self, surface: SurfaceMesh, flight: FlightCondition, field_m):
+        """Per-panel Cp per unit q, q_dot and q_ddot of a surface displacement field.
+
+        Returns (P0, P1, P2), each (n_panels,), so that Cp'(t) = P0 q + P1 q_dot + P2 q_ddot.
+        The x-derivatives of the band displacement are second-order finite differences.
+        """
+        bands = _bands(surface)
+        geom0 = surface.panel_geometry()
+        geom1 = panel_geometry(surface.nodes_m, surface.blocks, field_m)
+        d_panel = geom1.centroid_m - geom0.centroid_m
+        a = _band_lateral_mean(bands, d_panel)  # (nb, 2)
+        x = bands.x_m
+        a1 = np.gradient(a, x, axis=0, edge_order=2)
+        a2 = np.gradient(a1, x, axis=0, edge_order=2)
+        v = flight.speed_m_s
+        r = bands.radius_m[:, None]
+        rp = bands.slope[:, None]
+        w = self._crossflow(flight)[None, :]
+        # D a = a_t + V a', D^2 a = a_tt + 2 V a_t' + V^2 a''
+        p2 = (2.0 / v**2) * r * a
+        p1 = (2.0 / v**2) * (r * 2.0 * v * a1 + 2.0 * v * rp * a) + w * a
+        p0 = (2.0 / v**2) * (r * v**2 * a2 + 2.0 * v**2 * rp * a1) + w * v * a1
+        out = []
+        lat = bands.lateral
+        b = bands.band_of_panel[lat]
+        for p in (p0, p1, p2):
+            cp = np.zeros(surface.n_panels)
+            cp[lat] = (p[b] * bands.e_r[lat]).sum(axis=1)
+            out.append(cp)
+        return tuple(out)
+
+    def unsteady(
+        self,
+        surface: SurfaceMesh,
+        flight: FlightCondition,
+        motion: PrescribedMotion,
+        steady: SteadySolution,
+    ) -> UnsteadySolution:
+        if motion.field_m.shape != (surface.n_nodes, 3):
+            raise ValueError(
+                f"motion.field_m has shape {motion.field_m.shape}, the surface has "
+                f"{surface.n_nodes} nodes: give one 3-D displacement per surface node"
+            )
+        # The theory is linear, so the band displacement at step n is a(x) q_n exactly; the
+        # per-step pressure is then an outer product (no loop over time steps).
+        p0, p1, p2 = self.pressure_operators(surface, flight, motion.field_m)
+        q = np.asarray(motion.q, dtype=float)
+        dt = motion.dt_s
+        qd = np.gradient(q, dt, edge_order=2)
+        qdd = np.empty_like(q)
+        qdd[1:-1] = (q[2:] - 2.0 * q[1:-1] + q[:-2]) / dt**2
+        qdd[0] = (2 * q[0] - 5 * q[1] + 4 * q[2] - q[3]) / dt**2
+        qdd[-1] = (2 * q[-1] - 5 * q[-2] + 4 * q[-3] - q[-4]) / dt**2
+        cp = steady.cp[None, :] + np.outer(q, p0) + np.outer(qd, p1) + np.outer(qdd, p2)
+        return UnsteadySolution(time_s=np.asarray(motion.time_s), cp=cp, converged=True)
+
+    # ----------------------------------------------------------- verification
+    def frequency_response_coefficients(
+        self, surface: SurfaceMesh, flight: FlightCondition, fields_m: np.ndarray, n_gauss: int = 5
+    ):
+        """Exact A0, A1, A2 of E(s) = A0 + A1 s + A2 s^2 for surface fields (n, n_nodes, 3).
+
+        E_nm = -(1/q_m) int_S Cp'_m n . Psi_n dS with the pressure of this theory, reduced on each
+        ring to a 1-D integral: with a(x) the lateral axis displacement and b(x) the first axial
+        harmonic (Psi_x = R b . e_r, from section rotations), n . Psi dS = (a - R R' b) . e_r R
+        dtheta dx, so (with S = pi R^2, c_n = a_n - R R' b_n, W the crossflow weights)
+            A2 = -(2/V^2) int S a_m . c_n dx
+            A1 = -(2/V)   int (2 S a_m' + S' a_m) . c_n dx - int pi R (w a_m) . c_n dx
+            A0 = -2       int (S a_m')' . c_n dx           - int pi R V (w a_m') . c_n dx
+        which for lateral fields (b = 0) are the closed forms of METHOD.md. Gauss-Legendre
+        quadrature on every ring interval, R linear between rings, a(x) a cubic spline of the ring
+        means: independent of the panel discretisation used in time stepping.
+        """
+        xr, rr, ring_nodes = _rings(surface, return_nodes=True)
+        fields_m = np.asarray(fields_m, dtype=float)
+        nodes = surface.nodes_m
+        n_f = fields_m.shape[0]
+        a_ring = np.zeros((n_f, xr.size, 2))
+        b_ring = np.zeros((n_f, xr.size, 2))
+        for j, idx in enumerate(ring_nodes):
+            a_ring[:, j, :] = fields_m[:, idx, 1:].mean(axis=1)
+            r = np.hypot(nodes[idx, 1], nodes[idx, 2])
+            if rr[j] > 0 and idx.size >= 3:
+                er = nodes[idx, 1:] / r[:, None]
+                b_ring[:, j, :] = (2.0 / (idx.size * rr[j])) * np.einsum(
+                    "fi,ik->fk", fields_m[:, idx, 0], er
+                )
+        g, gw = np.polynomial.legendre.leggauss(n_gauss)
+        h = np.diff(xr)
+        xq = (xr[:-1, None] + 0.5 * h[:, None] * (g[None, :] + 1.0)).ravel()
+        wq = (0.5 * h[:, None] * gw[None, :]).ravel()
+        seg = np.repeat(np.arange(h.size), n_gauss)
+        slope = np.diff(rr) / h
+        rq = rr[seg] + slope[seg] * (xq - xr[seg])
+        rpq = slope[seg]
+        sq = np.pi * rq**2
+        s1q = 2.0 * np.pi * rq * rpq
+        spl = CubicSpline(xr, a_ring, axis=1)
+        a = spl(xq)
+        a1 = spl(xq, 1)
+        a2 = spl(xq, 2)
+        b = b_ring[:, seg, :] + (b_ring[:, seg + 1, :] - b_ring[:, seg, :]) * (
+            (xq - xr[seg]) / h[seg]
+        )[None, :, None]
+        c = a - (rq * rpq)[None, :, None] * b
+        v = flight.speed_m_s
+        w = self._crossflow(flight)
+        wq_ = wq[None, :, None]
+        A2 = -(2.0 / v**2) * np.einsum("nqk,mqk->nm", c, sq[None, :, None] * a * wq_)
+        A1 = -(2.0 / v) * np.einsum(
+            "nqk,mqk->nm", c, (2 * sq[None, :, None] * a1 + s1q[None, :, None] * a) * wq_
+        ) - np.einsum("nqk,mqk->nm", c, np.pi * rq[None, :, None] * w * a * wq_)
+        A0 = -2.0 * np.einsum(
+            "nqk,mqk->nm", c, (sq[None, :, None] * a2 + s1q[None, :, None] * a1) * wq_
+        ) - np.einsum("nqk,mqk->nm", c, np.pi * rq[None, :, None] * v * w * a1 * wq_)
+        return A0, A1, A2
+
+    def frequency_response(self, surface, flight, fields_m, s) -> np.ndarray:
+        """Exact E(s) (len(s), n, n) of this theory for the given surface fields."""
+        A0, A1, A2 = self.frequency_response_coefficients(surface, flight, fields_m)
+        s = np.atleast_1d(np.asarray(s, dtype=complex))
+        return A0[None] + s[:, None, None] * A1[None] + (s**2)[:, None, None] * A2[None]
+
+
+def _rings(surface: SurfaceMesh, return_nodes: bool = False):
+    """Axial stations of the lateral-surface nodes: x, mean radius (and node indices)."""
+    geom = surface.panel_geometry()
+    lateral = geom.normal[:, 0] < _BASE_NORMAL_COS
+    lat_nodes = []
+    start = 0
+    for _, cells in surface.blocks:
+        m = lateral[start : start + cells.shape[0]]
+        lat_nodes.append(cells[m].ravel())
+        start += cells.shape[0]
+    idx = np.unique(np.concatenate(lat_nodes))
+    x = surface.nodes_m[idx, 0]
+    length = np.ptp(surface.nodes_m[:, 0])
+    key = np.round(x / (1e-7 * length)).astype(np.int64)
+    keys, inv = np.unique(key, return_inverse=True)
+    r = np.hypot(surface.nodes_m[idx, 1], surface.nodes_m[idx, 2])
+    cnt = np.bincount(inv)
+    xr = np.bincount(inv, weights=x) / cnt
+    rr = np.bincount(inv, weights=r) / cnt
+    if not return_nodes:
+        return xr, rr
+    order = np.argsort(inv, kind="stable")
+    groups = np.split(idx[order], np.cumsum(cnt)[:-1])
+    return xr, rr, groups

@@ -1,0 +1,65 @@
+"""Step: one unsteady CFD run per mode, the surface moved as x = x0 + Psi_m q_m(t)."""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+
+from cfd_adapters import FlightCondition, PrescribedMotion, SteadySolution, SurfaceMesh, make_adapter
+from scripts.artefacts import ModesOnSurface, SteadyCp, UnsteadyCp
+from scripts.motion import MotionLaw
+
+log = logging.getLogger(__name__)
+
+
+def run_unsteady(
+    surface: SurfaceMesh,
+    flight: FlightCondition,
+    field_m: np.ndarray,
+    law: MotionLaw,
+    steady_cp: np.ndarray,
+    adapter_name: str,
+    options: dict,
+):
+    """Drive the adapter with the prescribed motion of one surface field."""
+    t = law.time_grid()
+    motion = PrescribedMotion(field_m=field_m, time_s=t, q=law.q(t))
+    adapter = make_adapter(adapter_name, options)
+    sol = adapter.unsteady(surface, flight, motion, SteadySolution(cp=steady_cp))
+    if not sol.converged:
+        raise RuntimeError(
+            f"unsteady {adapter_name} run: inner iterations did not converge; no cp.h5 written"
+        )
+    if sol.cp.shape != (t.size, surface.n_panels) or not np.all(np.isfinite(sol.cp)):
+        raise RuntimeError(f"unsteady {adapter_name} run returned a bad Cp history (NaN or shape)")
+    return adapter, motion, sol
+
+
+def main(snakemake) -> None:
+    from scripts.logs import setup_logging
+
+    setup_logging(snakemake)
+    p = snakemake.params
+    flight = FlightCondition(**p.flight)
+    surface = SurfaceMesh.read(snakemake.input.surface)
+    modes = ModesOnSurface.from_h5(snakemake.input.modes)
+    field_m = modes.psi_nodes_m[modes.index(p.mode_id)]
+    steady = SteadyCp.from_h5(snakemake.input.steady)
+    law = MotionLaw.from_params(p.motion)
+    adapter, motion, sol = run_unsteady(
+        surface, flight, field_m, law, steady.cp, p.adapter, p.adapter_options
+    )
+    peak = np.abs(field_m).max() * np.abs(motion.q).max()
+    log.info(
+        "mode %s: %d steps of %.3g s, peak surface displacement %.3g m", p.mode_id,
+        motion.time_s.size, motion.dt_s, peak,
+    )
+    UnsteadyCp(
+        p.mode_id, sol.time_s, motion.q, sol.cp, flight.as_dict(), (adapter.name, adapter.version),
+        sol.inner_residual,
+    ).to_h5(snakemake.output[0], params={"motion": p.motion, "flight": p.flight})
+
+
+if "snakemake" in globals():
+    main(snakemake)  # noqa: F821

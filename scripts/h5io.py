@@ -1,0 +1,125 @@
+"""The one HDF5 layer of the workflow: atomic writes, units, provenance.
+
+Every file carries ``schema_version``, the producing ``step``, the adapter name and version
+where one was involved, and the parameters that made it (JSON). Every dataset carries a
+``units`` attribute ("1" for dimensionless, or what it is divided by). Writes go to a file
+beside the target and are renamed into place, so an interrupted job never leaves a file that
+looks complete.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import datetime as _dt
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+import h5py
+import numpy as np
+
+from scripts import __version__
+
+SCHEMA_VERSION = "1"
+
+
+@contextlib.contextmanager
+def atomic_path(path: str | Path):
+    """Yield a temporary path beside ``path`` (same suffix); rename it onto ``path`` on success."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.partial-{os.getpid()}{path.suffix}")
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def _jsonable(obj: Any):
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    return obj
+
+
+def write_h5(
+    path: str | Path,
+    datasets: dict[str, tuple[Any, str]],
+    *,
+    step: str,
+    params: dict | None = None,
+    attrs: dict | None = None,
+    adapter: tuple[str, str] | None = None,
+    compress: bool = False,
+) -> None:
+    """Write ``datasets`` ({name: (array, units)}) and provenance to ``path`` atomically.
+
+    Names may contain "/" to create groups. Strings and lists of strings are stored as
+    variable-length UTF-8.
+    """
+    with atomic_path(path) as tmp:
+        with h5py.File(tmp, "w", locking=False) as f:
+            f.attrs["schema_version"] = SCHEMA_VERSION
+            f.attrs["step"] = step
+            f.attrs["package_version"] = __version__
+            f.attrs["created_utc"] = _dt.datetime.now(_dt.timezone.utc).isoformat()
+            f.attrs["params_json"] = json.dumps(_jsonable(params or {}), sort_keys=True)
+            if adapter is not None:
+                f.attrs["adapter"] = adapter[0]
+                f.attrs["adapter_version"] = adapter[1]
+            for k, v in (attrs or {}).items():
+                f.attrs[k] = json.dumps(_jsonable(v)) if isinstance(v, (dict, list)) else v
+            for name, (value, units) in datasets.items():
+                arr = np.asarray(value)
+                if arr.dtype.kind in "UO":
+                    arr = np.asarray(arr, dtype=h5py.string_dtype())
+                    ds = f.create_dataset(name, data=arr)
+                elif compress and arr.size > 4096:
+                    ds = f.create_dataset(
+                        name, data=arr, compression="gzip", compression_opts=4, shuffle=True
+                    )
+                else:
+                    ds = f.create_dataset(name, data=arr)
+                ds.attrs["units"] = units
+
+
+def read_h5(path: str | Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """Read every dataset and the file attributes. Strings come back as ``str`` arrays."""
+    data: dict[str, np.ndarray] = {}
+    with h5py.File(path, "r", locking=False) as f:
+        attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
+
+        def visit(name, obj):
+            if isinstance(obj, h5py.Dataset):
+                v = obj[()]
+                if obj.dtype.kind == "O" or h5py.check_string_dtype(obj.dtype) is not None:
+                    v = np.asarray(obj.asstr()[()], dtype=str)
+                data[name] = v
+
+        f.visititems(visit)
+    if attrs.get("schema_version") != SCHEMA_VERSION:
+        raise ValueError(
+            f"{path}: schema_version {attrs.get('schema_version')!r}, expected {SCHEMA_VERSION!r}; "
+            "delete it and rerun the step that makes it"
+        )
+    return data, attrs
+
+
+def units_of(path: str | Path) -> dict[str, str]:
+    """Units attribute of every dataset of a file."""
+    out: dict[str, str] = {}
+    with h5py.File(path, "r", locking=False) as f:
+        f.visititems(
+            lambda n, o: out.__setitem__(n, o.attrs.get("units"))
+            if isinstance(o, h5py.Dataset)
+            else None
+        )
+    return out

@@ -1,0 +1,106 @@
+"""Step: GAF matrix by FFT ratio, q_D E_nm(i omega) = FFT(e_n^(m)) / FFT(q_m) (Eq. 12).
+
+Both signals are zero-padded to the requested frequency resolution; this evaluates their
+transforms on a finer grid and is exact once the response has decayed inside the record, which
+is checked (else leakage). The pulse spectrum must stay above a floor over the band of interest
+0 <= omega <= k_max V / L_ref, else the ratio divides by noise. dt cancels in the ratio.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+
+import numpy as np
+
+from scripts.artefacts import GAF, ModalForces
+
+log = logging.getLogger(__name__)
+
+
+def fft_ratio(
+    time_s: np.ndarray, q: np.ndarray, force: np.ndarray, n_fft: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """omega grid, rfft(force)/rfft(q) per column, and |rfft(q)| (n_fft >= len(q))."""
+    dt = float(time_s[1] - time_s[0])
+    qf = np.fft.rfft(q, n_fft)
+    ef = np.fft.rfft(force, n_fft, axis=0)
+    omega = 2.0 * math.pi * np.fft.rfftfreq(n_fft, dt)
+    return omega, ef / qf[:, None], np.abs(qf)
+
+
+def identify_gaf(
+    runs: list[ModalForces],
+    reference_length_m: float,
+    speed_m_s: float,
+    k_max: float,
+    frequency_resolution_rad_s: float,
+    min_pulse_floor: float,
+    max_decay: float,
+    store_factor: float = 1.25,
+) -> GAF:
+    """Assemble E(i omega) column by column from one run per driving mode."""
+    ids = list(runs[0].mode_ids)
+    order = {r.driving_mode: r for r in runs}
+    missing = [i for i in ids if i not in order]
+    if missing:
+        raise ValueError(f"GAF: no forced-motion run for modes {missing}; every mode drives one")
+    omega_max = k_max * speed_m_s / reference_length_m
+    t = runs[0].time_s
+    dt = float(t[1] - t[0])
+    if math.pi / dt < store_factor * omega_max:
+        raise ValueError(
+            f"cfd time step {dt:g} s: Nyquist {math.pi / dt:.1f} rad/s is below the band "
+            f"{store_factor * omega_max:.1f} rad/s; reduce motion.time_step_s"
+        )
+    n_fft = max(t.size, int(2 ** math.ceil(math.log2(2 * math.pi / (frequency_resolution_rad_s * dt)))))
+    n = len(ids)
+    cols, floors, decays = [], np.zeros(n), np.zeros(n)
+    omega = None
+    for j, mid in enumerate(ids):
+        r = order[mid]
+        if list(r.mode_ids) != ids or r.time_s.size != t.size:
+            raise ValueError(f"GAF: run of mode {mid} has other projection modes or time grid")
+        omega, ratio, qabs = fft_ratio(r.time_s, r.q, r.force_m3, n_fft)
+        band = omega <= omega_max
+        floors[j] = qabs[band].min() / qabs.max()
+        peak = np.abs(r.force_m3).max()
+        decays[j] = np.abs(r.force_m3[-1]).max() / peak if peak > 0 else 0.0
+        if floors[j] < min_pulse_floor:
+            raise ValueError(
+                f"GAF: pulse spectrum of mode {mid} falls to {floors[j]:.2e} of its peak inside "
+                f"the band (floor {min_pulse_floor:g}); lower motion.kappa or motion.window_s"
+            )
+        if decays[j] > max_decay:
+            raise ValueError(
+                f"GAF: response of mode {mid} has not decayed at the end of the record "
+                f"({decays[j]:.2e} of its peak > {max_decay:g}); lengthen motion.record_s"
+            )
+        cols.append(ratio)
+    keep = omega <= store_factor * omega_max
+    E = np.stack(cols, axis=2)[keep]  # (n_omega, n, n): E[:, n, m] from the run of mode m
+    log.info(
+        "GAF: %d modes, %d frequencies up to %.1f rad/s (band %.1f rad/s), pulse floor %.3f, "
+        "decay %.1e", n, keep.sum(), omega[keep][-1], omega_max, floors.min(), decays.max(),
+    )
+    return GAF(
+        np.asarray(ids), omega[keep], E, reference_length_m, speed_m_s, runs[0].flight,
+        runs[0].adapter, omega_max, floors, decays,
+    )
+
+
+def main(snakemake) -> None:
+    from scripts.logs import setup_logging
+
+    setup_logging(snakemake)
+    p = snakemake.params
+    runs = [ModalForces.from_h5(f) for f in snakemake.input.forces]
+    gaf = identify_gaf(
+        runs, p.reference_length_m, p.speed_m_s, p.gaf["k_max"],
+        p.gaf["frequency_resolution_rad_s"], p.gaf["min_pulse_floor"], p.gaf["max_decay"],
+    )
+    gaf.to_h5(snakemake.output[0], params={"gaf": p.gaf, "reference_length_m": p.reference_length_m})
+
+
+if "snakemake" in globals():
+    main(snakemake)  # noqa: F821

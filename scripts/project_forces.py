@@ -1,0 +1,76 @@
+"""Step: generalized aerodynamic forces by projection of the pressure on every mode (Eq. 10).
+
+    e_n^(m)(t) = -q_D sum_k dCp_k^(m)(t) n_k^(m)(t) . Psi_n(xi_k) A_k^(m)(t)
+
+with the normals and areas of the surface deformed by the known motion x = x0 + Psi_m q_m(t).
+The area vector of a panel is a quadratic polynomial of q (quads: half the cross product of the
+diagonals; triangles: of two edges), a(q) = a0 + a1 q + a2 q^2, recovered exactly from q = 0, +1,
+-1; so the whole history is three matrix products, no loop over time steps. Stored per unit
+dynamic pressure (e_n / q_D).
+"""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+
+from cfd_adapters.contract import SurfaceMesh, panel_area_vectors
+from scripts.artefacts import ModalForces, ModesOnSurface, UnsteadyCp
+
+log = logging.getLogger(__name__)
+
+
+def area_vector_polynomial(surface: SurfaceMesh, field_m: np.ndarray):
+    """(a0, a1, a2), each (n_panels, 3): area vectors of x0 + field q are a0 + a1 q + a2 q^2."""
+    x0 = surface.nodes_m
+    a0 = panel_area_vectors(x0, surface.blocks)
+    ap = panel_area_vectors(x0 + field_m, surface.blocks)
+    am = panel_area_vectors(x0 - field_m, surface.blocks)
+    return a0, 0.5 * (ap - am), 0.5 * (ap + am) - a0
+
+
+def project_pressure_on_modes(
+    surface: SurfaceMesh,
+    dcp: np.ndarray,
+    q: np.ndarray,
+    driving_field_m: np.ndarray,
+    psi_centroids_m: np.ndarray,
+) -> np.ndarray:
+    """e_n(t) / q_D for every projection mode n (Eq. 10 with deformed normals and areas).
+
+    Parameters
+    ----------
+    dcp : (n_steps, n_panels) pressure coefficient with the steady part removed.
+    q : (n_steps,) modal coordinate of the driving mode.
+    driving_field_m : (n_nodes, 3) surface-node shape of the driving mode.
+    psi_centroids_m : (n_modes, n_panels, 3) every projection mode at the panel centroids.
+
+    Returns
+    -------
+    (n_steps, n_modes) generalized force per unit dynamic pressure, m^3.
+    """
+    a0, a1, a2 = area_vector_polynomial(surface, driving_field_m)
+    g = [np.einsum("pk,npk->pn", a, psi_centroids_m) for a in (a0, a1, a2)]
+    return -(dcp @ g[0] + q[:, None] * (dcp @ g[1]) + (q**2)[:, None] * (dcp @ g[2]))
+
+
+def main(snakemake) -> None:
+    from scripts.logs import setup_logging
+
+    setup_logging(snakemake)
+    surface = SurfaceMesh.read(snakemake.input.surface)
+    modes = ModesOnSurface.from_h5(snakemake.input.modes)
+    run = UnsteadyCp.from_h5(snakemake.input.dcp)
+    m = modes.index(run.mode_id)
+    f = project_pressure_on_modes(
+        surface, run.cp, run.q, modes.psi_nodes_m[m], modes.psi_centroids_m
+    )
+    log.info("mode %s: max |e_n / q_D| = %s m^3", run.mode_id, np.abs(f).max(axis=0))
+    ModalForces(
+        run.mode_id, modes.mode_ids, run.time_s, run.q, f, run.adapter, run.flight
+    ).to_h5(snakemake.output[0], params={})
+
+
+if "snakemake" in globals():
+    main(snakemake)  # noqa: F821
