@@ -116,7 +116,10 @@ def _bands(surface: SurfaceMesh) -> _Bands:
     # a band must go all the way round the axis, else its lateral mean is not the axis motion
     resid = np.abs(
         np.stack(
-            [np.bincount(inv, weights=weights[lateral] * e_r[lateral, i], minlength=nb) for i in (0, 1)]
+            [
+                np.bincount(inv, weights=weights[lateral] * e_r[lateral, i], minlength=nb)
+                for i in (0, 1)
+            ]
         )
     ).max()
     if resid > 1e-6:
@@ -296,9 +299,10 @@ class SurrogateAdapter(CFDAdapter):
         a = spl(xq)
         a1 = spl(xq, 1)
         a2 = spl(xq, 2)
-        b = b_ring[:, seg, :] + (b_ring[:, seg + 1, :] - b_ring[:, seg, :]) * (
-            (xq - xr[seg]) / h[seg]
-        )[None, :, None]
+        b = (
+            b_ring[:, seg, :]
+            + (b_ring[:, seg + 1, :] - b_ring[:, seg, :]) * ((xq - xr[seg]) / h[seg])[None, :, None]
+        )
         c = a - (rq * rpq)[None, :, None] * b
         v = flight.speed_m_s
         w = self._crossflow(flight)

@@ -35,7 +35,11 @@ class SteadyCp:
         for k, v in self.history.items():
             ds[f"history/{k}"] = (v, "1")
         write_h5(
-            path, ds, step="cfd_steady", params=params, adapter=self.adapter,
+            path,
+            ds,
+            step="cfd_steady",
+            params=params,
+            adapter=self.adapter,
             attrs={"flight": self.flight},
         )
 
@@ -69,7 +73,12 @@ class UnsteadyCp:
             ds["inner_residual"] = (self.inner_residual, "1")
         step = "cfd_unsteady" if self.kind == "cp" else "subtract_steady"
         write_h5(
-            path, ds, step=step, params=params, adapter=self.adapter, compress=True,
+            path,
+            ds,
+            step=step,
+            params=params,
+            adapter=self.adapter,
+            compress=True,
             attrs={"mode_id": self.mode_id, "flight": self.flight, "kind": self.kind},
         )
 
@@ -78,8 +87,14 @@ class UnsteadyCp:
         d, a = read_h5(path)
         kind = a["kind"]
         return cls(
-            a["mode_id"], d["time_s"], d["q"], d[kind], json.loads(a["flight"]),
-            (a["adapter"], a["adapter_version"]), d.get("inner_residual"), kind,
+            a["mode_id"],
+            d["time_s"],
+            d["q"],
+            d[kind],
+            json.loads(a["flight"]),
+            (a["adapter"], a["adapter_version"]),
+            d.get("inner_residual"),
+            kind,
         )
 
 
@@ -104,7 +119,9 @@ class ModalForces:
                 "q": (self.q, "1 (modal coordinate)"),
                 "force_per_dynamic_pressure": (self.force_m3, "m^3 (e_n / q_D)"),
             },
-            step="project_forces", params=params, adapter=self.adapter,
+            step="project_forces",
+            params=params,
+            adapter=self.adapter,
             attrs={"driving_mode": self.driving_mode, "flight": self.flight},
         )
 
@@ -112,8 +129,13 @@ class ModalForces:
     def from_h5(cls, path) -> ModalForces:
         d, a = read_h5(path)
         return cls(
-            a["driving_mode"], d["mode_id"], d["time_s"], d["q"], d["force_per_dynamic_pressure"],
-            (a["adapter"], a["adapter_version"]), json.loads(a["flight"]),
+            a["driving_mode"],
+            d["mode_id"],
+            d["time_s"],
+            d["q"],
+            d["force_per_dynamic_pressure"],
+            (a["adapter"], a["adapter_version"]),
+            json.loads(a["flight"]),
         )
 
 
@@ -148,7 +170,11 @@ class GAF:
         if self.decay is not None:
             ds["decay"] = (self.decay, "1 (max |e(t_end)| / max |e|)")
         write_h5(
-            path, ds, step="identify_gaf", params=params, adapter=self.adapter,
+            path,
+            ds,
+            step="identify_gaf",
+            params=params,
+            adapter=self.adapter,
             attrs={
                 "reference_length_m": self.reference_length_m,
                 "speed_m_s": self.speed_m_s,
@@ -161,9 +187,16 @@ class GAF:
     def from_h5(cls, path) -> GAF:
         d, a = read_h5(path)
         return cls(
-            d["mode_id"], d["omega_rad_s"], d["E"], float(a["reference_length_m"]),
-            float(a["speed_m_s"]), json.loads(a["flight"]), (a["adapter"], a["adapter_version"]),
-            float(a["band_omega_max_rad_s"]), d.get("pulse_floor"), d.get("decay"),
+            d["mode_id"],
+            d["omega_rad_s"],
+            d["E"],
+            float(a["reference_length_m"]),
+            float(a["speed_m_s"]),
+            json.loads(a["flight"]),
+            (a["adapter"], a["adapter_version"]),
+            float(a["band_omega_max_rad_s"]),
+            d.get("pulse_floor"),
+            d.get("decay"),
         )
 
 

@@ -1,7 +1,5 @@
 """Step: steady reference CFD solve at the flight point, through the configured adapter."""
 
-from __future__ import annotations
-
 import logging
 
 import numpy as np
@@ -35,7 +33,10 @@ def main(snakemake) -> None:
     surface = SurfaceMesh.read(snakemake.input.surface)
     adapter, sol = run_steady(surface, flight, p.adapter, p.adapter_options)
     log.info(
-        "steady %s: Cp in [%.4f, %.4f] on %d panels", adapter.name, sol.cp.min(), sol.cp.max(),
+        "steady %s: Cp in [%.4f, %.4f] on %d panels",
+        adapter.name,
+        sol.cp.min(),
+        sol.cp.max(),
         surface.n_panels,
     )
     SteadyCp(sol.cp, flight.as_dict(), (adapter.name, adapter.version), sol.history).to_h5(

@@ -1,12 +1,16 @@
 """Step: one unsteady CFD run per mode, the surface moved as x = x0 + Psi_m q_m(t)."""
 
-from __future__ import annotations
-
 import logging
 
 import numpy as np
 
-from cfd_adapters import FlightCondition, PrescribedMotion, SteadySolution, SurfaceMesh, make_adapter
+from cfd_adapters import (
+    FlightCondition,
+    PrescribedMotion,
+    SteadySolution,
+    SurfaceMesh,
+    make_adapter,
+)
 from scripts.artefacts import ModesOnSurface, SteadyCp, UnsteadyCp
 from scripts.motion import MotionLaw
 
@@ -52,11 +56,19 @@ def main(snakemake) -> None:
     )
     peak = np.abs(field_m).max() * np.abs(motion.q).max()
     log.info(
-        "mode %s: %d steps of %.3g s, peak surface displacement %.3g m", p.mode_id,
-        motion.time_s.size, motion.dt_s, peak,
+        "mode %s: %d steps of %.3g s, peak surface displacement %.3g m",
+        p.mode_id,
+        motion.time_s.size,
+        motion.dt_s,
+        peak,
     )
     UnsteadyCp(
-        p.mode_id, sol.time_s, motion.q, sol.cp, flight.as_dict(), (adapter.name, adapter.version),
+        p.mode_id,
+        sol.time_s,
+        motion.q,
+        sol.cp,
+        flight.as_dict(),
+        (adapter.name, adapter.version),
         sol.inner_residual,
     ).to_h5(snakemake.output[0], params={"motion": p.motion, "flight": p.flight})
 

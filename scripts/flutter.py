@@ -118,7 +118,8 @@ def g_method(
         u_prev = vec_s[:, j].astype(complex)
         sigma_prev = 0.0 + 0.0j
         converged = False
-        for it in range(1, max_iter + 1):
+        n_iter = 0
+        for n_iter in range(1, max_iter + 1):  # noqa: B007 (count kept after the loop)
             if omega > gaf.omega_max or omega <= 0:
                 break
             E = gaf(omega)
@@ -129,7 +130,9 @@ def g_method(
             ok = np.isfinite(sig)
             score = np.full(sig.shape, np.inf)
             for i in np.flatnonzero(ok):
-                score[i] = abs(sig[i] - sigma_prev) / max(omega, 1e-12) + (1.0 - _mac(vec[:, i], u_prev))
+                score[i] = abs(sig[i] - sigma_prev) / max(omega, 1e-12) + (
+                    1.0 - _mac(vec[:, i], u_prev)
+                )
             i = int(np.argmin(score))
             sigma_prev = sig[i] - 1j * sig[i].imag  # the real part carries to the next omega
             u_prev = vec[:, i]
@@ -140,8 +143,15 @@ def g_method(
                 break
             omega = omega_new
         s = complex(sigma_prev.real, omega)
-        poles.append(Pole(s, normalise_eigenvector(u_prev), int(np.argmax(np.abs(vec_s[:, j]))),
-                          it, converged))
+        poles.append(
+            Pole(
+                s,
+                normalise_eigenvector(u_prev),
+                int(np.argmax(np.abs(vec_s[:, j]))),
+                n_iter,
+                converged,
+            )
+        )
     return poles
 
 
@@ -160,14 +170,21 @@ def exact_quadratic_poles(
     omega_s, vec_s = structural_modes(M, K)
     cost = np.array(
         [
-            [1.0 - _mac(vec[:, i], vec_s[:, j]) + abs(lam[i].imag - omega_s[j]) / omega_s[-1]
-             for i in up]
+            [
+                1.0 - _mac(vec[:, i], vec_s[:, j]) + abs(lam[i].imag - omega_s[j]) / omega_s[-1]
+                for i in up
+            ]
             for j in range(omega_s.size)
         ]
     )
     rows, cols = linear_sum_assignment(cost)
     return [
-        Pole(complex(lam[up[c]]), normalise_eigenvector(vec[:, up[c]]),
-             int(np.argmax(np.abs(vec_s[:, r]))), 0, True)
+        Pole(
+            complex(lam[up[c]]),
+            normalise_eigenvector(vec[:, up[c]]),
+            int(np.argmax(np.abs(vec_s[:, r]))),
+            0,
+            True,
+        )
         for r, c in zip(rows, cols, strict=True)
     ]

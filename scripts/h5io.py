@@ -70,7 +70,7 @@ def write_h5(
             f.attrs["schema_version"] = SCHEMA_VERSION
             f.attrs["step"] = step
             f.attrs["package_version"] = __version__
-            f.attrs["created_utc"] = _dt.datetime.now(_dt.timezone.utc).isoformat()
+            f.attrs["created_utc"] = _dt.datetime.now(_dt.UTC).isoformat()
             f.attrs["params_json"] = json.dumps(_jsonable(params or {}), sort_keys=True)
             if adapter is not None:
                 f.attrs["adapter"] = adapter[0]
@@ -118,8 +118,8 @@ def units_of(path: str | Path) -> dict[str, str]:
     out: dict[str, str] = {}
     with h5py.File(path, "r", locking=False) as f:
         f.visititems(
-            lambda n, o: out.__setitem__(n, o.attrs.get("units"))
-            if isinstance(o, h5py.Dataset)
-            else None
+            lambda n, o: (
+                out.__setitem__(n, o.attrs.get("units")) if isinstance(o, h5py.Dataset) else None
+            )
         )
     return out

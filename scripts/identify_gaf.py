@@ -6,8 +6,6 @@ is checked (else leakage). The pulse spectrum must stay above a floor over the b
 0 <= omega <= k_max V / L_ref, else the ratio divides by noise. dt cancels in the ratio.
 """
 
-from __future__ import annotations
-
 import logging
 import math
 
@@ -53,7 +51,9 @@ def identify_gaf(
             f"cfd time step {dt:g} s: Nyquist {math.pi / dt:.1f} rad/s is below the band "
             f"{store_factor * omega_max:.1f} rad/s; reduce motion.time_step_s"
         )
-    n_fft = max(t.size, int(2 ** math.ceil(math.log2(2 * math.pi / (frequency_resolution_rad_s * dt)))))
+    n_fft = max(
+        t.size, int(2 ** math.ceil(math.log2(2 * math.pi / (frequency_resolution_rad_s * dt))))
+    )
     n = len(ids)
     cols, floors, decays = [], np.zeros(n), np.zeros(n)
     omega = None
@@ -81,11 +81,25 @@ def identify_gaf(
     E = np.stack(cols, axis=2)[keep]  # (n_omega, n, n): E[:, n, m] from the run of mode m
     log.info(
         "GAF: %d modes, %d frequencies up to %.1f rad/s (band %.1f rad/s), pulse floor %.3f, "
-        "decay %.1e", n, keep.sum(), omega[keep][-1], omega_max, floors.min(), decays.max(),
+        "decay %.1e",
+        n,
+        keep.sum(),
+        omega[keep][-1],
+        omega_max,
+        floors.min(),
+        decays.max(),
     )
     return GAF(
-        np.asarray(ids), omega[keep], E, reference_length_m, speed_m_s, runs[0].flight,
-        runs[0].adapter, omega_max, floors, decays,
+        np.asarray(ids),
+        omega[keep],
+        E,
+        reference_length_m,
+        speed_m_s,
+        runs[0].flight,
+        runs[0].adapter,
+        omega_max,
+        floors,
+        decays,
     )
 
 
@@ -96,10 +110,17 @@ def main(snakemake) -> None:
     p = snakemake.params
     runs = [ModalForces.from_h5(f) for f in snakemake.input.forces]
     gaf = identify_gaf(
-        runs, p.reference_length_m, p.speed_m_s, p.gaf["k_max"],
-        p.gaf["frequency_resolution_rad_s"], p.gaf["min_pulse_floor"], p.gaf["max_decay"],
+        runs,
+        p.reference_length_m,
+        p.speed_m_s,
+        p.gaf["k_max"],
+        p.gaf["frequency_resolution_rad_s"],
+        p.gaf["min_pulse_floor"],
+        p.gaf["max_decay"],
     )
-    gaf.to_h5(snakemake.output[0], params={"gaf": p.gaf, "reference_length_m": p.reference_length_m})
+    gaf.to_h5(
+        snakemake.output[0], params={"gaf": p.gaf, "reference_length_m": p.reference_length_m}
+    )
 
 
 if "snakemake" in globals():

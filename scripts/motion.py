@@ -30,7 +30,11 @@ def gaussian_pulse_spectrum(omega, amplitude: float, window_s: float, kappa: flo
     w = np.asarray(omega, dtype=float)
     kt = kappa * window_s
     return (
-        amplitude * kt * math.sqrt(math.pi) * np.exp(-((w * kt) ** 2) / 4.0) * np.exp(-0.5j * w * window_s)
+        amplitude
+        * kt
+        * math.sqrt(math.pi)
+        * np.exp(-((w * kt) ** 2) / 4.0)
+        * np.exp(-0.5j * w * window_s)
     )
 
 

@@ -9,8 +9,6 @@ diagonals; triangles: of two edges), a(q) = a0 + a1 q + a2 q^2, recovered exactl
 dynamic pressure (e_n / q_D).
 """
 
-from __future__ import annotations
-
 import logging
 
 import numpy as np
@@ -67,9 +65,9 @@ def main(snakemake) -> None:
         surface, run.cp, run.q, modes.psi_nodes_m[m], modes.psi_centroids_m
     )
     log.info("mode %s: max |e_n / q_D| = %s m^3", run.mode_id, np.abs(f).max(axis=0))
-    ModalForces(
-        run.mode_id, modes.mode_ids, run.time_s, run.q, f, run.adapter, run.flight
-    ).to_h5(snakemake.output[0], params={})
+    ModalForces(run.mode_id, modes.mode_ids, run.time_s, run.q, f, run.adapter, run.flight).to_h5(
+        snakemake.output[0], params={}
+    )
 
 
 if "snakemake" in globals():

@@ -1,7 +1,5 @@
 """Step: steady-state subtraction, dCp_m(t) = Cp_m(t) - Cp_steady (the linear part)."""
 
-from __future__ import annotations
-
 import logging
 
 import numpy as np
@@ -32,7 +30,9 @@ def main(snakemake) -> None:
     out = subtract_steady(run, SteadyCp.from_h5(snakemake.input.steady))
     # a run that does not start from the steady state shows here: dCp at t = 0 should vanish
     log.info(
-        "mode %s: max |dCp| %.3e, |dCp(t=0)| %.3e", out.mode_id, np.abs(out.cp).max(),
+        "mode %s: max |dCp| %.3e, |dCp(t=0)| %.3e",
+        out.mode_id,
+        np.abs(out.cp).max(),
         np.abs(out.cp[0]).max(),
     )
     out.to_h5(snakemake.output[0], params={})

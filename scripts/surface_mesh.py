@@ -7,8 +7,6 @@ z = R sin phi); the nose tip and the base centre are single nodes joined by tria
 other panel is a quad, all with outward normals. Segment junctions are always stations.
 """
 
-from __future__ import annotations
-
 import logging
 import math
 from dataclasses import dataclass

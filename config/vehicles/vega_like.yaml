@@ -16,13 +16,13 @@ structure:
   # distributed sections, contiguous from the nose to the base; EA and GJ default to a thin-walled
   # tube of the given radius (EA = 2 EI / r^2, GJ = EI / (1 + nu), nu = 0.3)
   sections:
-    - {name: fairing, x_start_m: 0.0, x_end_m: 7.9, mass_kg: 940.0, EI_Nm2: 1.664e8, radius_m: 1.3}
-    - {name: third_stage, x_start_m: 7.9, x_end_m: 11.8, mass_kg: 12000.0, EI_Nm2: 2.152e9, radius_m: 1.5}
-    - {name: second_stage, x_start_m: 11.8, x_end_m: 19.3, mass_kg: 26000.0, EI_Nm2: 2.152e9, radius_m: 1.5}
-    - {name: flare_joint, x_start_m: 19.3, x_end_m: 20.3, mass_kg: 1500.0, EI_Nm2: 4.214e8, radius_m: 1.5}
-    - {name: first_stage, x_start_m: 20.3, x_end_m: 30.0, mass_kg: 78600.0, EI_Nm2: 8.48e9, radius_m: 1.5}
+    - {name: fairing, x_start_m: 0.0, x_end_m: 7.9, mass_kg: 940.0, EI_Nm2: 1.664e+8, radius_m: 1.3}
+    - {name: third_stage, x_start_m: 7.9, x_end_m: 11.8, mass_kg: 12000.0, EI_Nm2: 2.152e+9, radius_m: 1.5}
+    - {name: second_stage, x_start_m: 11.8, x_end_m: 19.3, mass_kg: 26000.0, EI_Nm2: 2.152e+9, radius_m: 1.5}
+    - {name: flare_joint, x_start_m: 19.3, x_end_m: 20.3, mass_kg: 1500.0, EI_Nm2: 4.214e+8, radius_m: 1.5}
+    - {name: first_stage, x_start_m: 20.3, x_end_m: 30.0, mass_kg: 78600.0, EI_Nm2: 8.48e+9, radius_m: 1.5}
   lumped_masses:
     - {name: upper_stage, x_m: 7.0, mass_kg: 1044.0}
   payloads:
     # internal structure of the strain-energy criterion: a mass on springs to the beam
-    - {name: payload, x_m: 7.5, mass_kg: 1070.0, lateral_stiffness_N_m: 1.179e7}
+    - {name: payload, x_m: 7.5, mass_kg: 1070.0, lateral_stiffness_N_m: 1.179e+7}

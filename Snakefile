@@ -1,0 +1,22 @@
+# Dynamic aeroelastic stability of a launch vehicle: structure -> CFD per mode -> GAF -> poles.
+# Stages live in workflow/rules/*.smk; scripts/ holds the step code; cfd_adapters/ the CFD.
+from snakemake.utils import min_version
+
+min_version("9.0")
+
+
+configfile: "config/config.yaml"
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/structure.smk"
+include: "workflow/rules/mesh.smk"
+include: "workflow/rules/cfd.smk"
+include: "workflow/rules/aero.smk"
+include: "workflow/rules/stability.smk"
+
+
+rule all:
+    default_target: True
+    input:
+        rules.all_flutter.input,

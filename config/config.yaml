@@ -1,0 +1,43 @@
+# Default campaign: the paper's reference case (M 0.855, V 287.03 m/s, rho 0.842 kg/m3,
+# alpha 1 deg) on a Vega-like vehicle with 8 modes (4 bending pairs, pitch and yaw planes).
+# Every key is described in workflow/schemas/config.schema.yaml.
+vehicle: config/vehicles/vega_like.yaml
+cases: config/flight_points.tsv
+# reference length of the reduced frequency k = omega L / V: 0 < k < 1.1 <-> 0 < omega < 125 rad/s
+reference_length_m: 2.526
+mesh:
+  axial_spacing_m: 0.15
+  n_circumferential: 32
+  nose_cells: 12
+selection:
+  n_modes: 8
+  strain_energy_threshold: 0.2
+  max_frequency_hz: null
+  include: []
+cfd:
+  adapter: surrogate
+  # free-stream density of the CFD runs; inviscid Cp does not depend on it, the case densities
+  # enter at the stability stage (so density variants reuse the CFD)
+  density_kg_m3: 0.842
+  options:
+    surrogate:
+      crossflow_eta: 0.65
+      crossflow_cdc: 0.35
+motion:
+  law: gaussian
+  # modal amplitude C of Eq. 13 (modes have unit modal mass: about 2 mm peak surface motion)
+  amplitude: 0.325
+  window_s: 0.05
+  # |Q(125 rad/s)| / |Q(0)| = 0.907 and q(0) / C = 1.4e-11 (see scripts/motion.py)
+  kappa: 0.1
+  time_step_s: 2.5e-4
+  record_s: 0.2
+  parameters: {}
+gaf:
+  k_max: 1.1
+  frequency_resolution_rad_s: 1.0
+  min_pulse_floor: 1.0e-3
+  max_decay: 1.0e-2
+flutter:
+  method: g
+  tolerance: 1.0e-10

@@ -1,0 +1,5 @@
+# Local runs: both cores, results kept when a job fails elsewhere, reruns on parameter changes.
+cores: 2
+keep-going: false
+printshellcmds: true
+rerun-triggers: [mtime, params, input, code]

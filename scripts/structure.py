@@ -1,0 +1,850 @@
+"""Free-free 3-D beam (stick) model of a launch vehicle: finite elements, modes, selection.
+
+Frame (the CFD contract's): x along the axis from the nose (x = 0) to the base, y the yaw
+plane, z the pitch plane. Each beam node carries 6 dof in the order ``ux, uy, uz, rx, ry, rz``
+(right-hand rotations). Bending in the x-z (pitch) plane uses ``(uz, ry)`` with
+``ry = -duz/dx``; bending in the x-y (yaw) plane uses ``(uy, rz)`` with ``rz = +duy/dx``.
+
+Elements: Euler-Bernoulli Hermite beams with consistent mass (no rotary inertia, no shear),
+linear bars (EA) and linear torsion elements (GJ, polar mass moment per length ``m' r^2`` of a
+thin tube). Lumped masses sit on the translations of a beam node; a payload is an extra node
+with three translations tied to a beam node by springs (the "internal" structure of the
+strain-energy criterion).
+
+Modes are normalised to unit modal mass (``phi^T M phi = 1 kg m^2``), so translations are metres
+and rotations radians per unit modal coordinate. Mode ids follow Nastran's numbering: the 1-based
+index in the full eigenvalue list including the 6 rigid-body modes, e.g. ``m07_pitch``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields, replace
+from pathlib import Path
+from typing import Any, ClassVar
+
+import numpy as np
+import scipy.linalg
+
+DOF_NAMES: tuple[str, ...] = ("ux", "uy", "uz", "rx", "ry", "rz")
+KE_GROUPS: tuple[str, ...] = ("axial", "torsion", "pitch", "yaw")
+POISSON = 0.3
+N_RIGID = 6
+_CLUSTER_RTOL = 1e-6
+_STATION_SNAP_M = 1e-9
+
+
+# --------------------------------------------------------------------------------------------
+# Model
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass
+class BeamModel:
+    """Discretised stick model.
+
+    Attributes
+    ----------
+    node_x_m : ndarray, shape (n_nodes,)
+        Axial station of every beam node, increasing from 0 to ``length_m``.
+    element_EI_Nm2, element_EA_N, element_GJ_Nm2 : ndarray, shape (n_nodes - 1,)
+        Bending (same in both planes), axial and torsional stiffness of each element.
+    element_mass_per_length_kg_m : ndarray, shape (n_nodes - 1,)
+        Distributed mass ``m'``.
+    element_polar_inertia_kg_m : ndarray, shape (n_nodes - 1,)
+        Polar mass moment of inertia per length ``m' r^2`` (thin tube).
+    element_section : ndarray of int, shape (n_nodes - 1,)
+        Index of the section each element belongs to.
+    section_names : list of str
+    lumped_node, lumped_mass_kg, lumped_names
+        Node index, mass and name of each lumped mass.
+    payload_node, payload_x_m, payload_mass_kg, payload_lateral_N_m, payload_axial_N_m,
+    payload_names
+        Beam node a payload is attached to, its station, mass, spring stiffnesses and name.
+    """
+
+    node_x_m: np.ndarray
+    element_EI_Nm2: np.ndarray
+    element_EA_N: np.ndarray
+    element_GJ_Nm2: np.ndarray
+    element_mass_per_length_kg_m: np.ndarray
+    element_polar_inertia_kg_m: np.ndarray
+    element_section: np.ndarray
+    section_names: list[str]
+    lumped_node: np.ndarray
+    lumped_mass_kg: np.ndarray
+    lumped_names: list[str]
+    payload_node: np.ndarray
+    payload_x_m: np.ndarray
+    payload_mass_kg: np.ndarray
+    payload_lateral_N_m: np.ndarray
+    payload_axial_N_m: np.ndarray
+    payload_names: list[str]
+
+    @property
+    def n_nodes(self) -> int:
+        return int(self.node_x_m.size)
+
+    @property
+    def n_payloads(self) -> int:
+        return int(self.payload_node.size)
+
+    @property
+    def n_dof(self) -> int:
+        return 6 * self.n_nodes + 3 * self.n_payloads
+
+    @property
+    def length_m(self) -> float:
+        return float(self.node_x_m[-1])
+
+    @property
+    def total_mass_kg(self) -> float:
+        le = np.diff(self.node_x_m)
+        return float(
+            np.sum(self.element_mass_per_length_kg_m * le)
+            + self.lumped_mass_kg.sum()
+            + self.payload_mass_kg.sum()
+        )
+
+
+def _number(where: str, value: Any, fix: str, *, positive: bool = True) -> float:
+    """Return ``value`` as a finite float (> 0 if ``positive``) or raise a one-line ValueError."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{where} = {value!r}: must be a number; {fix}") from None
+    if not math.isfinite(v):
+        raise ValueError(f"{where} = {value!r}: must be finite; {fix}")
+    if positive and v <= 0:
+        raise ValueError(f"{where} = {value!r}: must be > 0; {fix}")
+    return v
+
+
+def _require(entry: dict, key: str, where: str, fix: str) -> Any:
+    if not isinstance(entry, dict):
+        raise ValueError(f"{where} = {entry!r}: must be a mapping; {fix}")
+    if key not in entry:
+        raise ValueError(f"{where}.{key} is missing: {fix}")
+    return entry[key]
+
+
+def build_beam_model(structure: dict) -> BeamModel:
+    """Build the stick model from the ``structure:`` mapping of a vehicle file.
+
+    Parameters
+    ----------
+    structure : dict
+        ``elements_per_metre``; ``sections`` (list of ``name``, ``x_start_m``, ``x_end_m``,
+        ``mass_kg`` (total, spread uniformly), ``EI_Nm2``, ``radius_m``, optional ``EA_N`` and
+        ``GJ_Nm2``), contiguous from x = 0; optional ``lumped_masses`` (``name``, ``x_m``,
+        ``mass_kg``) and ``payloads`` (``name``, ``x_m``, ``mass_kg``,
+        ``lateral_stiffness_N_m``, optional ``axial_stiffness_N_m``).
+
+    Returns
+    -------
+    BeamModel
+
+    Notes
+    -----
+    EA and GJ default to a thin-walled tube of radius r: ``EA = 2 EI / r^2`` and
+    ``GJ = EI / (1 + nu)`` with nu = 0.3. A payload's axial spring defaults to its lateral
+    stiffness. The grid has a node at every section end and at every lumped-mass and payload
+    station; each interval between these break points is split uniformly into
+    ``ceil(length * elements_per_metre)`` elements (so no element is longer than
+    ``1 / elements_per_metre`` and no sliver elements appear next to inserted stations).
+
+    Raises
+    ------
+    ValueError
+        One line naming the offending field, its value and the fix.
+    """
+    if not isinstance(structure, dict):
+        raise ValueError(f"structure = {structure!r}: must be a mapping with sections")
+    epm = _number(
+        "structure.elements_per_metre",
+        _require(structure, "elements_per_metre", "structure", "give elements per metre, e.g. 4"),
+        "give elements per metre, e.g. 4",
+    )
+    sections = _require(structure, "sections", "structure", "give at least one section")
+    if not isinstance(sections, (list, tuple)) or not sections:
+        raise ValueError(f"structure.sections = {sections!r}: must be a non-empty list of sections")
+
+    starts, ends, props, names = [], [], [], []
+    x_prev = 0.0
+    for i, sec in enumerate(sections):
+        w = f"structure.sections[{i}]"
+        x0 = _number(
+            f"{w}.x_start_m",
+            _require(sec, "x_start_m", w, "give the start station in metres"),
+            "give the start station in metres",
+            positive=False,
+        )
+        x1 = _number(
+            f"{w}.x_end_m",
+            _require(sec, "x_end_m", w, "give the end station in metres"),
+            "give the end station in metres",
+            positive=False,
+        )
+        if abs(x0 - x_prev) > 1e-9:
+            before = "0 (the nose)" if i == 0 else f"sections[{i - 1}].x_end_m = {x_prev!r}"
+            raise ValueError(
+                f"{w}.x_start_m = {x0!r}: must equal {before}; sections must be contiguous "
+                "from x = 0 with no gap or overlap"
+            )
+        if x1 <= x0:
+            raise ValueError(f"{w}.x_end_m = {x1!r}: must be > x_start_m = {x0!r}")
+        mass = _number(
+            f"{w}.mass_kg",
+            _require(sec, "mass_kg", w, "give the total section mass in kg"),
+            "give the total section mass in kg",
+        )
+        ei = _number(
+            f"{w}.EI_Nm2",
+            _require(sec, "EI_Nm2", w, "give the bending stiffness in N m^2"),
+            "give the bending stiffness in N m^2",
+        )
+        r = _number(
+            f"{w}.radius_m",
+            _require(sec, "radius_m", w, "give the section radius in metres"),
+            "give the section radius in metres",
+        )
+        ea = (
+            _number(f"{w}.EA_N", sec["EA_N"], "give the axial stiffness in N or omit it")
+            if sec.get("EA_N") is not None
+            else 2.0 * ei / r**2
+        )
+        gj = (
+            _number(f"{w}.GJ_Nm2", sec["GJ_Nm2"], "give the torsional stiffness or omit it")
+            if sec.get("GJ_Nm2") is not None
+            else ei / (1.0 + POISSON)
+        )
+        mpl = mass / (x1 - x0)
+        starts.append(x0)
+        ends.append(x1)
+        props.append((ei, ea, gj, mpl, mpl * r**2))
+        names.append(str(sec.get("name", f"section_{i}")))
+        x_prev = x1
+    length = x_prev
+
+    def station(entry: Any, where: str) -> float:
+        x = _number(
+            f"{where}.x_m",
+            _require(entry, "x_m", where, "give the station in metres from the nose"),
+            "give the station in metres from the nose",
+            positive=False,
+        )
+        if x < -1e-9 or x > length + 1e-9:
+            raise ValueError(
+                f"{where}.x_m = {x!r}: must lie on the vehicle, in [0, {length!r}] m; "
+                "give a station between the nose and the base"
+            )
+        return min(max(x, 0.0), length)
+
+    lumped = structure.get("lumped_masses") or []
+    payloads = structure.get("payloads") or []
+    lm_x, lm_m, lm_names = [], [], []
+    for i, lm in enumerate(lumped):
+        w = f"structure.lumped_masses[{i}]"
+        lm_x.append(station(lm, w))
+        lm_m.append(
+            _number(
+                f"{w}.mass_kg",
+                _require(lm, "mass_kg", w, "give the mass in kg"),
+                "give the mass in kg",
+            )
+        )
+        lm_names.append(str(lm.get("name", f"lumped_{i}")))
+    pl_x, pl_m, pl_kl, pl_ka, pl_names = [], [], [], [], []
+    for i, pl in enumerate(payloads):
+        w = f"structure.payloads[{i}]"
+        pl_x.append(station(pl, w))
+        pl_m.append(
+            _number(
+                f"{w}.mass_kg",
+                _require(pl, "mass_kg", w, "give the payload mass in kg"),
+                "give the payload mass in kg",
+            )
+        )
+        fix = "give the spring stiffness in N/m"
+        kl = _number(
+            f"{w}.lateral_stiffness_N_m",
+            _require(pl, "lateral_stiffness_N_m", w, fix),
+            fix,
+        )
+        ka = (
+            _number(f"{w}.axial_stiffness_N_m", pl["axial_stiffness_N_m"], fix + " or omit it")
+            if pl.get("axial_stiffness_N_m") is not None
+            else kl
+        )
+        pl_kl.append(kl)
+        pl_ka.append(ka)
+        pl_names.append(str(pl.get("name", f"payload_{i}")))
+
+    # grid: break points at section ends and stations, uniform elements in between
+    stations = np.asarray(lm_x + pl_x, dtype=float)
+    xs: list[float] = [0.0]
+    for x0, x1 in zip(starts, ends, strict=True):
+        inner = np.sort(
+            stations[(stations > x0 + _STATION_SNAP_M) & (stations < x1 - _STATION_SNAP_M)]
+        )
+        bps = np.unique(np.concatenate([[x0], inner, [x1]]))
+        for a, b in zip(bps[:-1], bps[1:], strict=True):
+            n = max(1, math.ceil((b - a) * epm - 1e-9))
+            xs.extend(np.linspace(a, b, n + 1)[1:].tolist())
+        xs[-1] = x1
+    node_x = np.asarray(xs)
+    mid = 0.5 * (node_x[:-1] + node_x[1:])
+    sec_idx = np.clip(np.searchsorted(np.asarray(ends), mid), 0, len(ends) - 1)
+    p = np.asarray(props)[sec_idx]
+
+    def node_at(x: float) -> int:
+        return int(np.argmin(np.abs(node_x - x)))
+
+    return BeamModel(
+        node_x_m=node_x,
+        element_EI_Nm2=p[:, 0].copy(),
+        element_EA_N=p[:, 1].copy(),
+        element_GJ_Nm2=p[:, 2].copy(),
+        element_mass_per_length_kg_m=p[:, 3].copy(),
+        element_polar_inertia_kg_m=p[:, 4].copy(),
+        element_section=sec_idx.astype(int),
+        section_names=names,
+        lumped_node=np.asarray([node_at(x) for x in lm_x], dtype=int),
+        lumped_mass_kg=np.asarray(lm_m, dtype=float),
+        lumped_names=lm_names,
+        payload_node=np.asarray([node_at(x) for x in pl_x], dtype=int),
+        payload_x_m=np.asarray(pl_x, dtype=float),
+        payload_mass_kg=np.asarray(pl_m, dtype=float),
+        payload_lateral_N_m=np.asarray(pl_kl, dtype=float),
+        payload_axial_N_m=np.asarray(pl_ka, dtype=float),
+        payload_names=pl_names,
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# Assembly
+# --------------------------------------------------------------------------------------------
+
+
+def _hermite_matrices(le: float, ei: float, mpl: float) -> tuple[np.ndarray, np.ndarray]:
+    """Stiffness and consistent mass of a Hermite beam in (w1, w1', w2, w2')."""
+    L = le
+    k = (ei / L**3) * np.array(
+        [
+            [12.0, 6 * L, -12.0, 6 * L],
+            [6 * L, 4 * L**2, -6 * L, 2 * L**2],
+            [-12.0, -6 * L, 12.0, -6 * L],
+            [6 * L, 2 * L**2, -6 * L, 4 * L**2],
+        ]
+    )
+    m = (mpl * L / 420.0) * np.array(
+        [
+            [156.0, 22 * L, 54.0, -13 * L],
+            [22 * L, 4 * L**2, 13 * L, -3 * L**2],
+            [54.0, 13 * L, 156.0, -22 * L],
+            [-13 * L, -3 * L**2, -22 * L, 4 * L**2],
+        ]
+    )
+    return k, m
+
+
+_BAR_K = np.array([[1.0, -1.0], [-1.0, 1.0]])
+_BAR_M = np.array([[2.0, 1.0], [1.0, 2.0]]) / 6.0
+_PITCH_SIGN = np.array([1.0, -1.0, 1.0, -1.0])  # (uz, ry) -> (w, w') with w' = -ry
+
+
+def dof_map(model: BeamModel) -> dict[str, np.ndarray]:
+    """Global dof numbers: ``beam`` (n_nodes, 6) in ux..rz order, ``payload`` (n_payloads, 3)."""
+    beam = np.arange(6 * model.n_nodes).reshape(model.n_nodes, 6)
+    payload = 6 * model.n_nodes + np.arange(3 * model.n_payloads).reshape(model.n_payloads, 3)
+    return {"beam": beam, "payload": payload}
+
+
+def assemble(
+    model: BeamModel,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+    """Assemble dense stiffness and mass matrices.
+
+    Parameters
+    ----------
+    model : BeamModel
+
+    Returns
+    -------
+    K, M : ndarray, shape (n_dof, n_dof)
+        Total stiffness (``K_external + K_internal``) and consistent mass.
+    K_external : ndarray
+        Beam elements only (the external structure).
+    K_internal : ndarray
+        Payload springs only.
+    dof_map : dict
+        ``beam`` (n_nodes, 6) and ``payload`` (n_payloads, 3) global dof indices.
+    """
+    dm = dof_map(model)
+    beam = dm["beam"]
+    n = model.n_dof
+    K_ext = np.zeros((n, n))
+    K_int = np.zeros((n, n))
+    M = np.zeros((n, n))
+    le_all = np.diff(model.node_x_m)
+    for e, le in enumerate(le_all):
+        a, b = beam[e], beam[e + 1]
+        kb, mb = _hermite_matrices(
+            le, model.element_EI_Nm2[e], model.element_mass_per_length_kg_m[e]
+        )
+        yaw = np.array([a[1], a[5], b[1], b[5]])
+        pitch = np.array([a[2], a[4], b[2], b[4]])
+        K_ext[np.ix_(yaw, yaw)] += kb
+        M[np.ix_(yaw, yaw)] += mb
+        sp = np.outer(_PITCH_SIGN, _PITCH_SIGN)
+        K_ext[np.ix_(pitch, pitch)] += kb * sp
+        M[np.ix_(pitch, pitch)] += mb * sp
+        ax = np.array([a[0], b[0]])
+        K_ext[np.ix_(ax, ax)] += model.element_EA_N[e] / le * _BAR_K
+        M[np.ix_(ax, ax)] += model.element_mass_per_length_kg_m[e] * le * _BAR_M
+        tor = np.array([a[3], b[3]])
+        K_ext[np.ix_(tor, tor)] += model.element_GJ_Nm2[e] / le * _BAR_K
+        M[np.ix_(tor, tor)] += model.element_polar_inertia_kg_m[e] * le * _BAR_M
+    if model.lumped_node.size:
+        t = beam[model.lumped_node, :3]  # (n_lumped, 3)
+        np.add.at(M, (t.ravel(), t.ravel()), np.repeat(model.lumped_mass_kg, 3))
+    for p in range(model.n_payloads):
+        pd = dm["payload"][p]
+        bd = beam[model.payload_node[p], :3]
+        M[pd, pd] += model.payload_mass_kg[p]
+        k3 = np.array(
+            [model.payload_axial_N_m[p], model.payload_lateral_N_m[p], model.payload_lateral_N_m[p]]
+        )
+        K_int[bd, bd] += k3
+        K_int[pd, pd] += k3
+        K_int[bd, pd] -= k3
+        K_int[pd, bd] -= k3
+    return K_ext + K_int, M, K_ext, K_int, dm
+
+
+def _group_masks(model: BeamModel, dm: dict[str, np.ndarray]) -> np.ndarray:
+    """Boolean (4, n_dof) masks of the kinetic-energy groups axial, torsion, pitch, yaw."""
+    masks = np.zeros((4, model.n_dof), dtype=bool)
+    beam, pay = dm["beam"], dm["payload"]
+    masks[0, beam[:, 0]] = True
+    masks[0, pay[:, 0]] = True
+    masks[1, beam[:, 3]] = True
+    masks[2, beam[:, [2, 4]].ravel()] = True
+    masks[2, pay[:, 2]] = True
+    masks[3, beam[:, [1, 5]].ravel()] = True
+    masks[3, pay[:, 1]] = True
+    return masks
+
+
+# --------------------------------------------------------------------------------------------
+# Modes
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass
+class FEModes:
+    """Elastic free-free modes (rigid-body modes excluded), unit modal mass.
+
+    Attributes
+    ----------
+    beam_x_m : ndarray, shape (n_nodes,)
+    frequency_hz, omega_rad_s : ndarray, shape (n_modes,)
+    mode_id, kind, plane : ndarray of str, shape (n_modes,)
+        ``kind`` is "bending", "axial" or "torsion"; ``plane`` is "pitch"/"yaw" for bending
+        modes and "" otherwise.
+    shapes : ndarray, shape (n_modes, n_nodes, 6)
+        Beam-node shapes, dof order ux, uy, uz, rx, ry, rz (m and rad per unit modal coordinate).
+    payload_shapes : ndarray, shape (n_modes, n_payloads, 3)
+    payload_x_m : ndarray, shape (n_payloads,)
+    modal_mass : ndarray, shape (n_modes,)
+        All 1 kg m^2.
+    strain_energy_external_fraction : ndarray, shape (n_modes,)
+        ``phi^T K_external phi / phi^T K phi``.
+    kinetic_energy_fraction : ndarray, shape (n_modes, 4)
+        Fractions in the groups of :data:`KE_GROUPS` (axial, torsion, pitch, yaw).
+    n_rigid : int
+        Number of rigid-body modes found and dropped (6).
+    """
+
+    STEP: ClassVar[str] = "fe_modes"
+
+    beam_x_m: np.ndarray
+    frequency_hz: np.ndarray
+    omega_rad_s: np.ndarray
+    mode_id: np.ndarray
+    kind: np.ndarray
+    plane: np.ndarray
+    shapes: np.ndarray
+    payload_shapes: np.ndarray
+    payload_x_m: np.ndarray
+    modal_mass: np.ndarray
+    strain_energy_external_fraction: np.ndarray
+    kinetic_energy_fraction: np.ndarray
+    n_rigid: int = N_RIGID
+    rigid_frequency_hz: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    @property
+    def n_modes(self) -> int:
+        return int(self.frequency_hz.size)
+
+    @property
+    def modal_stiffness(self) -> np.ndarray:
+        """``omega^2 * modal_mass`` in N m."""
+        return self.omega_rad_s**2 * self.modal_mass
+
+    def subset(self, index: Any) -> FEModes:
+        """Modes ``index`` (int array or mask), same class."""
+        idx = np.atleast_1d(np.asarray(index))
+        per_mode = {
+            f.name: getattr(self, f.name)[idx]
+            for f in fields(self)
+            if f.name not in ("beam_x_m", "payload_x_m", "n_rigid", "rigid_frequency_hz")
+        }
+        return replace(self, **per_mode)
+
+    def to_h5(self, path: str | Path, params: dict | None = None) -> None:
+        """Write to ``path`` with :func:`scripts.h5io.write_h5` (step ``STEP``)."""
+        from scripts.h5io import write_h5
+
+        datasets = {
+            "beam_x_m": (self.beam_x_m, "m"),
+            "frequency_hz": (self.frequency_hz, "Hz"),
+            "omega_rad_s": (self.omega_rad_s, "rad/s"),
+            "mode_id": (np.asarray(self.mode_id, dtype=str), "1"),
+            "kind": (np.asarray(self.kind, dtype=str), "1"),
+            "plane": (np.asarray(self.plane, dtype=str), "1"),
+            "shapes": (self.shapes, "m"),
+            "payload_shapes": (self.payload_shapes, "m"),
+            "payload_x_m": (self.payload_x_m, "m"),
+            "modal_mass": (self.modal_mass, "kg m^2"),
+            "modal_stiffness": (self.modal_stiffness, "N m"),
+            "strain_energy_external_fraction": (self.strain_energy_external_fraction, "1"),
+            "kinetic_energy_fraction": (self.kinetic_energy_fraction, "1"),
+            "kinetic_energy_groups": (np.asarray(KE_GROUPS, dtype=str), "1"),
+            "dof_names": (np.asarray(DOF_NAMES, dtype=str), "1"),
+            "n_rigid": (np.int64(self.n_rigid), "1"),
+            "rigid_frequency_hz": (self.rigid_frequency_hz, "Hz"),
+        }
+        write_h5(
+            path,
+            datasets,
+            step=self.STEP,
+            params=params or {},
+            attrs={
+                "shapes_note": "dof order ux uy uz rx ry rz; m and rad per unit modal coordinate"
+            },
+        )
+
+    @classmethod
+    def from_h5(cls, path: str | Path) -> FEModes:
+        """Read a file written by :meth:`to_h5` (fe_modes.h5 or modes.h5)."""
+        from scripts.h5io import read_h5
+
+        d, _ = read_h5(path)
+        return cls(
+            beam_x_m=np.asarray(d["beam_x_m"], dtype=float),
+            frequency_hz=np.asarray(d["frequency_hz"], dtype=float),
+            omega_rad_s=np.asarray(d["omega_rad_s"], dtype=float),
+            mode_id=np.asarray(d["mode_id"], dtype=str),
+            kind=np.asarray(d["kind"], dtype=str),
+            plane=np.asarray(d["plane"], dtype=str),
+            shapes=np.asarray(d["shapes"], dtype=float),
+            payload_shapes=np.asarray(d["payload_shapes"], dtype=float),
+            payload_x_m=np.asarray(d["payload_x_m"], dtype=float),
+            modal_mass=np.asarray(d["modal_mass"], dtype=float),
+            strain_energy_external_fraction=np.asarray(
+                d["strain_energy_external_fraction"], dtype=float
+            ),
+            kinetic_energy_fraction=np.asarray(d["kinetic_energy_fraction"], dtype=float),
+            n_rigid=int(d["n_rigid"]),
+            rigid_frequency_hz=np.asarray(d["rigid_frequency_hz"], dtype=float),
+        )
+
+
+@dataclass
+class Modes(FEModes):
+    """The selected subset of :class:`FEModes` written to modes.h5 (step ``select_modes``)."""
+
+    STEP: ClassVar[str] = "select_modes"
+
+
+def _clusters(freq: np.ndarray, rtol: float = _CLUSTER_RTOL) -> list[np.ndarray]:
+    """Index groups of consecutive (sorted) frequencies agreeing to a relative ``rtol``."""
+    if freq.size == 0:
+        return []
+    breaks = np.flatnonzero(np.diff(freq) > rtol * np.maximum(np.abs(freq[1:]), 1e-300)) + 1
+    return np.split(np.arange(freq.size), breaks)
+
+
+def _quad(phi: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """``diag(phi^T a phi)`` for the columns of ``phi``."""
+    return np.sum(phi * (a @ phi), axis=0)
+
+
+def free_free_modes(model: BeamModel, rigid_tolerance_hz: float = 0.05) -> FEModes:
+    """Solve the free-free eigenproblem and classify the elastic modes.
+
+    Parameters
+    ----------
+    model : BeamModel
+    rigid_tolerance_hz : float
+        Modes below this frequency are rigid-body modes; there must be exactly 6.
+
+    Returns
+    -------
+    FEModes
+        Elastic modes sorted by frequency. Degenerate clusters (frequencies agreeing to a
+        relative 1e-6) are rotated to the M-orthonormal basis that diagonalises the pitch
+        kinetic-energy form, so pitch/yaw pairs come out plane-pure (pitch first). Each mode has
+        unit modal mass and its largest own-kind beam component (uz for pitch, uy for yaw, ux
+        for axial, rx for torsion) positive.
+
+    Raises
+    ------
+    ValueError
+        If the number of modes below ``rigid_tolerance_hz`` is not 6.
+    """
+    K, M, K_ext, _, dm = assemble(model)
+    lam, phi = scipy.linalg.eigh(K, M)
+    f_all = np.sign(lam) * np.sqrt(np.abs(lam)) / (2 * np.pi)
+    n_rigid = int(np.count_nonzero(f_all < rigid_tolerance_hz))
+    if n_rigid != N_RIGID:
+        lowest = ", ".join(f"{f:.4g}" for f in f_all[: N_RIGID + 2])
+        raise ValueError(
+            f"rigid_tolerance_hz = {rigid_tolerance_hz!r}: {n_rigid} modes lie below it, a "
+            f"free-free vehicle has exactly {N_RIGID} rigid-body modes (lowest frequencies "
+            f"{lowest} Hz); with more the model is a mechanism (check for zero stiffness or "
+            "disconnected parts) or the tolerance is above the first elastic mode, with fewer "
+            "it is over-constrained or the tolerance is too small"
+        )
+    lam_e = lam[N_RIGID:]
+    phi_e = phi[:, N_RIGID:].copy()
+    freq = np.sqrt(np.maximum(lam_e, 0.0)) / (2 * np.pi)
+    masks = _group_masks(model, dm)
+    pitch_dofs = masks[2]
+
+    # plane-pure rotation inside degenerate clusters
+    for c in _clusters(freq):
+        if c.size < 2:
+            continue
+        sub = phi_e[:, c]
+        mm = sub.T @ M @ sub
+        # M-orthonormalise the cluster first (eigh already does, up to round-off)
+        lchol = np.linalg.cholesky(0.5 * (mm + mm.T))
+        sub = sub @ np.linalg.inv(lchol).T
+        sp = sub[pitch_dofs]
+        a = sp.T @ M[np.ix_(pitch_dofs, pitch_dofs)] @ sp
+        w, q = np.linalg.eigh(0.5 * (a + a.T))
+        order = np.argsort(-w)  # pitch-dominant first
+        phi_e[:, c] = sub @ q[:, order]
+        lam_mean = lam_e[c].mean()
+        lam_e[c] = lam_mean
+        freq[c] = math.sqrt(max(lam_mean, 0.0)) / (2 * np.pi)
+
+    # unit modal mass
+    phi_e /= np.sqrt(_quad(phi_e, M))[None, :]
+    total_ke = _quad(phi_e, M)
+    ke = np.stack([_quad(phi_e[g], M[np.ix_(g, g)]) / total_ke for g in masks], axis=1)
+    se_frac = _quad(phi_e, K_ext) / _quad(phi_e, K)
+
+    bending = ke[:, 2] + ke[:, 3]
+    which = np.argmax(np.stack([ke[:, 0], ke[:, 1], bending], axis=1), axis=1)
+    kind = np.array(["axial", "torsion", "bending"])[which]
+    plane = np.where(kind == "bending", np.where(ke[:, 2] >= ke[:, 3], "pitch", "yaw"), "")
+
+    beam = dm["beam"]
+    n_el = phi_e.shape[1]
+    shapes = phi_e[beam.ravel(), :].T.reshape(n_el, model.n_nodes, 6)
+    pshapes = phi_e[dm["payload"].ravel(), :].T.reshape(n_el, model.n_payloads, 3)
+
+    # sign: the largest own-kind beam component is positive
+    comp = np.select([kind == "axial", kind == "torsion", plane == "pitch"], [0, 3, 2], default=1)
+    own = shapes[np.arange(shapes.shape[0]), :, comp]  # (n_modes, n_nodes)
+    peak = own[np.arange(own.shape[0]), np.argmax(np.abs(own), axis=1)]
+    sign = np.where(peak < 0, -1.0, 1.0)
+    shapes *= sign[:, None, None]
+    pshapes *= sign[:, None, None]
+
+    omega = 2 * np.pi * freq
+    index = np.arange(freq.size) + N_RIGID + 1
+    label = np.where(plane == "", kind, plane)
+    ids = np.array([f"m{i:02d}_{lab}" for i, lab in zip(index, label, strict=True)])
+    return FEModes(
+        beam_x_m=model.node_x_m.copy(),
+        frequency_hz=freq,
+        omega_rad_s=omega,
+        mode_id=ids,
+        kind=kind,
+        plane=plane,
+        shapes=shapes,
+        payload_shapes=pshapes,
+        payload_x_m=model.payload_x_m.copy(),
+        modal_mass=np.ones(freq.size),
+        strain_energy_external_fraction=se_frac,
+        kinetic_energy_fraction=ke,
+        n_rigid=n_rigid,
+        rigid_frequency_hz=f_all[:N_RIGID].copy(),
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# Selection
+# --------------------------------------------------------------------------------------------
+
+
+def selection_status(
+    fe: FEModes,
+    n_modes: int | None = None,
+    strain_energy_threshold: float = 0.2,
+    max_frequency_hz: float | None = None,
+    include: list[str] | None = None,
+) -> list[str]:
+    """Per mode: "selected" or the reason it is dropped (the criterion of :func:`select_modes`).
+
+    With ``n_modes=None`` every qualifying mode is "selected".
+    """
+    ids = [str(i) for i in fe.mode_id]
+    if include:
+        unknown = [i for i in include if i not in ids]
+        if unknown:
+            raise ValueError(
+                f"selection.include = {list(include)!r}: unknown mode ids {unknown}; "
+                f"choose from {ids}"
+            )
+        wanted = set(include)
+        return ["selected" if i in wanted else "not in selection.include" for i in ids]
+    out: list[str] = []
+    count = 0
+    for j in range(fe.n_modes):
+        f = float(fe.frequency_hz[j])
+        se = float(fe.strain_energy_external_fraction[j])
+        if fe.kind[j] != "bending":
+            out.append(f"{fe.kind[j]} mode")
+        elif se <= strain_energy_threshold:
+            out.append(f"external strain energy <= {100 * strain_energy_threshold:.0f} %")
+        elif max_frequency_hz is not None and f > max_frequency_hz:
+            out.append(f"f > max_frequency_hz = {max_frequency_hz:g}")
+        elif n_modes is not None and count >= n_modes:
+            out.append(f"beyond the first n_modes = {n_modes}")
+        else:
+            out.append("selected")
+            count += 1
+    return out
+
+
+def select_modes(
+    fe: FEModes,
+    n_modes: int,
+    strain_energy_threshold: float = 0.2,
+    max_frequency_hz: float | None = None,
+    include: list[str] | None = None,
+) -> Modes:
+    """Select the modes of the stability analysis (the paper's strain-energy criterion).
+
+    Axial and torsion modes are dropped by their classification; bending modes are kept if
+    their external strain-energy fraction exceeds ``strain_energy_threshold`` and
+    ``f <= max_frequency_hz``; the first ``n_modes`` by frequency are taken. An explicit
+    ``include`` list of mode ids overrides all of this (``n_modes`` is then not enforced).
+
+    Parameters
+    ----------
+    fe : FEModes
+    n_modes : int
+    strain_energy_threshold : float
+    max_frequency_hz : float or None
+    include : list of str or None
+
+    Returns
+    -------
+    Modes
+        The selected subset, in frequency order.
+
+    Raises
+    ------
+    ValueError
+        Unknown ids in ``include``, or fewer than ``n_modes`` qualifying modes.
+    """
+    if not include:
+        if not isinstance(n_modes, (int, np.integer)) or n_modes < 1:
+            raise ValueError(f"selection.n_modes = {n_modes!r}: must be a positive integer")
+    status = selection_status(
+        fe, None if include else n_modes, strain_energy_threshold, max_frequency_hz, include
+    )
+    idx = np.flatnonzero(np.asarray(status) == "selected")
+    if not include and idx.size < n_modes:
+        raise ValueError(
+            f"selection.n_modes = {n_modes}: only {idx.size} bending modes have more than "
+            f"{100 * strain_energy_threshold:g} % external strain energy"
+            + (f" and f <= {max_frequency_hz:g} Hz" if max_frequency_hz is not None else "")
+            + " among the computed modes; lower n_modes, lower strain_energy_threshold, raise "
+            "max_frequency_hz or list the modes in selection.include"
+        )
+    sub = fe.subset(idx)
+    return Modes(**{f.name: getattr(sub, f.name) for f in fields(sub)})
+
+
+def format_strain_energy_table(
+    fe: FEModes,
+    n_modes: int | None = None,
+    strain_energy_threshold: float = 0.2,
+    max_frequency_hz: float | None = None,
+    include: list[str] | None = None,
+    max_rows: int | None = 40,
+) -> str:
+    """Plain-text table of the elastic modes and the selection.
+
+    Columns: id, f [Hz], kind, plane, external strain energy %, kinetic-energy split (axial /
+    torsion / pitch / yaw %) and "selected" or the reason the mode is dropped. Arguments as
+    :func:`select_modes`; ``max_rows`` limits the rows (at least up to the last selected mode),
+    ``None`` prints every mode.
+    """
+    status = selection_status(fe, n_modes, strain_energy_threshold, max_frequency_hz, include)
+    n_rows = fe.n_modes
+    if max_rows is not None:
+        sel = np.flatnonzero(np.asarray(status) == "selected")
+        n_rows = min(fe.n_modes, max(max_rows, int(sel[-1]) + 1 if sel.size else 0))
+    head = (
+        f"{'id':<14} {'f [Hz]':>9} {'kind':<8} {'plane':<6} {'ext SE %':>8} "
+        f"{'KE ax/tor/pit/yaw %':>21}  status"
+    )
+    lines = [head, "-" * len(head)]
+    for j in range(n_rows):
+        ke = "/".join(f"{100 * v:.0f}" for v in fe.kinetic_energy_fraction[j])
+        lines.append(
+            f"{fe.mode_id[j]:<14} {fe.frequency_hz[j]:>9.3f} {fe.kind[j]:<8} {fe.plane[j]:<6} "
+            f"{100 * fe.strain_energy_external_fraction[j]:>8.1f} {ke:>21}  {status[j]}"
+        )
+    if n_rows < fe.n_modes:
+        lines.append(
+            f"... {fe.n_modes - n_rows} more modes up to {fe.frequency_hz[-1]:.4g} Hz not shown"
+        )
+    return "\n".join(lines)
+
+
+def selection_kwargs(selection: dict | None) -> dict[str, Any]:
+    """Keyword arguments of :func:`select_modes` from a ``selection`` config mapping."""
+    s = dict(selection or {})
+    mf = s.get("max_frequency_hz")
+    inc = s.get("include")
+    return {
+        "n_modes": int(s["n_modes"]) if s.get("n_modes") is not None else None,
+        "strain_energy_threshold": float(s.get("strain_energy_threshold", 0.2)),
+        "max_frequency_hz": None if mf is None else float(mf),
+        "include": None if not inc else [str(i) for i in inc],
+    }
+
+
+def selected_mode_ids(structure: dict, selection: dict) -> list[str]:
+    """Ids of the selected modes, cheap enough for Snakemake parse time.
+
+    Parameters
+    ----------
+    structure : dict
+        The ``structure:`` mapping of the vehicle file.
+    selection : dict
+        ``n_modes``, ``strain_energy_threshold``, optional ``max_frequency_hz`` and
+        ``include``.
+    """
+    args = selection_kwargs(selection)
+    fe = free_free_modes(build_beam_model(structure))
+    return [str(i) for i in select_modes(fe, **args).mode_id]

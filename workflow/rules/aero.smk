@@ -1,0 +1,57 @@
+# Aerodynamic post-processing: steady subtraction, projection on the modes (Eq. 10), GAF (Eq. 12).
+
+
+rule subtract_steady:
+    input:
+        cp="results/cfd/{point}/mode_{mode}/cp.h5",
+        steady="results/cfd/{point}/steady.h5",
+    output:
+        "results/aero/{point}/mode_{mode}/dcp.h5",
+    log:
+        "results/logs/aero/{point}/mode_{mode}_dcp.log",
+    params:
+        code=CODE_VERSION,
+    conda:
+        "../envs/lvae.yaml"
+    script:
+        "../../scripts/subtract_steady.py"
+
+
+rule project_forces:
+    input:
+        dcp="results/aero/{point}/mode_{mode}/dcp.h5",
+        surface="results/mesh/surface.vtu",
+        modes="results/mesh/modes_on_surface.h5",
+    output:
+        "results/aero/{point}/mode_{mode}/forces.h5",
+    log:
+        "results/logs/aero/{point}/mode_{mode}_forces.log",
+    params:
+        code=CODE_VERSION,
+    conda:
+        "../envs/lvae.yaml"
+    script:
+        "../../scripts/project_forces.py"
+
+
+rule identify_gaf:
+    input:
+        forces=expand("results/aero/{{point}}/mode_{mode}/forces.h5", mode=MODE_IDS),
+    output:
+        "results/aero/{point}/gaf.h5",
+    log:
+        "results/logs/aero/{point}/gaf.log",
+    params:
+        gaf=config["gaf"],
+        reference_length_m=config["reference_length_m"],
+        speed_m_s=lambda wildcards: POINTS[wildcards.point]["speed_m_s"],
+        code=CODE_VERSION,
+    conda:
+        "../envs/lvae.yaml"
+    script:
+        "../../scripts/identify_gaf.py"
+
+
+rule all_gaf:
+    input:
+        expand("results/aero/{point}/gaf.h5", point=POINTS),

@@ -1,0 +1,56 @@
+# CFD through the configured adapter: one steady solve per point, one forced run per mode.
+
+
+rule cfd_steady:
+    input:
+        surface="results/mesh/surface.vtu",
+    output:
+        "results/cfd/{point}/steady.h5",
+    log:
+        "results/logs/cfd/{point}/steady.log",
+    params:
+        flight=flight_of_point,
+        adapter=ADAPTER,
+        adapter_options=ADAPTER_OPTIONS,
+        code=CODE_VERSION,
+    threads: cfd_resources("steady")["threads"]
+    resources:
+        mem_mb=cfd_resources("steady")["mem_mb"],
+        runtime=cfd_resources("steady")["runtime_min"],
+        tasks=cfd_resources("steady")["mpi_tasks"],
+    conda:
+        "../envs/lvae.yaml"
+    script:
+        "../../scripts/cfd_steady.py"
+
+
+rule cfd_unsteady:
+    input:
+        surface="results/mesh/surface.vtu",
+        modes="results/mesh/modes_on_surface.h5",
+        steady="results/cfd/{point}/steady.h5",
+    output:
+        "results/cfd/{point}/mode_{mode}/cp.h5",
+    log:
+        "results/logs/cfd/{point}/mode_{mode}.log",
+    params:
+        flight=flight_of_point,
+        mode_id=lambda wildcards: wildcards.mode,
+        motion=config["motion"],
+        adapter=ADAPTER,
+        adapter_options=ADAPTER_OPTIONS,
+        code=CODE_VERSION,
+    threads: cfd_resources("unsteady")["threads"]
+    resources:
+        mem_mb=cfd_resources("unsteady")["mem_mb"],
+        runtime=cfd_resources("unsteady")["runtime_min"],
+        tasks=cfd_resources("unsteady")["mpi_tasks"],
+    conda:
+        "../envs/lvae.yaml"
+    script:
+        "../../scripts/cfd_unsteady.py"
+
+
+rule all_cfd:
+    input:
+        expand("results/cfd/{point}/mode_{mode}/cp.h5", point=POINTS, mode=MODE_IDS),

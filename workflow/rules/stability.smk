@@ -1,0 +1,38 @@
+# Flutter eigenanalysis per case (g-method on the GAF of the case's CFD point).
+
+
+def gaf_of_case(wildcards):
+    return f"results/aero/{CASE_ROWS[wildcards.case]['point']}/gaf.h5"
+
+
+rule stability:
+    input:
+        gaf=gaf_of_case,
+        modes="results/structure/modes.h5",
+    output:
+        poles="results/stability/{case}/poles.csv",
+        eigenvectors="results/stability/{case}/eigenvectors.csv",
+        png=report(
+            "results/stability/{case}/poles.png",
+            caption="../report/poles.rst",
+            category="Stability",
+        ),
+        h5="results/stability/{case}/poles.h5",
+    log:
+        "results/logs/stability/{case}.log",
+    params:
+        case=lambda wildcards: wildcards.case,
+        density_kg_m3=case_value("density_kg_m3"),
+        speed_m_s=case_value("speed_m_s"),
+        flutter=config["flutter"],
+        code=CODE_VERSION,
+    conda:
+        "../envs/lvae.yaml"
+    script:
+        "../../scripts/stability.py"
+
+
+rule all_flutter:
+    input:
+        expand("results/stability/{case}/poles.csv", case=CASE_ROWS),
+        expand("results/stability/{case}/poles.png", case=CASE_ROWS),

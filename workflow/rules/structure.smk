@@ -1,0 +1,32 @@
+# Structural stage: free-free stick model -> all FE modes -> selected modes.
+
+
+rule fe_modes:
+    output:
+        "results/structure/fe_modes.h5",
+    log:
+        "results/logs/structure/fe_modes.log",
+    params:
+        structure=VEHICLE["structure"],
+        code=CODE_VERSION,
+    conda:
+        "../envs/lvae.yaml"
+    script:
+        "../../scripts/fe_modes.py"
+
+
+rule select_modes:
+    input:
+        "results/structure/fe_modes.h5",
+    output:
+        "results/structure/modes.h5",
+    log:
+        "results/logs/structure/select_modes.log",
+    params:
+        selection=config["selection"],
+        expected=MODE_IDS,
+        code=CODE_VERSION,
+    conda:
+        "../envs/lvae.yaml"
+    script:
+        "../../scripts/select_modes.py"
