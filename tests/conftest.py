@@ -1,0 +1,80 @@
+"""Shared fixtures: the Vega-like vehicle, its selected modes on a test surface mesh, and the
+GAF identified through the same functions the workflow steps call."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from cfd_adapters.contract import FlightCondition
+from cfd_adapters.surrogate import SurrogateAdapter
+from scripts.artefacts import ModalForces
+from scripts.cfd_unsteady import run_unsteady
+from scripts.identify_gaf import identify_gaf
+from scripts.modes_on_surface import expand_rigid_sections
+from scripts.motion import MotionLaw
+from scripts.project_forces import project_pressure_on_modes
+from scripts.structure import build_beam_model, free_free_modes, select_modes
+from scripts.surface_mesh import build_surface_mesh
+
+ROOT = Path(__file__).resolve().parents[1]
+REFERENCE_FLIGHT = dict(
+    mach=0.855, alpha_deg=1.0, speed_m_s=287.03, density_kg_m3=0.842, reference_length_m=2.526
+)
+DEFAULT_MOTION = dict(
+    law="gaussian", amplitude=0.325, window_s=0.05, kappa=0.1, time_step_s=2.5e-4, record_s=0.2
+)
+
+
+@pytest.fixture(scope="session")
+def vehicle() -> dict:
+    return yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
+
+
+@pytest.fixture(scope="session")
+def flight() -> FlightCondition:
+    return FlightCondition(**REFERENCE_FLIGHT)
+
+
+@pytest.fixture(scope="session")
+def modes(vehicle):
+    fe = free_free_modes(build_beam_model(vehicle["structure"]))
+    return select_modes(fe, n_modes=8, strain_energy_threshold=0.2)
+
+
+@pytest.fixture(scope="session")
+def surface(vehicle):
+    return build_surface_mesh(vehicle["geometry"], 0.15, 32, 12)
+
+
+@pytest.fixture(scope="session")
+def psi(modes, surface):
+    nodes = expand_rigid_sections(modes.beam_x_m, modes.shapes, surface.nodes_m)
+    cents = expand_rigid_sections(modes.beam_x_m, modes.shapes, surface.panel_geometry().centroid_m)
+    return nodes, cents
+
+
+@pytest.fixture(scope="session")
+def identified(modes, surface, psi, flight):
+    """(GAF, adapter): the identification chain of the workflow on the surrogate."""
+    adapter = SurrogateAdapter()
+    law = MotionLaw.from_params(DEFAULT_MOTION)
+    steady = adapter.steady(surface, flight)
+    runs = []
+    for j, mid in enumerate(modes.mode_id):
+        _, motion, sol = run_unsteady(surface, flight, psi[0][j], law, steady.cp, "surrogate", {})
+        e = project_pressure_on_modes(surface, sol.cp - steady.cp, motion.q, psi[0][j], psi[1])
+        runs.append(
+            ModalForces(
+                mid,
+                np.asarray(modes.mode_id),
+                motion.time_s,
+                motion.q,
+                e,
+                (adapter.name, adapter.version),
+                flight.as_dict(),
+            )
+        )
+    gaf = identify_gaf(runs, flight.reference_length_m, flight.speed_m_s, 1.1, 1.0, 1e-3, 1e-2)
+    return gaf, adapter

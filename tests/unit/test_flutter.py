@@ -1,0 +1,94 @@
+"""Flutter solvers against closed forms: the exact quadratic eigenproblem of the surrogate."""
+
+import numpy as np
+import pytest
+
+from scripts.flutter import TabulatedGAF, exact_quadratic_poles, g_method, quadratic_eigen
+from scripts.stability import eigenvector_table, modal_matrices, pole_table, solve_case
+
+
+def _exact(modes, surface, flight, psi, adapter):
+    A0, A1, A2 = adapter.frequency_response_coefficients(surface, flight, psi[0])
+    M, K = modal_matrices(modes.modal_mass, modes.omega_rad_s)
+    return M, K, (A0, A1, A2)
+
+
+def _errors_over_shift(poles, exact, omega):
+    ex = {p.start_mode: p.s for p in exact}
+    err = []
+    for p in poles:
+        shift = abs(ex[p.start_mode] - 1j * omega[p.start_mode])
+        err.append(abs(p.s - ex[p.start_mode]) / shift)
+    return np.array(err)
+
+
+def test_quadratic_eigen_solves_the_polynomial():
+    rng = np.random.default_rng(1)
+    M2, M1, M0 = (rng.normal(size=(4, 4)) for _ in range(3))
+    lam, u = quadratic_eigen(M2 + 4 * np.eye(4), M1, M0)
+    for i in range(lam.size):
+        r = (lam[i] ** 2 * (M2 + 4 * np.eye(4)) + lam[i] * M1 + M0) @ u[:, i]
+        assert np.linalg.norm(r) < 1e-9 * np.linalg.norm(u[:, i])
+
+
+def test_g_method_on_exact_gaf_matches_quadratic_eigenproblem(modes, surface, flight, psi):
+    """Issue 2: error < 0.1 % of the aerodynamic shift for every pole."""
+    from cfd_adapters.surrogate import SurrogateAdapter
+
+    adapter = SurrogateAdapter()
+    M, K, (A0, A1, A2) = _exact(modes, surface, flight, psi, adapter)
+    q = flight.dynamic_pressure_pa
+    omega = np.arange(0.0, 1.25 * 1.1 * flight.speed_m_s / flight.reference_length_m, 1.0)
+    E = A0[None] + 1j * omega[:, None, None] * A1[None] - omega[:, None, None] ** 2 * A2[None]
+    poles = g_method(M, K, q, TabulatedGAF(omega, E))
+    exact = exact_quadratic_poles(M, K, q, A0, A1, A2)
+    assert all(p.converged for p in poles) and len(poles) == 8
+    err = _errors_over_shift(poles, exact, modes.omega_rad_s)
+    assert err.max() < 1e-3, err
+    # the roots are damped by the flow and keep the plane of their structural mode
+    assert all(p.s.real < 0 for p in exact)
+    for p in poles:
+        assert np.argmax(np.abs(p.eigenvector)) == p.start_mode
+
+
+def test_pipeline_poles_match_exact(identified, modes, surface, flight, psi):
+    """Issue 2: identified GAF then g-method vs exact: error < 2 % of the shift."""
+    gaf, adapter = identified
+    M, K, (A0, A1, A2) = _exact(modes, surface, flight, psi, adapter)
+    poles, q = solve_case(
+        gaf,
+        list(modes.mode_id),
+        modes.modal_mass,
+        modes.omega_rad_s,
+        flight.density_kg_m3,
+        flight.speed_m_s,
+    )
+    exact = exact_quadratic_poles(M, K, q, A0, A1, A2)
+    err = _errors_over_shift(poles, exact, modes.omega_rad_s)
+    assert err.max() < 0.02, err
+    table = pole_table(poles, list(modes.mode_id), list(modes.plane), modes.omega_rad_s)
+    assert list(table["dominant_mode"]) == list(modes.mode_id)
+    assert np.allclose(
+        table["zeta"],
+        -table["s_real_rad_s"] / np.hypot(table["s_real_rad_s"], table["s_imag_rad_s"]),
+    )
+    assert table["frequency_over_f1"].iloc[0] == pytest.approx(
+        table["s_imag_rad_s"].iloc[0] / modes.omega_rad_s.min()
+    )
+    vec = eigenvector_table(poles, list(modes.mode_id))
+    mags = vec[[c for c in vec.columns if c.endswith("magnitude")]].to_numpy()
+    assert np.allclose(mags.max(axis=0), 1.0)
+
+
+def test_bad_gaf_is_refused():
+    w = np.linspace(0, 10, 11)
+    E = np.ones((11, 2, 2), complex)
+    E[3, 0, 0] = np.nan
+    with pytest.raises(ValueError, match="NaN"):
+        TabulatedGAF(w, E)
+    with pytest.raises(ValueError, match="increasing"):
+        TabulatedGAF(w[::-1], np.ones((11, 2, 2)))
+    with pytest.raises(ValueError, match="shape"):
+        TabulatedGAF(w, np.ones((11, 2, 3)))
+    with pytest.raises(ValueError, match="mass matrix"):
+        g_method(np.diag([1.0, -1.0]), np.eye(2), 1.0, TabulatedGAF(w, np.ones((11, 2, 2))))

@@ -1,0 +1,122 @@
+"""The surrogate against the closed form of slender-body theory, and the identified GAF
+against the surrogate's exact frequency response."""
+
+import numpy as np
+import pytest
+
+from cfd_adapters.contract import FlightCondition, PrescribedMotion, SteadySolution
+from cfd_adapters.surrogate import SurrogateAdapter
+from scripts.surface_mesh import body_radius, build_surface_mesh, parse_geometry
+
+
+def _analytic_body(vehicle, n=400001):
+    segs = parse_geometry(vehicle["geometry"])
+    x = np.linspace(0.0, segs[-1].x1, n)
+    r = body_radius(segs, x)
+    return x, np.pi * r**2, r
+
+
+def test_exact_response_matches_closed_form(vehicle, flight):
+    """Lateral fields (no axial part): E = A0 + A1 s + A2 s^2 of METHOD.md, integrated here
+    on the analytic geometry, independently of the mesh-based quadrature."""
+    mesh = build_surface_mesh(vehicle["geometry"], 0.1, 16, 20)
+    x_n = mesh.nodes_m[:, 0]
+    x0 = 12.0
+    f = np.zeros((2, mesh.n_nodes, 3))
+    f[0, :, 2] = 1.0  # translation in z
+    f[1, :, 2] = x_n - x0  # linear lateral field psi = x - x0 (sections translate only)
+    adapter = SurrogateAdapter(crossflow_cdc=0.0)
+    A0, A1, A2 = adapter.frequency_response_coefficients(mesh, flight, f)
+    x, S, _ = _analytic_body(vehicle)
+    V, L = flight.speed_m_s, x[-1]
+    vol = np.trapezoid(S, x)
+    psi = [np.ones_like(x), x - x0]
+    dpsi = [np.zeros_like(x), np.ones_like(x)]
+    S1 = np.gradient(S, x)
+    for n in range(2):
+        for m in range(2):
+            a2 = -(2 / V**2) * np.trapezoid(S * psi[n] * psi[m], x)
+            a1 = -(2 / V) * np.trapezoid(psi[n] * (2 * S * dpsi[m] + S1 * psi[m]), x)
+            # A0 = -2 int psi_n (S psi_m')' = -2 [psi_n S psi_m']_0^L + 2 int S psi_n' psi_m'
+            a0 = -2 * psi[n][-1] * S[-1] * dpsi[m][-1] + 2 * np.trapezoid(S * dpsi[n] * dpsi[m], x)
+            assert A2[n, m] == pytest.approx(a2, rel=2e-4)
+            assert A1[n, m] == pytest.approx(a1, rel=2e-4)
+            assert A0[n, m] == pytest.approx(a0, rel=2e-4, abs=1e-12)
+    # the open base: A1 of a translation is -(2/V) S_base, A2 is -2 volume / V^2
+    assert A1[0, 0] == pytest.approx(-2 * S[-1] / V, rel=2e-4)
+    assert A2[0, 0] == pytest.approx(-2 * vol / V**2, rel=2e-4)
+
+
+def test_crossflow_splits_planes_and_vanishes_at_zero_incidence(vehicle, flight):
+    mesh = build_surface_mesh(vehicle["geometry"], 0.2, 16, 10)
+    f = np.zeros((2, mesh.n_nodes, 3))
+    f[0, :, 2] = 1.0
+    f[1, :, 1] = 1.0
+    adapter = SurrogateAdapter()
+    _, A1, _ = adapter.frequency_response_coefficients(mesh, flight, f)
+    _, b1, _ = adapter.frequency_response_coefficients(
+        mesh, FlightCondition(**{**flight.as_dict(), "alpha_deg": 0.0}), f
+    )
+    x, _, r = _analytic_body(vehicle)
+    c = 4 * 0.65 * 0.35 * np.radians(1.0) / flight.speed_m_s * np.trapezoid(r, x)
+    assert A1[0, 0] - b1[0, 0] == pytest.approx(-c, rel=1e-3)  # pitch: full term
+    assert A1[1, 1] - b1[1, 1] == pytest.approx(-c / 2, rel=1e-3)  # yaw: half
+    assert b1[0, 0] == pytest.approx(b1[1, 1], rel=1e-12)  # planes equal at alpha = 0
+    assert abs(A1[0, 1]) < 1e-12 * abs(A1[0, 0])
+
+
+def test_surrogate_is_linear_and_starts_from_steady(surface, flight, psi):
+    adapter = SurrogateAdapter()
+    steady = adapter.steady(surface, flight)
+    t = 2.5e-4 * np.arange(200)
+    q = np.exp(-(((t - 0.025) / 0.005) ** 2))
+    one = adapter.unsteady(surface, flight, PrescribedMotion(psi[0][0], t, q), steady)
+    two = adapter.unsteady(surface, flight, PrescribedMotion(psi[0][0], t, 2 * q), steady)
+    d1, d2 = one.cp - steady.cp, two.cp - steady.cp
+    scale = np.abs(d1).max()
+    assert scale > 0
+    assert np.abs(d2 - 2 * d1).max() < 1e-8 * scale  # roundoff of Cp ~ 1 against dCp
+    assert np.abs(d1[0]).max() < 1e-6 * scale
+
+
+def test_steady_incidence_loads_windward_side(surface, flight):
+    adapter = SurrogateAdapter()
+    cp1 = adapter.steady(surface, flight).cp
+    cp0 = adapter.steady(surface, FlightCondition(**{**flight.as_dict(), "alpha_deg": 0.0})).cp
+    c = surface.panel_geometry().centroid_m
+    nose = (c[:, 0] > 1.0) & (c[:, 0] < 5.0)
+    # the flow comes from -z at positive alpha: pressure rises on the -z side of the nose
+    assert (cp1 - cp0)[nose & (c[:, 2] < -0.5)].min() > 0
+    assert (cp1 - cp0)[nose & (c[:, 2] > 0.5)].max() < 0
+
+
+def test_identified_gaf_matches_exact_response(identified, psi, surface, flight):
+    """Issue 2: max relative error < 1 % over 0 < k < 1.1 for every entry above the floor
+    (1e-6 of the largest entry; the cross-plane entries are zero in this theory)."""
+    gaf, adapter = identified
+    band = (gaf.k > 0) & (gaf.k <= 1.1)
+    E_id = gaf.E[band]
+    E_ex = adapter.frequency_response(surface, flight, psi[0], 1j * gaf.omega_rad_s[band])
+    size = np.abs(E_ex).max(axis=0)
+    floor = 1e-6 * size.max()
+    above = size > floor
+    assert above.sum() >= 32  # the two 4x4 plane blocks
+    rel = np.abs(E_id - E_ex).max(axis=0) / size
+    assert rel[above].max() < 0.01, rel
+    # below the floor the identified entries are as small as the exact ones
+    assert np.abs(E_id).max(axis=0)[~above].max() < 1e-6 * size.max()
+    assert gaf.pulse_floor.min() > 0.9 and gaf.decay.max() < 1e-8
+
+
+def test_bad_mesh_and_options_are_refused(surface, flight):
+    with pytest.raises(ValueError, match="crossflow_cdc"):
+        SurrogateAdapter(crossflow_cdc=-1.0)
+    adapter = SurrogateAdapter()
+    t = 1e-3 * np.arange(10)
+    with pytest.raises(ValueError, match="motion.field_m"):
+        adapter.unsteady(
+            surface,
+            flight,
+            PrescribedMotion(np.zeros((3, 3)), t, t),
+            SteadySolution(np.zeros(surface.n_panels)),
+        )
