@@ -1,11 +1,14 @@
 # Dynamic aeroelastic stability of a launch vehicle: structure -> CFD per mode -> GAF -> poles.
 # Stages live in workflow/rules/*.smk; scripts/ holds the step code; cfd_adapters/ the CFD.
+from pathlib import Path
+
 from snakemake.utils import min_version
 
 min_version("9.0")
 
 
-configfile: "config/config.yaml"
+# defaults beside this file; a --configfile given on the command line is merged over them
+configfile: Path(workflow.basedir) / "config/config.yaml"
 
 
 include: "workflow/rules/common.smk"

@@ -28,7 +28,7 @@ def test_exact_response_matches_closed_form(vehicle, flight):
     adapter = SurrogateAdapter(crossflow_cdc=0.0)
     A0, A1, A2 = adapter.frequency_response_coefficients(mesh, flight, f)
     x, S, _ = _analytic_body(vehicle)
-    V, L = flight.speed_m_s, x[-1]
+    V = flight.speed_m_s
     vol = np.trapezoid(S, x)
     psi = [np.ones_like(x), x - x0]
     dpsi = [np.zeros_like(x), np.ones_like(x)]

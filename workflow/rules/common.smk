@@ -72,3 +72,8 @@ def case_value(key):
 
 def cfd_resources(kind):
     return ADAPTER_CLASS.resources(kind, **ADAPTER_OPTIONS)
+
+
+def gaf_of_case(wildcards):
+    """The GAF of the CFD point a case belongs to."""
+    return f"results/aero/{CASE_ROWS[wildcards.case]['point']}/gaf.h5"

@@ -1,10 +1,6 @@
 # Flutter eigenanalysis per case (g-method on the GAF of the case's CFD point).
 
 
-def gaf_of_case(wildcards):
-    return f"results/aero/{CASE_ROWS[wildcards.case]['point']}/gaf.h5"
-
-
 rule stability:
     input:
         gaf=gaf_of_case,

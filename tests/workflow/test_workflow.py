@@ -1,0 +1,117 @@
+"""The workflow through its command line: dry-run, lint, and one end-to-end run on a small mesh."""
+
+import csv
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from scripts.h5io import read_h5, units_of
+
+ROOT = Path(__file__).resolve().parents[2]
+SMALL = {
+    "mesh": {"axial_spacing_m": 0.5, "n_circumferential": 16, "nose_cells": 6},
+    "selection": {"n_modes": 4},
+}
+
+
+def snakemake(*args, cwd=ROOT, check=True):
+    env = {**os.environ, "HDF5_USE_FILE_LOCKING": "FALSE"}
+    cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"), *args]
+    res = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, env=env, timeout=900)
+    if check and res.returncode != 0:
+        raise AssertionError(f"{' '.join(cmd)} failed:\n{res.stdout[-3000:]}\n{res.stderr[-3000:]}")
+    return res
+
+
+def test_default_campaign_dry_run(tmp_path):
+    res = snakemake("-n", "--directory", str(tmp_path), "--quiet", "rules")
+    out = res.stdout + res.stderr
+    for rule, count in [("cfd_unsteady", 8), ("project_forces", 8), ("identify_gaf", 1),
+                        ("stability", 1), ("fe_modes", 1), ("surface_mesh", 1)]:
+        assert any(line.split()[:2] == [rule, str(count)] for line in out.splitlines()), out
+
+
+def test_lint_is_clean():
+    res = snakemake("--lint", check=False)
+    assert res.returncode == 0, res.stdout + res.stderr
+
+
+def test_slurm_profile_dry_run(tmp_path):
+    res = snakemake("-n", "--directory", str(tmp_path), "--workflow-profile",
+                    str(ROOT / "profiles/slurm"), check=False)
+    out = res.stdout + res.stderr
+    if "No module named 'snakemake_executor_plugin_slurm'" in out or "slurm" in out and \
+            "not installed" in out:
+        pytest.skip("SLURM executor plugin not installed")
+    assert res.returncode == 0, out
+
+
+def test_bad_config_is_one_line_error(tmp_path):
+    cfg = tmp_path / "bad.yaml"
+    cfg.write_text(yaml.safe_dump({"motion": {"kappa": 1.5}}))
+    res = snakemake("-n", "--directory", str(tmp_path), "--configfile", str(cfg), check=False)
+    assert res.returncode != 0
+    assert "config.motion.kappa = 1.5" in res.stdout + res.stderr
+
+
+@pytest.fixture(scope="module")
+def small_run(tmp_path_factory):
+    d = tmp_path_factory.mktemp("campaign")
+    cfg = d / "small.yaml"
+    cfg.write_text(yaml.safe_dump(SMALL))
+    snakemake("--directory", str(d), "--configfile", str(cfg), "--cores", "2")
+    return d
+
+
+def test_end_to_end_small_mesh(small_run):
+    d = small_run
+    res = d / "results"
+    point = "M0.855_a1_V287.03"
+    data, attrs = read_h5(res / "aero" / point / "gaf.h5")
+    assert attrs["step"] == "identify_gaf" and attrs["adapter"] == "surrogate"
+    assert attrs["schema_version"] == "1"
+    u = units_of(res / "aero" / point / "gaf.h5")
+    assert u["omega_rad_s"] == "rad/s" and u["E"].startswith("m^3") and u["k"].startswith("1")
+    E = data["E"]
+    assert E.shape == (data["omega_rad_s"].size, 4, 4) and np.iscomplexobj(E)
+    assert np.allclose(data["k"], data["omega_rad_s"] * 2.526 / 287.03)
+    assert data["k"].max() >= 1.1
+    ids = list(data["mode_id"])
+    assert ids == ["m07_pitch", "m08_yaw", "m10_pitch", "m11_yaw"]
+    # the planes do not couple in this theory: the cross-plane block is roundoff (Cp ~ 1 - dCp)
+    pitch = [i for i, m in enumerate(ids) if m.endswith("pitch")]
+    yaw = [i for i, m in enumerate(ids) if m.endswith("yaw")]
+    assert np.abs(E[:, pitch][:, :, yaw]).max() < 1e-7 * np.abs(E).max()
+    cp, a = read_h5(res / "cfd" / point / "mode_m07_pitch" / "cp.h5")
+    assert a["step"] == "cfd_unsteady" and units_of(res / "cfd" / point / "mode_m07_pitch" /
+                                                      "cp.h5")["time_s"] == "s"
+    assert cp["cp"].shape == (cp["time_s"].size, cp["cp"].shape[1])
+    f, _ = read_h5(res / "aero" / point / "mode_m07_pitch" / "forces.h5")
+    assert f["force_per_dynamic_pressure"].shape == (f["time_s"].size, 4)
+    m, _ = read_h5(res / "structure" / "modes.h5")
+    assert units_of(res / "structure" / "modes.h5")["modal_mass"] == "kg m^2"
+    assert np.allclose(m["modal_mass"], 1.0)
+    with open(res / "stability" / "reference" / "poles.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == 4
+    for r in rows:
+        s = complex(float(r["s_real_rad_s"]), float(r["s_imag_rad_s"]))
+        assert float(r["zeta"]) == pytest.approx(-s.real / abs(s), rel=1e-6)
+        assert float(r["real_imag_ratio"]) == pytest.approx(s.real / s.imag, rel=1e-6)
+        assert float(r["frequency_hz"]) == pytest.approx(s.imag / (2 * np.pi), rel=1e-6)
+        assert r["dominant_mode"] in ids
+    assert (res / "stability" / "reference" / "poles.png").stat().st_size > 10_000
+    assert (res / "mesh" / "modes_on_surface.vtu").exists()
+    # nothing partial is left behind
+    assert not list(res.rglob(".*partial*"))
+
+
+def test_rerun_is_a_no_op(small_run):
+    cfg = small_run / "small.yaml"
+    res = snakemake("-n", "--directory", str(small_run), "--configfile", str(cfg))
+    assert "Nothing to be done" in res.stdout + res.stderr
