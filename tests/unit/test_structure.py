@@ -296,7 +296,8 @@ def test_step_mains(tmp_path, vega_structure):
     from scripts import select_modes as select_step
 
     selection = {"n_modes": 8, "strain_energy_threshold": 0.2, "max_frequency_hz": None}
-    params = SimpleNamespace(structure=vega_structure, selection=selection)
+    expected = selected_mode_ids(vega_structure, selection)
+    params = SimpleNamespace(structure=vega_structure, selection=selection, expected=expected)
     fe_path = tmp_path / "structure" / "fe_modes.h5"
     fe_modes.main(
         SimpleNamespace(
@@ -314,5 +315,15 @@ def test_step_mains(tmp_path, vega_structure):
         )
     )
     modes = Modes.from_h5(m_path)
-    assert list(modes.mode_id) == selected_mode_ids(vega_structure, selection)
+    assert list(modes.mode_id) == expected
     assert "selected" in (tmp_path / "sel.log").read_text()
+    # a stale fe_modes.h5 (ids other than the parse-time ones) stops the step
+    stale = SimpleNamespace(structure=vega_structure, selection=selection, expected=["m99_yaw"])
+    with pytest.raises(RuntimeError, match="stale"):
+        select_step.main(
+            SimpleNamespace(
+                params=stale, input=[str(fe_path)], output=[str(tmp_path / "x.h5")],
+                log=[str(tmp_path / "sel2.log")],
+            )
+        )
+    assert not (tmp_path / "x.h5").exists()
