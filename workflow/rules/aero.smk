@@ -9,10 +9,10 @@ rule subtract_steady:
         "results/aero/{point}/mode_{mode}/dcp.h5",
     log:
         "results/logs/aero/{point}/mode_{mode}_dcp.log",
-    params:
-        code=CODE_VERSION,
     conda:
         "../envs/lvae.yaml"
+    params:
+        code=CODE_VERSION,
     script:
         "../../scripts/subtract_steady.py"
 
@@ -26,10 +26,10 @@ rule project_forces:
         "results/aero/{point}/mode_{mode}/forces.h5",
     log:
         "results/logs/aero/{point}/mode_{mode}_forces.log",
-    params:
-        code=CODE_VERSION,
     conda:
         "../envs/lvae.yaml"
+    params:
+        code=CODE_VERSION,
     script:
         "../../scripts/project_forces.py"
 
@@ -41,13 +41,13 @@ rule identify_gaf:
         "results/aero/{point}/gaf.h5",
     log:
         "results/logs/aero/{point}/gaf.log",
+    conda:
+        "../envs/lvae.yaml"
     params:
         gaf=config["gaf"],
         reference_length_m=config["reference_length_m"],
         speed_m_s=lambda wildcards: POINTS[wildcards.point]["speed_m_s"],
         code=CODE_VERSION,
-    conda:
-        "../envs/lvae.yaml"
     script:
         "../../scripts/identify_gaf.py"
 

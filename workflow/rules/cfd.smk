@@ -8,18 +8,18 @@ rule cfd_steady:
         "results/cfd/{point}/steady.h5",
     log:
         "results/logs/cfd/{point}/steady.log",
-    params:
-        flight=flight_of_point,
-        adapter=ADAPTER,
-        adapter_options=ADAPTER_OPTIONS,
-        code=CODE_VERSION,
+    conda:
+        "../envs/lvae.yaml"
     threads: cfd_resources("steady")["threads"]
     resources:
         mem_mb=cfd_resources("steady")["mem_mb"],
         runtime=cfd_resources("steady")["runtime_min"],
         tasks=cfd_resources("steady")["mpi_tasks"],
-    conda:
-        "../envs/lvae.yaml"
+    params:
+        flight=flight_of_point,
+        adapter=ADAPTER,
+        adapter_options=ADAPTER_OPTIONS,
+        code=CODE_VERSION,
     script:
         "../../scripts/cfd_steady.py"
 
@@ -33,6 +33,13 @@ rule cfd_unsteady:
         "results/cfd/{point}/mode_{mode}/cp.h5",
     log:
         "results/logs/cfd/{point}/mode_{mode}.log",
+    conda:
+        "../envs/lvae.yaml"
+    threads: cfd_resources("unsteady")["threads"]
+    resources:
+        mem_mb=cfd_resources("unsteady")["mem_mb"],
+        runtime=cfd_resources("unsteady")["runtime_min"],
+        tasks=cfd_resources("unsteady")["mpi_tasks"],
     params:
         flight=flight_of_point,
         mode_id=lambda wildcards: wildcards.mode,
@@ -40,13 +47,6 @@ rule cfd_unsteady:
         adapter=ADAPTER,
         adapter_options=ADAPTER_OPTIONS,
         code=CODE_VERSION,
-    threads: cfd_resources("unsteady")["threads"]
-    resources:
-        mem_mb=cfd_resources("unsteady")["mem_mb"],
-        runtime=cfd_resources("unsteady")["runtime_min"],
-        tasks=cfd_resources("unsteady")["mpi_tasks"],
-    conda:
-        "../envs/lvae.yaml"
     script:
         "../../scripts/cfd_unsteady.py"
 

@@ -19,7 +19,11 @@ _validate(config, Path(workflow.basedir) / "workflow/schemas/config.schema.yaml"
 VEHICLE = yaml.safe_load(_workflow_file(config["vehicle"]).read_text())
 CASES = pd.read_csv(_workflow_file(config["cases"]), sep="\t", comment="#")
 for _i, _row in enumerate(CASES.to_dict("records")):
-    _validate(_row, Path(workflow.basedir) / "workflow/schemas/cases.schema.yaml", f"cases[{_i}]")
+    _validate(
+        _row,
+        Path(workflow.basedir) / "workflow/schemas/cases.schema.yaml",
+        f"cases[{_i}]",
+    )
 if CASES["case"].duplicated().any():
     raise ValueError(
         f"cases: duplicate case names {sorted(set(CASES['case'][CASES['case'].duplicated()]))}; "

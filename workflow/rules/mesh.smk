@@ -6,12 +6,12 @@ rule surface_mesh:
         "results/mesh/surface.vtu",
     log:
         "results/logs/mesh/surface_mesh.log",
+    conda:
+        "../envs/lvae.yaml"
     params:
         geometry=VEHICLE["geometry"],
         mesh=config["mesh"],
         code=CODE_VERSION,
-    conda:
-        "../envs/lvae.yaml"
     script:
         "../../scripts/surface_mesh.py"
 
@@ -25,9 +25,9 @@ rule modes_on_surface:
         vtu="results/mesh/modes_on_surface.vtu",
     log:
         "results/logs/mesh/modes_on_surface.log",
-    params:
-        code=CODE_VERSION,
     conda:
         "../envs/lvae.yaml"
+    params:
+        code=CODE_VERSION,
     script:
         "../../scripts/modes_on_surface.py"

@@ -16,14 +16,14 @@ rule stability:
         h5="results/stability/{case}/poles.h5",
     log:
         "results/logs/stability/{case}.log",
+    conda:
+        "../envs/lvae.yaml"
     params:
         case=lambda wildcards: wildcards.case,
         density_kg_m3=case_value("density_kg_m3"),
         speed_m_s=case_value("speed_m_s"),
         flutter=config["flutter"],
         code=CODE_VERSION,
-    conda:
-        "../envs/lvae.yaml"
     script:
         "../../scripts/stability.py"
 

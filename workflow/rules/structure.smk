@@ -6,11 +6,11 @@ rule fe_modes:
         "results/structure/fe_modes.h5",
     log:
         "results/logs/structure/fe_modes.log",
+    conda:
+        "../envs/lvae.yaml"
     params:
         structure=VEHICLE["structure"],
         code=CODE_VERSION,
-    conda:
-        "../envs/lvae.yaml"
     script:
         "../../scripts/fe_modes.py"
 
@@ -22,11 +22,11 @@ rule select_modes:
         "results/structure/modes.h5",
     log:
         "results/logs/structure/select_modes.log",
+    conda:
+        "../envs/lvae.yaml"
     params:
         selection=config["selection"],
         expected=MODE_IDS,
         code=CODE_VERSION,
-    conda:
-        "../envs/lvae.yaml"
     script:
         "../../scripts/select_modes.py"
