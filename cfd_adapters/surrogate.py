@@ -242,7 +242,7 @@ class SurrogateAdapter(CFDAdapter):
                 f"{surface.n_nodes} nodes: give one 3-D displacement per surface node"
             )
         # The theory is linear, so the band displacement at step n is a(x) q_n exactly; the
-        # per-step pressure is then an outer product (no loop over time steps).
+        # whole pressure history is one (n_steps x 3) @ (3 x n_panels) product.
         p0, p1, p2 = self.pressure_operators(surface, flight, motion.field_m)
         q = np.asarray(motion.q, dtype=float)
         dt = motion.dt_s
@@ -251,7 +251,8 @@ class SurrogateAdapter(CFDAdapter):
         qdd[1:-1] = (q[2:] - 2.0 * q[1:-1] + q[:-2]) / dt**2
         qdd[0] = (2 * q[0] - 5 * q[1] + 4 * q[2] - q[3]) / dt**2
         qdd[-1] = (2 * q[-1] - 5 * q[-2] + 4 * q[-3] - q[-4]) / dt**2
-        cp = steady.cp[None, :] + np.outer(q, p0) + np.outer(qd, p1) + np.outer(qdd, p2)
+        cp = np.stack([q, qd, qdd], axis=1) @ np.stack([p0, p1, p2])
+        cp += steady.cp[None, :]
         return UnsteadySolution(time_s=np.asarray(motion.time_s), cp=cp, converged=True)
 
     # ----------------------------------------------------------- verification

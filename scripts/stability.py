@@ -106,45 +106,69 @@ def plot_poles(path, table: pd.DataFrame, omega_rad_s, planes, title: str) -> No
     import matplotlib.pyplot as plt
 
     w1 = float(np.min(omega_rad_s))
-    fig, ax = plt.subplots(figsize=(6.4, 5.6), constrained_layout=True)
-    colors = {"pitch": "tab:blue", "yaw": "tab:orange"}
+    fig, ax = plt.subplots(figsize=(6.4, 6.0), constrained_layout=True)
     ax.scatter(
         np.zeros(len(omega_rad_s)),
         np.asarray(omega_rad_s) / w1,
         marker="x",
         c="k",
-        s=50,
-        label="structural (in vacuo)",
+        s=55,
+        label="structural poles (in vacuo)",
         zorder=3,
     )
-    for plane, c in colors.items():
+    style = {
+        "pitch": dict(
+            marker="o",
+            edgecolors="tab:blue",
+            facecolors="tab:blue",
+            s=30,
+            label="aeroelastic, pitch plane (x-z, wind plane)",
+            ha="right",
+            dx=-6,
+        ),
+        "yaw": dict(
+            marker="s",
+            edgecolors="tab:orange",
+            facecolors="none",
+            s=60,
+            label="aeroelastic, yaw plane (x-y)",
+            ha="left",
+            dx=6,
+        ),
+    }
+    for plane, st in style.items():
         t = table[table["plane"] == plane]
         ax.scatter(
             t["real_over_omega1"],
             t["frequency_over_f1"],
-            marker="o",
-            facecolors="none",
-            edgecolors=c,
-            s=60,
-            label=f"aeroelastic, {plane} plane",
+            marker=st["marker"],
+            edgecolors=st["edgecolors"],
+            facecolors=st["facecolors"],
+            s=st["s"],
+            label=st["label"],
             zorder=4,
         )
-    for _, r in table.iterrows():
-        ax.annotate(
-            r["dominant_mode"],
-            (r["real_over_omega1"], r["frequency_over_f1"]),
-            textcoords="offset points",
-            xytext=(6, 3 if r["plane"] == "pitch" else -9),
-            fontsize=7,
-        )
-    ax.axvline(0.0, color="0.6", lw=0.8)
-    xmin = min(table["real_over_omega1"].min() * 1.3, -0.01)
-    ax.set_xlim(xmin, -0.25 * xmin)
-    ax.set_xlabel(r"Re$(s)/\omega_1$  [-]   ($\omega_1$ = first natural frequency)")
+        for _, r in t.iterrows():
+            ax.annotate(
+                r["dominant_mode"],
+                (r["real_over_omega1"], r["frequency_over_f1"]),
+                textcoords="offset points",
+                xytext=(st["dx"], 0),
+                ha=st["ha"],
+                va="center",
+                fontsize=7,
+                color=st["edgecolors"],
+            )
+    ax.axvline(0.0, color="0.5", lw=0.8)
+    xmin = min(table["real_over_omega1"].min() * 1.6, -1e-4)
+    ax.set_xlim(xmin, -0.35 * xmin)
+    ax.set_xlabel(r"Re$(s)/\omega_1$  [-]   ($\omega_1$: first natural circular frequency)")
     ax.set_ylabel(r"Im$(s)/\omega_1$  [-]")
     ax.set_title(title, fontsize=9)
     ax.grid(True, lw=0.4, alpha=0.5)
-    ax.legend(fontsize=8, loc="upper left")
+    top = float(np.max(np.asarray(omega_rad_s)) / w1)
+    ax.set_ylim(-0.05 * top, 1.08 * top)
+    ax.legend(fontsize=8, loc="lower left", framealpha=0.95)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=150, format="png")
     plt.close(fig)

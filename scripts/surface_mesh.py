@@ -150,7 +150,7 @@ def build_surface_mesh(
 
 
 def write_surface_vtu(mesh: SurfaceMesh, path) -> None:
-    """Write the surface as .vtu with per-panel area and outward normal (atomic)."""
+    """Write the surface as .vtu with per-panel area, outward normal and centroid (atomic)."""
     import meshio
 
     from scripts.h5io import atomic_path
@@ -162,7 +162,11 @@ def write_surface_vtu(mesh: SurfaceMesh, path) -> None:
     out = meshio.Mesh(
         mesh.nodes_m,
         cells,
-        cell_data={"area_m2": split(geom.area_m2), "normal": split(geom.normal)},
+        cell_data={
+            "area_m2": split(geom.area_m2),
+            "normal": split(geom.normal),
+            "centroid_m": split(geom.centroid_m),
+        },
     )
     with atomic_path(path) as tmp:
         out.write(tmp)
