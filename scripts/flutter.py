@@ -100,8 +100,11 @@ def g_method(
     gaf: TabulatedGAF,
     tol: float = 1e-10,
     max_iter: int = 60,
+    C: np.ndarray | None = None,
 ) -> list[Pole]:
     """Iterative g-method, one root per structural mode, started at s = i omega_j.
+
+    ``C`` is an optional structural (viscous) damping matrix: F(s) = s^2 M + s C + K - q_D E(s).
 
     The root followed is the eigenvalue sigma closest to the previous one, with the eigenvector
     correlation (MAC) to the previous eigenvector deciding between near-degenerate roots (the
@@ -109,6 +112,7 @@ def g_method(
     """
     M = np.asarray(M, dtype=float)
     K = np.asarray(K, dtype=float)
+    C = np.zeros_like(M) if C is None else np.asarray(C, dtype=float)
     if np.any(np.linalg.eigvalsh(M) <= 0):
         raise ValueError("mass matrix is not positive definite: check the modal masses")
     omega_s, vec_s = structural_modes(M, K)
@@ -125,7 +129,9 @@ def g_method(
             E = gaf(omega)
             dE = -1j * gaf.d_domega(omega)
             sig, vec = quadratic_eigen(
-                M.astype(complex), 2j * omega * M - q_dyn_pa * dE, K - omega**2 * M - q_dyn_pa * E
+                M.astype(complex),
+                2j * omega * M + C - q_dyn_pa * dE,
+                K - omega**2 * M + 1j * omega * C - q_dyn_pa * E,
             )
             ok = np.isfinite(sig)
             score = np.full(sig.shape, np.inf)

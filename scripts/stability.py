@@ -13,55 +13,19 @@ import numpy as np
 import pandas as pd
 
 from scripts.artefacts import GAF
-from scripts.flutter import Pole, TabulatedGAF, g_method
+from scripts.case_system import Variant, case_system, solve_system
+from scripts.flutter import Pole
 from scripts.h5io import atomic_path, write_h5
 
 log = logging.getLogger(__name__)
 
 
-def modal_matrices(modal_mass: np.ndarray, omega_rad_s: np.ndarray):
-    """Diagonal modal mass and stiffness, K = diag(omega^2 m)."""
-    m = np.asarray(modal_mass, dtype=float)
-    return np.diag(m), np.diag(np.asarray(omega_rad_s, dtype=float) ** 2 * m)
-
-
-def solve_case(
-    gaf: GAF,
-    mode_ids,
-    modal_mass,
-    omega_rad_s,
-    density_kg_m3: float,
-    speed_m_s: float,
-    tol: float = 1e-10,
-) -> tuple[list[Pole], float]:
-    """Poles of one case; the GAF must have been identified at this speed."""
-    if list(gaf.mode_ids) != list(mode_ids):
-        raise ValueError(
-            f"GAF modes {list(gaf.mode_ids)} differ from the structural modes {list(mode_ids)}; "
-            "rerun the GAF for this mode set"
-        )
-    if not math.isclose(gaf.speed_m_s, speed_m_s, rel_tol=1e-9):
-        raise ValueError(
-            f"case speed {speed_m_s} m/s differs from the GAF's {gaf.speed_m_s} m/s; give the "
-            "case its own CFD point"
-        )
-    if not (math.isfinite(density_kg_m3) and density_kg_m3 > 0):
-        raise ValueError(f"density_kg_m3 = {density_kg_m3!r}: must be > 0")
-    q_dyn = 0.5 * density_kg_m3 * speed_m_s**2
-    M, K = modal_matrices(modal_mass, omega_rad_s)
-    poles = g_method(M, K, q_dyn, TabulatedGAF(gaf.omega_rad_s, gaf.E), tol=tol)
-    bad = [mode_ids[p.start_mode] for p in poles if not p.converged]
-    if bad:
-        raise RuntimeError(
-            f"g-method did not converge for the roots of modes {bad} (the root left the tabulated "
-            f"band 0..{gaf.omega_rad_s[-1]:.1f} rad/s?); raise gaf.k_max"
-        )
-    return poles, q_dyn
-
-
-def pole_table(poles: list[Pole], mode_ids, planes, omega_rad_s) -> pd.DataFrame:
-    """One row per aeroelastic pole, nondimensional by the first natural frequency."""
-    w1 = float(np.min(omega_rad_s))
+def pole_table(
+    poles: list[Pole], mode_ids, planes, omega_rad_s, omega_ref_rad_s: float | None = None
+) -> pd.DataFrame:
+    """One row per aeroelastic pole, nondimensional by the first natural frequency (of the
+    reference structure when ``omega_ref_rad_s`` is given, so variants compare)."""
+    w1 = float(np.min(omega_rad_s)) if omega_ref_rad_s is None else float(omega_ref_rad_s)
     rows = []
     for i, p in enumerate(poles):
         dom = int(np.argmax(np.abs(p.eigenvector)))
@@ -97,7 +61,9 @@ def eigenvector_table(poles: list[Pole], mode_ids) -> pd.DataFrame:
     return df
 
 
-def plot_poles(path, table: pd.DataFrame, omega_rad_s, planes, title: str) -> None:
+def plot_poles(
+    path, table: pd.DataFrame, omega_rad_s, planes, title: str, omega_ref_rad_s=None
+) -> None:
     """Pole map in the form of the paper's Fig. 14: structural and aeroelastic poles,
     nondimensional by the first natural frequency, labelled by their dominant mode."""
     import matplotlib
@@ -105,7 +71,7 @@ def plot_poles(path, table: pd.DataFrame, omega_rad_s, planes, title: str) -> No
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    w1 = float(np.min(omega_rad_s))
+    w1 = float(np.min(omega_rad_s)) if omega_ref_rad_s is None else float(omega_ref_rad_s)
     fig, ax = plt.subplots(figsize=(6.4, 6.0), constrained_layout=True)
     ax.scatter(
         np.zeros(len(omega_rad_s)),
@@ -182,45 +148,47 @@ def main(snakemake) -> None:
     p = snakemake.params
     gaf = GAF.from_h5(snakemake.input.gaf)
     modes = FEModes.from_h5(snakemake.input.modes)
-    ids, planes = list(modes.mode_id), list(modes.plane)
-    poles, q_dyn = solve_case(
-        gaf,
-        ids,
-        modes.modal_mass,
-        modes.omega_rad_s,
-        p.density_kg_m3,
-        p.speed_m_s,
-        p.flutter["tolerance"],
+    variant = Variant.from_params(p.variant)
+    sys_ = case_system(
+        gaf, list(modes.mode_id), list(modes.plane), modes.modal_mass, modes.omega_rad_s, variant
     )
-    table = pole_table(poles, ids, planes, modes.omega_rad_s)
-    log.info("case %s, q_D = %.1f Pa:\n%s", p.case, q_dyn, table.to_string(index=False))
-    vec = eigenvector_table(poles, ids)
+    poles = solve_system(sys_, p.flutter["tolerance"])
+    w_ref = float(np.min(modes.omega_rad_s))
+    table = pole_table(poles, sys_.mode_ids, sys_.planes, sys_.omega_rad_s, w_ref)
+    log.info("case %s, q_D = %.1f Pa:\n%s", p.case, sys_.q_dyn_pa, table.to_string(index=False))
+    vec = eigenvector_table(poles, sys_.mode_ids)
     out = snakemake.output
     with atomic_path(out.eigenvectors) as tmp:
         vec.to_csv(tmp, index=False, float_format="%.6g")
     write_h5(
         out.h5,
         {
-            "mode_id": (np.asarray(ids), "1"),
+            "mode_id": (np.asarray(sys_.mode_ids), "1"),
+            "plane": (np.asarray(sys_.planes), "1"),
             "s_rad_s": (np.array([q.s for q in poles]), "rad/s"),
             "eigenvectors": (np.stack([q.eigenvector for q in poles], axis=1), "1 (max = 1)"),
-            "structural_omega_rad_s": (modes.omega_rad_s, "rad/s"),
+            "structural_omega_rad_s": (sys_.omega_rad_s, "rad/s"),
+            "reference_omega1_rad_s": (w_ref, "rad/s"),
         },
         step="stability",
-        params={
-            "case": p.case,
-            "density_kg_m3": p.density_kg_m3,
-            "speed_m_s": p.speed_m_s,
-            "flutter": p.flutter,
-        },
+        params={"case": p.case, "variant": p.variant, "flutter": p.flutter},
         adapter=gaf.adapter,
-        attrs={"q_dyn_pa": q_dyn, "method": "g-method (iterative)"},
+        attrs={"q_dyn_pa": sys_.q_dyn_pa, "method": "g-method (iterative)"},
     )
+    extra = []
+    if variant.frequency_scale != 1.0:
+        extra.append(f"f_n x {variant.frequency_scale:g}")
+    if variant.modes != "all":
+        extra.append(f"modes: {variant.modes}")
+    if variant.structural_damping_ratio:
+        extra.append(f"zeta_s = {variant.structural_damping_ratio:g}")
     title = (
         f"{p.case}: M = {gaf.flight['mach']:g}, alpha = {gaf.flight['alpha_deg']:g} deg, "
-        f"V = {p.speed_m_s:g} m/s, rho = {p.density_kg_m3:g} kg/m3 (g-method)"
+        f"V = {variant.speed_m_s:g} m/s, rho = {variant.density_kg_m3:g} kg/m3"
+        + (f" ({', '.join(extra)})" if extra else "")
+        + " (g-method)"
     )
-    plot_poles(out.png, table, modes.omega_rad_s, planes, title)
+    plot_poles(out.png, table, sys_.omega_rad_s, sys_.planes, title, w_ref)
     with atomic_path(out.poles) as tmp:
         table.to_csv(tmp, index=False, float_format="%.8g")
 

@@ -3,8 +3,9 @@
 import numpy as np
 import pytest
 
+from scripts.case_system import modal_matrices, solve_case
 from scripts.flutter import TabulatedGAF, exact_quadratic_poles, g_method, quadratic_eigen
-from scripts.stability import eigenvector_table, modal_matrices, pole_table, solve_case
+from scripts.stability import eigenvector_table, pole_table
 
 
 def _exact(modes, surface, flight, psi, adapter):

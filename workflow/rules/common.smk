@@ -17,13 +17,17 @@ def _workflow_file(path):
 
 _validate(config, Path(workflow.basedir) / "workflow/schemas/config.schema.yaml")
 VEHICLE = yaml.safe_load(_workflow_file(config["vehicle"]).read_text())
-CASES = pd.read_csv(_workflow_file(config["cases"]), sep="\t", comment="#")
+CASES = pd.read_csv(
+    _workflow_file(config["cases"]), sep="\t", comment="#", dtype={"modes": str}
+)
+_rows = []
 for _i, _row in enumerate(CASES.to_dict("records")):
-    _validate(
-        _row,
-        Path(workflow.basedir) / "workflow/schemas/cases.schema.yaml",
-        f"cases[{_i}]",
-    )
+    # empty cells are absent values: the schema fills their defaults
+    _row = {k: v for k, v in _row.items() if not (isinstance(v, float) and v != v)}
+    _validate(_row, Path(workflow.basedir) / "workflow/schemas/cases.schema.yaml", f"cases[{_i}]")
+    _row.setdefault("gaf_speed_m_s", _row["speed_m_s"])
+    _rows.append(_row)
+CASES = pd.DataFrame(_rows)
 if CASES["case"].duplicated().any():
     raise ValueError(
         f"cases: duplicate case names {sorted(set(CASES['case'][CASES['case'].duplicated()]))}; "
@@ -39,8 +43,8 @@ CODE_VERSION = f"scripts {SCRIPTS_VERSION}, {ADAPTER} {ADAPTER_CLASS.version}"
 
 
 def point_name(row):
-    """CFD point folder: only what changes the flow (Mach, incidence, speed)."""
-    return f"M{row['mach']:g}_a{row['alpha_deg']:g}_V{row['speed_m_s']:g}"
+    """CFD point folder: only what changes the flow (Mach, incidence, speed of the CFD)."""
+    return f"M{row['mach']:g}_a{row['alpha_deg']:g}_V{row['gaf_speed_m_s']:g}"
 
 
 CASES["point"] = [point_name(r) for r in CASES.to_dict("records")]
@@ -48,7 +52,7 @@ POINTS = {
     p: {
         "mach": float(g["mach"].iloc[0]),
         "alpha_deg": float(g["alpha_deg"].iloc[0]),
-        "speed_m_s": float(g["speed_m_s"].iloc[0]),
+        "speed_m_s": float(g["gaf_speed_m_s"].iloc[0]),
     }
     for p, g in CASES.groupby("point", sort=False)
 }
@@ -70,8 +74,17 @@ def flight_of_point(wildcards):
     }
 
 
-def case_value(key):
-    return lambda wildcards: float(CASE_ROWS[wildcards.case][key])
+def case_variant(wildcards):
+    """What the stability stage of a case depends on besides the GAF (plain, picklable)."""
+    r = CASE_ROWS[wildcards.case]
+    return {
+        "density_kg_m3": float(r["density_kg_m3"]),
+        "speed_m_s": float(r["speed_m_s"]),
+        "frequency_scale": float(r["frequency_scale"]),
+        "modes": str(r["modes"]),
+        "structural_damping_ratio": float(r["structural_damping_ratio"]),
+        "rescale_speed": bool(float(r["gaf_speed_m_s"]) != float(r["speed_m_s"])),
+    }
 
 
 def cfd_resources(kind):

@@ -20,8 +20,7 @@ rule stability:
         "../envs/lvae.yaml"
     params:
         case=lambda wildcards: wildcards.case,
-        density_kg_m3=case_value("density_kg_m3"),
-        speed_m_s=case_value("speed_m_s"),
+        variant=case_variant,
         flutter=config["flutter"],
         code=CODE_VERSION,
     script:
