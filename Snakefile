@@ -17,9 +17,11 @@ include: "workflow/rules/mesh.smk"
 include: "workflow/rules/cfd.smk"
 include: "workflow/rules/aero.smk"
 include: "workflow/rules/stability.smk"
+include: "workflow/rules/sensitivity.smk"
 
 
 rule all:
     default_target: True
     input:
         rules.all_flutter.input,
+        rules.all_sensitivity.input,

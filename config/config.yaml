@@ -41,3 +41,24 @@ gaf:
 flutter:
   method: g
   tolerance: 1.0e-10
+  sweep_points: 800
+  rfa:
+    family: roger
+    lags: []
+    n_lags: 2
+    fix_A0: true
+    aaa_rtol: 1.0e-8
+  margin:
+    through: density
+    q_ratio_max: 3.0
+    n_points: 31
+  # an external GAF to analyse alone (docs/external_gaf.md): snakemake external_stability
+  external_gaf: null
+sensitivity:
+  reference_case: reference
+  # uncertainty of the stability scenario: normal density and natural frequencies (independent)
+  uncertainty:
+    samples: 500
+    seed: 2026
+    density_rel_std: 0.05
+    frequency_rel_std: 0.025

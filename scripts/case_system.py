@@ -157,8 +157,11 @@ def case_system(gaf: GAF, mode_ids, planes, modal_mass, omega_rad_s, variant: Va
 
 
 def solve_system(sys_: CaseSystem, tol: float = 1e-10) -> list[Pole]:
-    """g-method poles of a case system; fails loudly when a root does not converge."""
+    """g-method poles of a case system, one per mode in mode order; fails loudly when a root
+    does not converge."""
     poles = g_method(sys_.M, sys_.K, sys_.q_dyn_pa, sys_.tabulated, tol=tol, C=sys_.C)
+    # one root per structural mode, in the order of the modes (whatever the frequency order)
+    poles = sorted(poles, key=lambda p: p.start_mode)
     bad = [sys_.mode_ids[p.start_mode] for p in poles if not p.converged]
     if bad:
         raise RuntimeError(

@@ -1,10 +1,6 @@
 """The workflow through its command line: dry-run, lint, and one end-to-end run on a small mesh."""
 
 import csv
-import os
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,20 +8,7 @@ import yaml
 
 from scripts.h5io import read_h5, units_of
 
-ROOT = Path(__file__).resolve().parents[2]
-SMALL = {
-    "mesh": {"axial_spacing_m": 0.5, "n_circumferential": 16, "nose_cells": 6},
-    "selection": {"n_modes": 4},
-}
-
-
-def snakemake(*args, cwd=ROOT, check=True):
-    env = {**os.environ, "HDF5_USE_FILE_LOCKING": "FALSE"}
-    cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"), *args]
-    res = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, env=env, timeout=900)
-    if check and res.returncode != 0:
-        raise AssertionError(f"{' '.join(cmd)} failed:\n{res.stdout[-3000:]}\n{res.stderr[-3000:]}")
-    return res
+from workflow_helpers import ROOT, snakemake
 
 
 def test_default_campaign_dry_run(tmp_path):
@@ -57,15 +40,6 @@ def test_bad_config_is_one_line_error(tmp_path):
     res = snakemake("-n", "--directory", str(tmp_path), "--configfile", str(cfg), check=False)
     assert res.returncode != 0
     assert "config.motion.kappa = 1.5" in res.stdout + res.stderr
-
-
-@pytest.fixture(scope="module")
-def small_run(tmp_path_factory):
-    d = tmp_path_factory.mktemp("campaign")
-    cfg = d / "small.yaml"
-    cfg.write_text(yaml.safe_dump(SMALL))
-    snakemake("--directory", str(d), "--configfile", str(cfg), "--cores", "2")
-    return d
 
 
 def test_end_to_end_small_mesh(small_run):

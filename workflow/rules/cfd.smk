@@ -19,7 +19,7 @@ rule cfd_steady:
         flight=flight_of_point,
         adapter=ADAPTER,
         adapter_options=ADAPTER_OPTIONS,
-        code=CODE_VERSION,
+        code=CODE["cfd"],
     script:
         "../../scripts/cfd_steady.py"
 
@@ -46,7 +46,7 @@ rule cfd_unsteady:
         motion=config["motion"],
         adapter=ADAPTER,
         adapter_options=ADAPTER_OPTIONS,
-        code=CODE_VERSION,
+        code=CODE["cfd"],
     script:
         "../../scripts/cfd_unsteady.py"
 

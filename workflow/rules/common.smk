@@ -1,5 +1,8 @@
 # Parse-time setup: validated configuration, vehicle, campaign table, mode ids, CFD points.
 from pathlib import Path
+from types import SimpleNamespace
+import hashlib
+import inspect
 
 import pandas as pd
 import yaml
@@ -40,6 +43,40 @@ ADAPTER = config["cfd"]["adapter"]
 ADAPTER_CLASS = adapter_class(ADAPTER)
 ADAPTER_OPTIONS = config["cfd"]["options"].get(ADAPTER, {})
 CODE_VERSION = f"scripts {SCRIPTS_VERSION}, {ADAPTER} {ADAPTER_CLASS.version}"
+
+
+def source_hash(*files):
+    """Hash of the shared code a stage runs (Snakemake's code trigger sees only the script)."""
+    h = hashlib.sha256()
+    for pattern in files:
+        for f in sorted(Path(workflow.basedir).glob(pattern)):
+            h.update(f.read_bytes())
+    return h.hexdigest()[:16]
+
+
+_COMMON = ("scripts/h5io.py", "scripts/artefacts.py", "cfd_adapters/contract.py")
+CODE = {
+    "mesh": source_hash(*_COMMON, "scripts/surface_mesh.py", "scripts/modes_on_surface.py"),
+    "cfd": source_hash(
+        *_COMMON,
+        str(Path(inspect.getsourcefile(ADAPTER_CLASS)).relative_to(workflow.basedir)),
+        "scripts/cfd_*.py",
+        "scripts/motion.py",
+    )
+    + f" {ADAPTER} {ADAPTER_CLASS.version}",
+    "aero": source_hash(
+        *_COMMON,
+        "scripts/subtract_steady.py",
+        "scripts/project_forces.py",
+        "scripts/identify_gaf.py",
+    ),
+    "stability": source_hash(
+        *_COMMON, "scripts/flutter.py", "scripts/case_system.py", "scripts/stability.py"
+    ),
+    "sensitivity": source_hash(
+        *_COMMON, "scripts/flutter.py", "scripts/case_system.py", "scripts/*sensitivity*.py"
+    ),
+}
 
 
 def point_name(row):
@@ -94,3 +131,38 @@ def cfd_resources(kind):
 def gaf_of_case(wildcards):
     """The GAF of the CFD point a case belongs to."""
     return f"results/aero/{CASE_ROWS[wildcards.case]['point']}/gaf.h5"
+
+
+REFERENCE_CASE = config["sensitivity"]["reference_case"]
+if REFERENCE_CASE not in CASE_ROWS:
+    raise ValueError(
+        f"config.sensitivity.reference_case = {REFERENCE_CASE!r}: not a case of "
+        f"{config['cases']}; use one of {list(CASE_ROWS)}"
+    )
+
+
+def describe_case(row, ref):
+    """What a case changes against the reference, in words (figure titles)."""
+    out = []
+    for key, unit in [
+        ("mach", ""),
+        ("alpha_deg", " deg"),
+        ("speed_m_s", " m/s"),
+        ("density_kg_m3", " kg/m3"),
+        ("frequency_scale", ""),
+        ("structural_damping_ratio", ""),
+    ]:
+        a, b = row[key], ref[key]
+        if a != b:
+            rel = f" ({a / b - 1:+.1%})" if b else ""
+            out.append(f"{key} {a:g}{unit}{rel}")
+    if row["modes"] != ref["modes"]:
+        out.append(f"modes: {row['modes']}")
+    if row["gaf_speed_m_s"] != row["speed_m_s"]:
+        out.append("GAF read in reduced frequency")
+    return ", ".join(out) or "same as the reference"
+
+
+CASE_DESCRIPTIONS = {
+    c: describe_case(r, CASE_ROWS[REFERENCE_CASE]) for c, r in CASE_ROWS.items()
+}

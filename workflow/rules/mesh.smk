@@ -11,7 +11,7 @@ rule surface_mesh:
     params:
         geometry=VEHICLE["geometry"],
         mesh=config["mesh"],
-        code=CODE_VERSION,
+        code=CODE["mesh"],
     script:
         "../../scripts/surface_mesh.py"
 
@@ -28,6 +28,6 @@ rule modes_on_surface:
     conda:
         "../envs/lvae.yaml"
     params:
-        code=CODE_VERSION,
+        code=CODE["mesh"],
     script:
         "../../scripts/modes_on_surface.py"

@@ -80,5 +80,49 @@ properties:
     additionalProperties: false
     default: {}
     properties:
-      method: {type: string, enum: [g], default: g, description: flutter solver}
+      method: {type: string, enum: [g, g-sweep, pk], default: g, description: "flutter solver of the stability rule: g (iterative g-method, the paper's), g-sweep (Chen's damping-perturbation sweep over k), pk (Nastran PK)"}
       tolerance: {type: number, exclusiveMinimum: 0, default: 1.0e-10, description: relative convergence of Im(sigma)}
+      sweep_points:
+        type: integer
+        minimum: 50
+        default: 800
+        description: "samples of the g-sweep over 0 < omega <= omega_max (k resolution k_max / sweep_points; a branch crossing twice within one step is missed)"
+      rfa:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: rational function approximation of the GAF and its state-space model (results/stability/<case>/rfa.h5)
+        properties:
+          family: {type: string, enum: [roger, aaa], default: roger, description: "roger (least squares, user or automatic lags) or aaa (lags from scipy's AAA poles)"}
+          lags: {type: array, items: {type: number, exclusiveMinimum: 0}, default: [], description: "Roger lags b_j in reduced frequency (p = s L / V); empty: automatic inside the k range"}
+          n_lags: {type: integer, minimum: 0, maximum: 12, default: 2, description: number of automatic Roger lags (aaa keeps at most twice as many)}
+          fix_A0: {type: boolean, default: true, description: constrain A0 to E(0) when the grid starts at k = 0}
+          aaa_rtol: {type: number, exclusiveMinimum: 0, default: 1.0e-8, description: relative tolerance of the AAA fit}
+      margin:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: flutter-margin sweep of the dynamic pressure (results/stability/<case>/margin.csv)
+        properties:
+          through: {type: string, enum: [density, speed], default: density, description: "vary q_D through the density at the flight speed, or through the speed at the flight density (GAF read in reduced frequency)"}
+          q_ratio_max: {type: number, exclusiveMinimum: 0, default: 3.0, description: top of the sweep in q_D / q_flight}
+          n_points: {type: integer, minimum: 3, default: 31, description: points of the sweep (crossings refined by Brent's method)}
+      external_gaf:
+        type: [string, "null"]
+        default: null
+        description: "HDF5 file of an external GAF (layout in docs/external_gaf.md); target external_stability analyses it alone into results/external/<file stem>/"
+  sensitivity:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      reference_case: {type: string, default: reference, description: case the others are compared with}
+      uncertainty:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          samples: {type: integer, minimum: 10, default: 500, description: Monte Carlo samples}
+          seed: {type: integer, default: 2026, description: random seed (reproducible campaigns)}
+          density_rel_std: {type: number, minimum: 0, default: 0.05, description: relative standard deviation of the density}
+          frequency_rel_std: {type: number, minimum: 0, default: 0.025, description: relative standard deviation of every natural frequency}

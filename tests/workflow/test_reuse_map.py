@@ -1,0 +1,53 @@
+"""The reuse map of DESIGN.md, read from the dry-run job table after a full small campaign:
+variants that leave the flow alone rerun no CFD; a new Mach number reruns only its point."""
+
+import pandas as pd
+import pytest
+from workflow_helpers import ROOT, planned_jobs, snakemake
+
+CFD_RULES = ("cfd_steady", "cfd_unsteady", "subtract_steady", "project_forces", "identify_gaf")
+
+
+def _dry_run_with_cases(run_dir, edit):
+    cases = pd.read_csv(ROOT / "config/flight_points.tsv", sep="\t", comment="#", dtype=str)
+    edit(cases)
+    path = run_dir / "cases_edited.tsv"
+    cases.to_csv(path, sep="\t", index=False)
+    res = snakemake("-n", "--directory", str(run_dir), "--configfile",
+                    str(run_dir / "small.yaml"), "--config", f"cases={path}")
+    return planned_jobs(res.stdout + res.stderr)
+
+
+@pytest.mark.parametrize(
+    "column,case,value",
+    [
+        ("density_kg_m3", "density_+15", "0.99"),
+        ("frequency_scale", "frequency_+5", "1.07"),
+        ("modes", "in_plane", "yaw"),
+        ("structural_damping_ratio", "reference", "0.005"),
+    ],
+)
+def test_variants_that_leave_the_flow_rerun_no_cfd(small_run, column, case, value):
+    def edit(df):
+        if column not in df:
+            df[column] = ""
+        df.loc[df["case"] == case, column] = value
+
+    jobs = _dry_run_with_cases(small_run, edit)
+    assert not any(r in jobs for r in CFD_RULES), jobs
+    assert jobs["stability"] == [f"results/stability/{case}/poles.csv"]
+    if case != "reference":
+        assert "pole_sensitivity" not in jobs
+
+
+def test_new_mach_reruns_only_that_point(small_run):
+    def edit(df):
+        df.loc[df["case"] == "mach_0.875", "mach"] = "0.88"
+
+    jobs = _dry_run_with_cases(small_run, edit)
+    assert len(jobs["cfd_steady"]) == 1
+    assert jobs["cfd_steady"][0].startswith("results/cfd/M0.88_a1_V293.744/")
+    assert len(jobs["cfd_unsteady"]) == 4
+    assert all(j.startswith("results/cfd/M0.88_a1_V293.744/") for j in jobs["cfd_unsteady"])
+    assert jobs["identify_gaf"] == ["results/aero/M0.88_a1_V293.744/gaf.h5"]
+    assert jobs["stability"] == ["results/stability/mach_0.875/poles.csv"]

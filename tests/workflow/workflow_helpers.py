@@ -1,0 +1,42 @@
+"""Running the workflow through its command line from tests."""
+
+import os
+import re
+import subprocess
+import sys
+from collections import defaultdict
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+SMALL = {
+    "mesh": {"axial_spacing_m": 0.5, "n_circumferential": 16, "nose_cells": 6},
+    "selection": {"n_modes": 4},
+    "sensitivity": {"uncertainty": {"samples": 40}},
+}
+
+
+def snakemake(*args, cwd=ROOT, check=True):
+    env = {**os.environ, "HDF5_USE_FILE_LOCKING": "FALSE"}
+    cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"), *args]
+    res = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, env=env, timeout=1200)
+    if check and res.returncode != 0:
+        raise AssertionError(f"{' '.join(cmd)} failed:\n{res.stdout[-3000:]}\n{res.stderr[-3000:]}")
+    return res
+
+
+def planned_jobs(dry_run_output: str) -> dict[str, list[str]]:
+    """{rule: [first output of every job]} from the text of a dry run."""
+    jobs: dict[str, list[str]] = defaultdict(list)
+    rule = None
+    for line in dry_run_output.splitlines():
+        m = re.match(r"^(?:local)?rule (\w+):", line.strip())
+        if m:
+            rule = m.group(1)
+            continue
+        m = re.match(r"^output: (\S+?),?$", line.strip()) or re.match(
+            r"^output: (\S+?),", line.strip()
+        )
+        if m and rule:
+            jobs[rule].append(m.group(1))
+            rule = None
+    return dict(jobs)
