@@ -62,3 +62,11 @@ sensitivity:
     seed: 2026
     density_rel_std: 0.05
     frequency_rel_std: 0.025
+# Mach or incidence sweeps around the reference case: one CFD point per value, GAFs interpolated
+# in between (poles as continuous curves), error estimated by leaving grid points out
+sweeps:
+  - name: mach
+    parameter: mach
+    values: [0.80, 0.855, 0.875, 0.90]
+    n_fine: 41
+    interpolation: cubic

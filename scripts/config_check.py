@@ -18,6 +18,10 @@ def _fill_defaults(schema: dict, node: dict) -> None:
             node[key] = dict(d) if isinstance(d, dict) else (list(d) if isinstance(d, list) else d)
         if isinstance(node.get(key), dict) and sub.get("type") == "object":
             _fill_defaults(sub, node[key])
+        elif isinstance(node.get(key), list) and sub.get("items", {}).get("type") == "object":
+            for item in node[key]:
+                if isinstance(item, dict):
+                    _fill_defaults(sub["items"], item)
 
 
 def validate(data: dict, schema_path: str | Path, what: str = "config") -> dict:

@@ -94,19 +94,41 @@ def plot_comparison(path, reference: pd.DataFrame, case: pd.DataFrame, title: st
     from scripts.h5io import atomic_path
 
     fig, ax = plt.subplots(figsize=(6.4, 6.0), constrained_layout=True)
-    ax.scatter(reference["real_over_omega1"], reference["imag_over_omega1"], marker="o",
-               facecolors="none", edgecolors="k", s=60, label="reference")
-    ax.scatter(case["real_over_omega1"], case["imag_over_omega1"], marker="^", c="tab:red",
-               s=30, label="perturbed")
+    ax.scatter(
+        reference["real_over_omega1"],
+        reference["imag_over_omega1"],
+        marker="o",
+        facecolors="none",
+        edgecolors="k",
+        s=60,
+        label="reference",
+    )
+    ax.scatter(
+        case["real_over_omega1"],
+        case["imag_over_omega1"],
+        marker="^",
+        c="tab:red",
+        s=30,
+        label="perturbed",
+    )
     ref = reference.set_index("mode")
     for _, r in case.iterrows():
         if r["mode"] in ref.index:
             q = ref.loc[r["mode"]]
-            ax.annotate("", (r["real_over_omega1"], r["imag_over_omega1"]),
-                        (q["real_over_omega1"], q["imag_over_omega1"]),
-                        arrowprops=dict(arrowstyle="->", color="0.4", lw=0.7))
-        ax.annotate(r["mode"], (r["real_over_omega1"], r["imag_over_omega1"]),
-                    textcoords="offset points", xytext=(-6, 6), ha="right", fontsize=7)
+            ax.annotate(
+                "",
+                (r["real_over_omega1"], r["imag_over_omega1"]),
+                (q["real_over_omega1"], q["imag_over_omega1"]),
+                arrowprops=dict(arrowstyle="->", color="0.4", lw=0.7),
+            )
+        ax.annotate(
+            r["mode"],
+            (r["real_over_omega1"], r["imag_over_omega1"]),
+            textcoords="offset points",
+            xytext=(-6, 6),
+            ha="right",
+            fontsize=7,
+        )
     ax.axvline(0.0, color="0.5", lw=0.8)
     ax.set_xlabel(r"Re$(s)/\omega_1$  [-]   ($\omega_1$: reference first natural frequency)")
     ax.set_ylabel(r"Im$(s)/\omega_1$  [-]")
@@ -140,8 +162,9 @@ def _null_vectors(F: np.ndarray):
     return vh[-1].conj(), u_[:, -1]
 
 
-def analytic_derivatives(sys_: CaseSystem, poles: list[Pole], density_kg_m3: float,
-                         speed_m_s: float) -> pd.DataFrame:
+def analytic_derivatives(
+    sys_: CaseSystem, poles: list[Pole], density_kg_m3: float, speed_m_s: float
+) -> pd.DataFrame:
     """ds/dp of every g-method pole for p = density, speed and each natural frequency omega_i.
 
     The pole solves G(sigma, omega; p) u = 0 with G = s^2 M + s C + K - q_D E_g(sigma, omega).
@@ -201,8 +224,13 @@ def _perturbed(sys_: CaseSystem, name: str, value: float, density: float, speed:
     return replace(sys_, K=K, omega_rad_s=w)
 
 
-def finite_difference_derivatives(sys_: CaseSystem, density_kg_m3: float, speed_m_s: float,
-                                  rel_step: float = 1e-4, tol: float = 1e-12) -> pd.DataFrame:
+def finite_difference_derivatives(
+    sys_: CaseSystem,
+    density_kg_m3: float,
+    speed_m_s: float,
+    rel_step: float = 1e-4,
+    tol: float = 1e-12,
+) -> pd.DataFrame:
     """Central finite differences of the g-method poles (the check of the analytic ones)."""
     names = list(PARAMETERS) + [f"omega_{m}" for m in sys_.mode_ids]
     base = {"density_kg_m3": density_kg_m3, "speed_m_s": speed_m_s}
@@ -219,34 +247,51 @@ def finite_difference_derivatives(sys_: CaseSystem, density_kg_m3: float, speed_
 
 
 # ------------------------------------------------------------------------------ uncertainty
-def monte_carlo(sys_: CaseSystem, density_kg_m3: float, speed_m_s: float,
-                density_rel_std: float, frequency_rel_std: float, samples: int, seed: int,
-                tol: float = 1e-10) -> np.ndarray:
+def monte_carlo(
+    sys_: CaseSystem,
+    density_kg_m3: float,
+    speed_m_s: float,
+    density_rel_std: float,
+    frequency_rel_std: float,
+    samples: int,
+    seed: int,
+    tol: float = 1e-10,
+) -> np.ndarray:
     """Poles (samples, n) for normal density and independent normal natural frequencies."""
     rng = np.random.default_rng(seed)
     rho = density_kg_m3 * (1 + density_rel_std * rng.standard_normal(samples))
     fac = 1 + frequency_rel_std * rng.standard_normal((samples, len(sys_.mode_ids)))
     if np.any(rho <= 0) or np.any(fac <= 0):
-        raise ValueError("uncertainty: a sample has a non-positive density or frequency; "
-                         "reduce the relative standard deviations")
+        raise ValueError(
+            "uncertainty: a sample has a non-positive density or frequency; "
+            "reduce the relative standard deviations"
+        )
     out = np.empty((samples, len(sys_.mode_ids)), dtype=complex)
     m = np.diag(sys_.M)
     for k in range(samples):
         w = sys_.omega_rad_s * fac[k]
-        one = replace(sys_, q_dyn_pa=0.5 * rho[k] * speed_m_s**2, omega_rad_s=w,
-                      K=np.diag(w**2 * m))
+        one = replace(
+            sys_, q_dyn_pa=0.5 * rho[k] * speed_m_s**2, omega_rad_s=w, K=np.diag(w**2 * m)
+        )
         out[k] = [p.s for p in solve_system(one, tol)]
     return out
 
 
-def first_order_std(derivs: pd.DataFrame, sys_: CaseSystem, density_kg_m3: float,
-                    density_rel_std: float, frequency_rel_std: float) -> np.ndarray:
+def first_order_std(
+    derivs: pd.DataFrame,
+    sys_: CaseSystem,
+    density_kg_m3: float,
+    density_rel_std: float,
+    frequency_rel_std: float,
+) -> np.ndarray:
     """Standard deviations of (Re s, Im s) per pole from the analytic derivatives."""
     out = np.zeros((len(derivs), 2))
     for j, (_, r) in enumerate(derivs.iterrows()):
         terms = [r["density_kg_m3"] * density_kg_m3 * density_rel_std]
-        terms += [r[f"omega_{m}"] * w * frequency_rel_std
-                  for m, w in zip(sys_.mode_ids, sys_.omega_rad_s, strict=True)]
+        terms += [
+            r[f"omega_{m}"] * w * frequency_rel_std
+            for m, w in zip(sys_.mode_ids, sys_.omega_rad_s, strict=True)
+        ]
         t = np.array(terms)
         out[j] = [np.sqrt(np.sum(t.real**2)), np.sqrt(np.sum(t.imag**2))]
     return out

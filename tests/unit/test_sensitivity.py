@@ -44,8 +44,7 @@ def test_analytic_derivatives_match_finite_differences(identified, modes):
     for j, mid in enumerate(sys_.mode_ids):
         d = complex(an.loc[j, f"omega_{mid}"])
         assert d.imag == pytest.approx(1.0, abs=0.05)
-        other = [m for m, p in zip(sys_.mode_ids, sys_.planes, strict=True)
-                 if p != sys_.planes[j]]
+        other = [m for m, p in zip(sys_.mode_ids, sys_.planes, strict=True) if p != sys_.planes[j]]
         assert max(abs(complex(an.loc[j, f"omega_{m}"])) for m in other) < 1e-9
 
 

@@ -13,8 +13,15 @@ def _dry_run_with_cases(run_dir, edit):
     edit(cases)
     path = run_dir / "cases_edited.tsv"
     cases.to_csv(path, sep="\t", index=False)
-    res = snakemake("-n", "--directory", str(run_dir), "--configfile",
-                    str(run_dir / "small.yaml"), "--config", f"cases={path}")
+    res = snakemake(
+        "-n",
+        "--directory",
+        str(run_dir),
+        "--configfile",
+        str(run_dir / "small.yaml"),
+        "--config",
+        f"cases={path}",
+    )
     return planned_jobs(res.stdout + res.stderr)
 
 

@@ -5,17 +5,28 @@ import csv
 import numpy as np
 import pytest
 import yaml
+from workflow_helpers import ROOT, snakemake
 
 from scripts.h5io import read_h5, units_of
-
-from workflow_helpers import ROOT, snakemake
 
 
 def test_default_campaign_dry_run(tmp_path):
     res = snakemake("-n", "--directory", str(tmp_path), "--quiet", "rules")
     out = res.stdout + res.stderr
-    for rule, count in [("cfd_unsteady", 8), ("project_forces", 8), ("identify_gaf", 1),
-                        ("stability", 1), ("fe_modes", 1), ("surface_mesh", 1)]:
+    # the paper's campaign: 8 cases on 3 flow points, plus 2 more Mach points of the sweep;
+    # 8 modes each; density, frequency and mode-set variants share the reference CFD
+    for rule, count in [
+        ("cfd_steady", 5),
+        ("cfd_unsteady", 40),
+        ("project_forces", 40),
+        ("identify_gaf", 5),
+        ("stability", 8),
+        ("sweep", 1),
+        ("sensitivity_summary", 1),
+        ("pole_sensitivity", 1),
+        ("fe_modes", 1),
+        ("surface_mesh", 1),
+    ]:
         assert any(line.split()[:2] == [rule, str(count)] for line in out.splitlines()), out
 
 
@@ -25,11 +36,20 @@ def test_lint_is_clean():
 
 
 def test_slurm_profile_dry_run(tmp_path):
-    res = snakemake("-n", "--directory", str(tmp_path), "--workflow-profile",
-                    str(ROOT / "profiles/slurm"), check=False)
+    res = snakemake(
+        "-n",
+        "--directory",
+        str(tmp_path),
+        "--workflow-profile",
+        str(ROOT / "profiles/slurm"),
+        check=False,
+    )
     out = res.stdout + res.stderr
-    if "No module named 'snakemake_executor_plugin_slurm'" in out or "slurm" in out and \
-            "not installed" in out:
+    if (
+        "No module named 'snakemake_executor_plugin_slurm'" in out
+        or "slurm" in out
+        and "not installed" in out
+    ):
         pytest.skip("SLURM executor plugin not installed")
     assert res.returncode == 0, out
 
@@ -62,8 +82,10 @@ def test_end_to_end_small_mesh(small_run):
     yaw = [i for i, m in enumerate(ids) if m.endswith("yaw")]
     assert np.abs(E[:, pitch][:, :, yaw]).max() < 1e-7 * np.abs(E).max()
     cp, a = read_h5(res / "cfd" / point / "mode_m07_pitch" / "cp.h5")
-    assert a["step"] == "cfd_unsteady" and units_of(res / "cfd" / point / "mode_m07_pitch" /
-                                                      "cp.h5")["time_s"] == "s"
+    assert (
+        a["step"] == "cfd_unsteady"
+        and units_of(res / "cfd" / point / "mode_m07_pitch" / "cp.h5")["time_s"] == "s"
+    )
     assert cp["cp"].shape == (cp["time_s"].size, cp["cp"].shape[1])
     f, _ = read_h5(res / "aero" / point / "mode_m07_pitch" / "forces.h5")
     assert f["force_per_dynamic_pressure"].shape == (f["time_s"].size, 4)

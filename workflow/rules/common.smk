@@ -20,6 +20,9 @@ def _workflow_file(path):
 
 _validate(config, Path(workflow.basedir) / "workflow/schemas/config.schema.yaml")
 VEHICLE = yaml.safe_load(_workflow_file(config["vehicle"]).read_text())
+_validate(
+    VEHICLE, Path(workflow.basedir) / "workflow/schemas/vehicle.schema.yaml", "vehicle"
+)
 CASES = pd.read_csv(
     _workflow_file(config["cases"]), sep="\t", comment="#", dtype={"modes": str}
 )
@@ -27,7 +30,11 @@ _rows = []
 for _i, _row in enumerate(CASES.to_dict("records")):
     # empty cells are absent values: the schema fills their defaults
     _row = {k: v for k, v in _row.items() if not (isinstance(v, float) and v != v)}
-    _validate(_row, Path(workflow.basedir) / "workflow/schemas/cases.schema.yaml", f"cases[{_i}]")
+    _validate(
+        _row,
+        Path(workflow.basedir) / "workflow/schemas/cases.schema.yaml",
+        f"cases[{_i}]",
+    )
     _row.setdefault("gaf_speed_m_s", _row["speed_m_s"])
     _rows.append(_row)
 CASES = pd.DataFrame(_rows)
@@ -56,7 +63,9 @@ def source_hash(*files):
 
 _COMMON = ("scripts/h5io.py", "scripts/artefacts.py", "cfd_adapters/contract.py")
 CODE = {
-    "mesh": source_hash(*_COMMON, "scripts/surface_mesh.py", "scripts/modes_on_surface.py"),
+    "mesh": source_hash(
+        *_COMMON, "scripts/surface_mesh.py", "scripts/modes_on_surface.py"
+    ),
     "cfd": source_hash(
         *_COMMON,
         str(Path(inspect.getsourcefile(ADAPTER_CLASS)).relative_to(workflow.basedir)),
@@ -74,7 +83,10 @@ CODE = {
         *_COMMON, "scripts/flutter.py", "scripts/case_system.py", "scripts/stability.py"
     ),
     "sensitivity": source_hash(
-        *_COMMON, "scripts/flutter.py", "scripts/case_system.py", "scripts/*sensitivity*.py"
+        *_COMMON,
+        "scripts/flutter.py",
+        "scripts/case_system.py",
+        "scripts/*sensitivity*.py",
     ),
 }
 
@@ -166,3 +178,45 @@ def describe_case(row, ref):
 CASE_DESCRIPTIONS = {
     c: describe_case(r, CASE_ROWS[REFERENCE_CASE]) for c, r in CASE_ROWS.items()
 }
+
+
+def _sweep_points(sw):
+    """CFD points of a sweep: the reference case with one flow parameter changed (the speed
+    follows the Mach number at the reference temperature)."""
+    ref = CASE_ROWS[REFERENCE_CASE]
+    sound = float(ref["gaf_speed_m_s"]) / float(ref["mach"])
+    pts = []
+    for v in sw["values"]:
+        row = {"mach": float(ref["mach"]), "alpha_deg": float(ref["alpha_deg"])}
+        row[sw["parameter"]] = float(v)
+        row["gaf_speed_m_s"] = (
+            row["mach"] * sound
+            if sw["parameter"] == "mach"
+            else float(ref["gaf_speed_m_s"])
+        )
+        pts.append((point_name(row), row))
+    return pts
+
+
+SWEEPS = {}
+for _sw in config["sweeps"]:
+    if sorted(_sw["values"]) != list(_sw["values"]) or len(set(_sw["values"])) < 3:
+        raise ValueError(
+            f"config.sweeps[{_sw['name']}].values = {_sw['values']}: give at least 3 increasing "
+            "values"
+        )
+    _pts = _sweep_points(_sw)
+    SWEEPS[_sw["name"]] = {
+        "sweep": dict(_sw),
+        "points": [n for n, _ in _pts],
+        "speeds": [r["gaf_speed_m_s"] for _, r in _pts],
+    }
+    for _n, _r in _pts:
+        POINTS.setdefault(
+            _n,
+            {
+                "mach": _r["mach"],
+                "alpha_deg": _r["alpha_deg"],
+                "speed_m_s": _r["gaf_speed_m_s"],
+            },
+        )

@@ -14,13 +14,13 @@ rule sensitivity_summary:
         ),
     log:
         "results/logs/sensitivity/summary.log",
+    conda:
+        "../envs/lvae.yaml"
     params:
         cases=list(CASE_ROWS),
         reference=REFERENCE_CASE,
         descriptions=CASE_DESCRIPTIONS,
         code=CODE["sensitivity"],
-    conda:
-        "../envs/lvae.yaml"
     script:
         "../../scripts/sensitivity_summary.py"
 
@@ -35,19 +35,43 @@ rule pole_sensitivity:
         png="results/sensitivity/uncertainty.png",
     log:
         "results/logs/sensitivity/pole_sensitivity.log",
+    conda:
+        "../envs/lvae.yaml"
     params:
         case=REFERENCE_CASE,
         variant=lambda wildcards: case_variant(SimpleNamespace(case=REFERENCE_CASE)),
         uncertainty=config["sensitivity"]["uncertainty"],
         flutter=config["flutter"],
         code=CODE["sensitivity"],
-    conda:
-        "../envs/lvae.yaml"
     script:
         "../../scripts/pole_sensitivity.py"
+
+
+rule sweep:
+    input:
+        gafs=lambda wildcards: [
+            f"results/aero/{p}/gaf.h5" for p in SWEEPS[wildcards.sweep]["points"]
+        ],
+        modes="results/structure/modes.h5",
+    output:
+        poles="results/sensitivity/sweep_{sweep}.csv",
+        loo="results/sensitivity/sweep_{sweep}_leave_one_out.csv",
+        png="results/sensitivity/sweep_{sweep}.png",
+    log:
+        "results/logs/sensitivity/sweep_{sweep}.log",
+    conda:
+        "../envs/lvae.yaml"
+    params:
+        sweep=lambda wildcards: SWEEPS[wildcards.sweep]["sweep"],
+        grid=lambda wildcards: SWEEPS[wildcards.sweep]["sweep"]["values"],
+        variant=lambda wildcards: case_variant(SimpleNamespace(case=REFERENCE_CASE)),
+        code=CODE["sensitivity"],
+    script:
+        "../../scripts/sweep.py"
 
 
 rule all_sensitivity:
     input:
         rules.sensitivity_summary.output,
         rules.pole_sensitivity.output,
+        expand("results/sensitivity/sweep_{sweep}.csv", sweep=SWEEPS),

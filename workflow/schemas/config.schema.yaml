@@ -126,3 +126,17 @@ properties:
           seed: {type: integer, default: 2026, description: random seed (reproducible campaigns)}
           density_rel_std: {type: number, minimum: 0, default: 0.05, description: relative standard deviation of the density}
           frequency_rel_std: {type: number, minimum: 0, default: 0.025, description: relative standard deviation of every natural frequency}
+  sweeps:
+    type: array
+    default: []
+    description: Mach or incidence sweeps around the reference case
+    items:
+      type: object
+      additionalProperties: false
+      required: [name, parameter, values]
+      properties:
+        name: {type: string, pattern: "^[A-Za-z0-9_.+-]+$", description: sweep name (file names)}
+        parameter: {type: string, enum: [mach, alpha_deg], description: the flow parameter swept}
+        values: {type: array, items: {type: number}, minItems: 3, description: CFD grid values (increasing)}
+        n_fine: {type: integer, minimum: 2, default: 41, description: values on the interpolated curve}
+        interpolation: {type: string, enum: [cubic, linear], default: cubic, description: across the grid, per GAF entry}

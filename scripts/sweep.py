@@ -1,0 +1,163 @@
+"""Step: poles over a Mach or incidence sweep, from the GAFs of a campaign grid interpolated
+between the grid points, with the interpolation error estimated by leaving points out.
+
+Each grid GAF is read in reduced frequency k = omega L / V on a common k grid (the speed changes
+with the Mach number at fixed temperature), then every entry E_nm(i k) is interpolated across the
+grid parameter (cubic spline, or linear), so poles come out as continuous curves. Leave-one-out:
+every interior grid point is predicted from the others and its poles compared with those of its
+own GAF.
+"""
+
+import logging
+import math
+
+import numpy as np
+import pandas as pd
+from scipy.interpolate import CubicSpline, interp1d
+
+from scripts.artefacts import GAF
+from scripts.case_system import Variant, case_system, solve_system
+from scripts.flutter import TabulatedGAF
+from scripts.h5io import atomic_path
+
+log = logging.getLogger(__name__)
+
+
+def gafs_on_common_k(gafs: list[GAF], n_k: int = 400):
+    """(k grid, E (n_grid, n_k, n, n)) of every grid GAF resampled in reduced frequency."""
+    L = gafs[0].reference_length_m
+    k_max = min(g.omega_rad_s[-1] * L / g.speed_m_s for g in gafs)
+    k = np.linspace(0.0, k_max, n_k)
+    out = []
+    for g in gafs:
+        if list(g.mode_ids) != list(gafs[0].mode_ids):
+            raise ValueError("sweep: the grid GAFs have different modes; rerun them together")
+        out.append(TabulatedGAF(g.omega_rad_s, g.E)(k * g.speed_m_s / L))
+    return k, np.stack(out)
+
+
+def interpolate_gaf(grid: np.ndarray, E_grid: np.ndarray, value: float, kind: str):
+    """E(i k) at a parameter value from the grid (entrywise, complex)."""
+    if not grid.min() - 1e-12 <= value <= grid.max() + 1e-12:
+        raise ValueError(f"sweep value {value} outside the grid [{grid.min()}, {grid.max()}]")
+    if kind == "cubic" and grid.size >= 4:
+        return CubicSpline(grid, E_grid, axis=0)(value)
+    return interp1d(grid, E_grid, axis=0)(value)
+
+
+def poles_at(k, E_k, template: GAF, speed_m_s, variant_params, modes):
+    """g-method poles of the interpolated GAF at one sweep value."""
+    L = template.reference_length_m
+    gaf = GAF(
+        template.mode_ids,
+        k * speed_m_s / L,
+        E_k,
+        L,
+        speed_m_s,
+        template.flight,
+        template.adapter,
+        template.band_omega_max_rad_s,
+    )
+    v = Variant.from_params({**variant_params, "speed_m_s": speed_m_s})
+    sys_ = case_system(
+        gaf, list(modes.mode_id), list(modes.plane), modes.modal_mass, modes.omega_rad_s, v
+    )
+    return sys_, solve_system(sys_)
+
+
+def sweep_poles(gafs, grid, speeds, fine, fine_speeds, variant_params, modes, kind):
+    k, E_grid = gafs_on_common_k(gafs)
+    rows = []
+    for value, speed in zip(fine, fine_speeds, strict=True):
+        E_k = interpolate_gaf(grid, E_grid, value, kind)
+        sys_, poles = poles_at(k, E_k, gafs[0], speed, variant_params, modes)
+        for p in poles:
+            rows.append(
+                {
+                    "value": value,
+                    "mode": sys_.mode_ids[p.start_mode],
+                    "plane": sys_.planes[p.start_mode],
+                    "s_real_rad_s": p.s.real,
+                    "s_imag_rad_s": p.s.imag,
+                    "zeta": -p.s.real / abs(p.s),
+                }
+            )
+    loo = []
+    for i in range(1, grid.size - 1):
+        keep = np.arange(grid.size) != i
+        E_i = interpolate_gaf(grid[keep], E_grid[keep], grid[i], kind)
+        _, p_int = poles_at(k, E_i, gafs[i], speeds[i], variant_params, modes)
+        sys_, p_dir = poles_at(k, E_grid[i], gafs[i], speeds[i], variant_params, modes)
+        for a, b in zip(p_int, p_dir, strict=True):
+            shift = abs(b.s - 1j * sys_.omega_rad_s[b.start_mode])
+            loo.append(
+                {
+                    "value": grid[i],
+                    "mode": sys_.mode_ids[b.start_mode],
+                    "s_direct_real": b.s.real,
+                    "s_direct_imag": b.s.imag,
+                    "s_interpolated_real": a.s.real,
+                    "s_interpolated_imag": a.s.imag,
+                    "error_over_shift": abs(a.s - b.s) / shift,
+                    "zeta_error": abs(-a.s.real / abs(a.s) + b.s.real / abs(b.s)),
+                }
+            )
+    return pd.DataFrame(rows), pd.DataFrame(loo)
+
+
+def plot_sweep(path, poles: pd.DataFrame, grid, parameter: str, title: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.8), constrained_layout=True)
+    for mode, d in poles.groupby("mode", sort=False):
+        ls = "-" if d["plane"].iloc[0] == "pitch" else "--"
+        ax.plot(d["value"], d["zeta"], ls, lw=1.2, label=mode)
+    for g in grid:
+        ax.axvline(g, color="0.8", lw=0.6, zorder=0)
+    unit = {"mach": "Mach number  [-]", "alpha_deg": "angle of attack  [deg]"}[parameter]
+    ax.set_xlabel(unit + "   (grey lines: CFD grid points)")
+    ax.set_ylabel(r"damping ratio $\zeta = -$Re$(s)/|s|$  [-]")
+    ax.set_title(title, fontsize=9)
+    ax.grid(True, lw=0.4, alpha=0.5)
+    ax.legend(fontsize=7, ncol=2)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=150, format="png")
+    plt.close(fig)
+
+
+def main(snakemake) -> None:
+    from scripts.logs import setup_logging
+    from scripts.structure import FEModes
+
+    setup_logging(snakemake)
+    p = snakemake.params
+    gafs = [GAF.from_h5(f) for f in snakemake.input.gafs]
+    modes = FEModes.from_h5(snakemake.input.modes)
+    grid = np.asarray(p.grid, dtype=float)
+    speeds = np.array([g.speed_m_s for g in gafs])
+    fine = np.linspace(grid.min(), grid.max(), int(p.sweep["n_fine"]))
+    fine_speeds = np.interp(fine, grid, speeds)
+    poles, loo = sweep_poles(
+        gafs, grid, speeds, fine, fine_speeds, p.variant, modes, p.sweep["interpolation"]
+    )
+    log.info("leave-one-out interpolation error:\n%s", loo.to_string())
+    with atomic_path(snakemake.output.poles) as tmp:
+        poles.to_csv(tmp, index=False, float_format="%.8g")
+    with atomic_path(snakemake.output.loo) as tmp:
+        loo.to_csv(tmp, index=False, float_format="%.6g")
+    worst = loo["error_over_shift"].max() if len(loo) else math.nan
+    plot_sweep(
+        snakemake.output.png,
+        poles,
+        grid,
+        p.sweep["parameter"],
+        f"sweep {p.sweep['name']}: {p.sweep['interpolation']} interpolation of the GAF "
+        f"in reduced frequency; leave-one-out error <= {worst:.1%} of the shift",
+    )
+
+
+if "snakemake" in globals():
+    main(snakemake)  # noqa: F821
