@@ -70,3 +70,5 @@ sweeps:
     values: [0.80, 0.855, 0.875, 0.90]
     n_fine: 41
     interpolation: cubic
+    # Mach number uncertain about the reference (sd 0.01), with density and frequencies too
+    uncertainty: {std: 0.01, samples: 300, seed: 2026, density_rel_std: 0.05, frequency_rel_std: 0.025}

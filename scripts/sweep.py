@@ -105,6 +105,56 @@ def sweep_poles(gafs, grid, speeds, fine, fine_speeds, variant_params, modes, ki
     return pd.DataFrame(rows), pd.DataFrame(loo)
 
 
+def monte_carlo_over_grid(
+    gafs,
+    grid,
+    speeds,
+    variant_params,
+    modes,
+    kind,
+    center,
+    std,
+    samples,
+    seed,
+    density_rel_std=0.0,
+    frequency_rel_std=0.0,
+):
+    """Poles (samples, n) with the swept parameter normal about ``center`` (clipped to the
+    grid), the GAF interpolated between grid points; density and natural frequencies may vary
+    too (independent normals)."""
+    from dataclasses import replace
+
+    rng = np.random.default_rng(seed)
+    k, E_grid = gafs_on_common_k(gafs)
+    values = np.clip(center + std * rng.standard_normal(samples), grid.min(), grid.max())
+    rho = variant_params["density_kg_m3"] * (1 + density_rel_std * rng.standard_normal(samples))
+    fac = 1 + frequency_rel_std * rng.standard_normal((samples, len(modes.mode_id)))
+    out = np.empty((samples, len(modes.mode_id)), dtype=complex)
+    speed_of = interp1d(grid, speeds)
+    for i, v in enumerate(values):
+        E_k = interpolate_gaf(grid, E_grid, v, kind)
+        L = gafs[0].reference_length_m
+        speed = float(speed_of(v))
+        gaf = GAF(
+            gafs[0].mode_ids,
+            k * speed / L,
+            E_k,
+            L,
+            speed,
+            gafs[0].flight,
+            gafs[0].adapter,
+            gafs[0].band_omega_max_rad_s,
+        )
+        var = Variant.from_params({**variant_params, "speed_m_s": speed, "density_kg_m3": rho[i]})
+        sys_ = case_system(
+            gaf, list(modes.mode_id), list(modes.plane), modes.modal_mass, modes.omega_rad_s, var
+        )
+        w = sys_.omega_rad_s * fac[i]
+        sys_ = replace(sys_, omega_rad_s=w, K=np.diag(w**2 * np.diag(sys_.M)))
+        out[i] = [p.s for p in solve_system(sys_)]
+    return values, out
+
+
 def plot_sweep(path, poles: pd.DataFrame, grid, parameter: str, title: str) -> None:
     import matplotlib
 
@@ -144,6 +194,54 @@ def main(snakemake) -> None:
         gafs, grid, speeds, fine, fine_speeds, p.variant, modes, p.sweep["interpolation"]
     )
     log.info("leave-one-out interpolation error:\n%s", loo.to_string())
+    u = p.sweep.get("uncertainty") or {}
+    rows = []
+    if u.get("std", 0.0) > 0:
+        center = float(p.reference_value)
+        values, mc = monte_carlo_over_grid(
+            gafs,
+            grid,
+            speeds,
+            p.variant,
+            modes,
+            p.sweep["interpolation"],
+            center,
+            float(u["std"]),
+            int(u.get("samples", 500)),
+            int(u.get("seed", 2026)),
+            float(u.get("density_rel_std", 0.0)),
+            float(u.get("frequency_rel_std", 0.0)),
+        )
+        zeta = -mc.real / np.abs(mc)
+        for j, mid in enumerate(modes.mode_id):
+            rows.append(
+                {
+                    "mode": mid,
+                    "parameter": p.sweep["parameter"],
+                    "center": center,
+                    "std": float(u["std"]),
+                    "samples": mc.shape[0],
+                    "zeta_q05": np.quantile(zeta[:, j], 0.05),
+                    "zeta_q50": np.quantile(zeta[:, j], 0.5),
+                    "zeta_q95": np.quantile(zeta[:, j], 0.95),
+                    "probability_unstable": float(np.mean(mc[:, j].real > 0)),
+                }
+            )
+    with atomic_path(snakemake.output.uncertainty) as tmp:
+        pd.DataFrame(
+            rows,
+            columns=[
+                "mode",
+                "parameter",
+                "center",
+                "std",
+                "samples",
+                "zeta_q05",
+                "zeta_q50",
+                "zeta_q95",
+                "probability_unstable",
+            ],
+        ).to_csv(tmp, index=False, float_format="%.8g")
     with atomic_path(snakemake.output.poles) as tmp:
         poles.to_csv(tmp, index=False, float_format="%.8g")
     with atomic_path(snakemake.output.loo) as tmp:

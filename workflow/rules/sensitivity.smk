@@ -57,6 +57,7 @@ rule sweep:
         poles="results/sensitivity/sweep_{sweep}.csv",
         loo="results/sensitivity/sweep_{sweep}_leave_one_out.csv",
         png="results/sensitivity/sweep_{sweep}.png",
+        uncertainty="results/sensitivity/sweep_{sweep}_uncertainty.csv",
     log:
         "results/logs/sensitivity/sweep_{sweep}.log",
     conda:
@@ -64,6 +65,9 @@ rule sweep:
     params:
         sweep=lambda wildcards: SWEEPS[wildcards.sweep]["sweep"],
         grid=lambda wildcards: SWEEPS[wildcards.sweep]["sweep"]["values"],
+        reference_value=lambda wildcards: float(
+            CASE_ROWS[REFERENCE_CASE][SWEEPS[wildcards.sweep]["sweep"]["parameter"]]
+        ),
         variant=lambda wildcards: case_variant(SimpleNamespace(case=REFERENCE_CASE)),
         code=CODE["sensitivity"],
     script:

@@ -140,3 +140,13 @@ properties:
         values: {type: array, items: {type: number}, minItems: 3, description: CFD grid values (increasing)}
         n_fine: {type: integer, minimum: 2, default: 41, description: values on the interpolated curve}
         interpolation: {type: string, enum: [cubic, linear], default: cubic, description: across the grid, per GAF entry}
+        uncertainty:
+          type: object
+          additionalProperties: false
+          description: Monte Carlo with the swept parameter normal about the reference value
+          properties:
+            std: {type: number, minimum: 0, description: standard deviation of the swept parameter}
+            samples: {type: integer, minimum: 10, default: 500}
+            seed: {type: integer, default: 2026}
+            density_rel_std: {type: number, minimum: 0, default: 0.0}
+            frequency_rel_std: {type: number, minimum: 0, default: 0.0}
