@@ -121,17 +121,21 @@ def plot_comparison(path, reference: pd.DataFrame, case: pd.DataFrame, title: st
                 (q["real_over_omega1"], q["imag_over_omega1"]),
                 arrowprops=dict(arrowstyle="->", color="0.4", lw=0.7),
             )
+        pitch = r["plane"] == "pitch"
         ax.annotate(
             r["mode"],
             (r["real_over_omega1"], r["imag_over_omega1"]),
             textcoords="offset points",
-            xytext=(-6, 6),
-            ha="right",
+            xytext=(0, 8) if pitch else (0, -12),
+            ha="center",
             fontsize=7,
+            color="tab:blue" if pitch else "tab:orange",
         )
     ax.axvline(0.0, color="0.5", lw=0.8)
+    top = float(max(reference["imag_over_omega1"].max(), case["imag_over_omega1"].max()))
+    ax.set_ylim(-0.05 * top, 1.08 * top)
     ax.set_xlabel(r"Re$(s)/\omega_1$  [-]   ($\omega_1$: reference first natural frequency)")
-    ax.set_ylabel(r"Im$(s)/\omega_1$  [-]")
+    ax.set_ylabel(r"Im$(s)/\omega_1$  [-]   (labels: pitch above, yaw below)")
     ax.set_title(title, fontsize=9)
     ax.grid(True, lw=0.4, alpha=0.5)
     ax.legend(fontsize=8, loc="lower left")
