@@ -17,6 +17,7 @@ include: "workflow/rules/mesh.smk"
 include: "workflow/rules/cfd.smk"
 include: "workflow/rules/aero.smk"
 include: "workflow/rules/stability.smk"
+include: "workflow/rules/flutter.smk"
 include: "workflow/rules/sensitivity.smk"
 
 

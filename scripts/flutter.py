@@ -8,6 +8,15 @@ frequency omega the damping solves the quadratic eigenproblem
 
 and omega is updated to Im(s) = omega + Im(sigma) until Im(sigma) vanishes. dE/domega comes from
 a cubic spline of the tabulated E, extended to omega < 0 by E(-i omega) = conj(E(i omega)).
+
+The damping-perturbation sweep (``g_sweep``, Chen's original form) solves the same quadratic
+eigenproblem on a grid of omega (a loop of small eigen-solves), follows every eigenvalue branch
+by eigenvector correlation and takes a root wherever Im(sigma) of a branch changes sign, refined
+by Brent's method. At omega = 0 the real eigenvalues sigma are the aperiodic roots: divergence
+(sigma > 0) and lag or aerodynamically damped real roots (sigma < 0), reported with their
+``kind``. Resolution: a root is found when Im(sigma) of its branch changes sign between two
+adjacent samples; two roots of one branch closer than one step would be missed, so the step is
+``omega_max / n_omega`` (default 800 samples: dk = k_max / 800, 0.0014 on the default band).
 """
 
 from __future__ import annotations
@@ -54,6 +63,39 @@ def _mac(u: np.ndarray, v: np.ndarray) -> float:
     return float(abs(np.vdot(u, v)) ** 2 / (np.vdot(u, u).real * np.vdot(v, v).real))
 
 
+def mac_matrix(U: np.ndarray, V: np.ndarray) -> np.ndarray:
+    """Modal assurance criterion of every column of U against every column of V (complex)."""
+    U = np.asarray(U, dtype=complex)
+    V = np.asarray(V, dtype=complex)
+    num = np.abs(U.conj().T @ V) ** 2
+    den = np.outer(np.sum(np.abs(U) ** 2, axis=0), np.sum(np.abs(V) ** 2, axis=0))
+    return num / np.where(den > 0, den, 1.0)
+
+
+def match_roots(
+    s_prev: np.ndarray,
+    U_prev: np.ndarray,
+    s_new: np.ndarray,
+    U_new: np.ndarray,
+    scale: float,
+) -> np.ndarray:
+    """Assignment of new roots to previous ones: ``perm[i]`` is the new root of branch i.
+
+    Cost 1 - MAC + |s_new - s_prev| / scale, minimised by ``linear_sum_assignment`` so every
+    branch gets its own root (continuous, labelled root loci across any sweep).
+    """
+    from scipy.optimize import linear_sum_assignment
+
+    s_prev = np.asarray(s_prev)
+    s_new = np.asarray(s_new)
+    cost = 1.0 - mac_matrix(U_prev, U_new) + np.abs(s_prev[:, None] - s_new[None, :]) / scale
+    cost = np.where(np.isfinite(cost), cost, 1e6)
+    rows, cols = linear_sum_assignment(cost)
+    perm = np.full(s_prev.size, -1, dtype=int)
+    perm[rows] = cols
+    return perm
+
+
 def quadratic_eigen(M2: np.ndarray, M1: np.ndarray, M0: np.ndarray):
     """Eigenpairs of (lambda^2 M2 + lambda M1 + M0) u = 0 by companion linearisation."""
     n = M0.shape[0]
@@ -71,6 +113,7 @@ class Pole:
     start_mode: int
     iterations: int
     converged: bool
+    kind: str = "oscillatory"  # "oscillatory", "divergence" (real s > 0), "real" (real s <= 0)
 
 
 def structural_modes(M: np.ndarray, K: np.ndarray):
@@ -101,10 +144,14 @@ def g_method(
     tol: float = 1e-10,
     max_iter: int = 60,
     C: np.ndarray | None = None,
+    start: list[Pole] | None = None,
 ) -> list[Pole]:
     """Iterative g-method, one root per structural mode, started at s = i omega_j.
 
     ``C`` is an optional structural (viscous) damping matrix: F(s) = s^2 M + s C + K - q_D E(s).
+    ``start``: poles of a neighbouring point of a sweep (one per structural mode, in order);
+    each root then starts from that pole and its eigenvector (continuation, so a strongly
+    damped root does not jump to a neighbouring branch).
 
     The root followed is the eigenvalue sigma closest to the previous one, with the eigenvector
     correlation (MAC) to the previous eigenvector deciding between near-degenerate roots (the
@@ -121,6 +168,10 @@ def g_method(
         omega = float(omega_j)
         u_prev = vec_s[:, j].astype(complex)
         sigma_prev = 0.0 + 0.0j
+        if start is not None and start[j].s.imag > 0:
+            omega = float(start[j].s.imag)
+            u_prev = np.asarray(start[j].eigenvector, dtype=complex)
+            sigma_prev = complex(start[j].s.real, 0.0)
         converged = False
         n_iter = 0
         for n_iter in range(1, max_iter + 1):  # noqa: B007 (count kept after the loop)
@@ -194,3 +245,151 @@ def exact_quadratic_poles(
         )
         for r, c in zip(rows, cols, strict=True)
     ]
+
+
+def _dominant_structural_mode(u: np.ndarray, vec_s: np.ndarray, M: np.ndarray) -> int:
+    """Index of the structural mode with the largest modal participation in u."""
+    return int(np.argmax(np.abs(vec_s.T @ M @ u)))
+
+
+def _sigma_problem(M, C, K, q_dyn_pa, gaf, omega):
+    E = gaf(omega)
+    dE = -1j * gaf.d_domega(omega)
+    return quadratic_eigen(
+        M.astype(complex),
+        2j * omega * M + C - q_dyn_pa * dE,
+        K - omega**2 * M + 1j * omega * C - q_dyn_pa * E,
+    )
+
+
+def g_sweep(
+    M: np.ndarray,
+    K: np.ndarray,
+    q_dyn_pa: float,
+    gaf: TabulatedGAF,
+    n_omega: int = 800,
+    C: np.ndarray | None = None,
+    omega_max: float | None = None,
+    real_roots: bool = True,
+) -> list[Pole]:
+    """g-method by the damping-perturbation sweep over omega (Chen 2000).
+
+    Parameters
+    ----------
+    M, K : (n, n) mass and stiffness.
+    q_dyn_pa : dynamic pressure q_D.
+    gaf : tabulated E(i omega) with its spline derivative.
+    n_omega : samples of the sweep over (0, omega_max]; the resolution is omega_max / n_omega.
+    C : optional viscous damping.
+    omega_max : top of the sweep (default the top of the tabulated band).
+    real_roots : also report the real (aperiodic) roots from the omega = 0 problem.
+
+    Returns
+    -------
+    list of Pole
+        Oscillatory roots (Im s > 0) sorted by frequency, then the real roots (``kind``
+        "divergence" for s > 0, "real" otherwise). Every oscillatory root satisfies the
+        g-method equations to Brent's tolerance; ``iterations`` is the number of evaluations
+        of the refinement.
+    """
+    from scipy.optimize import brentq
+
+    M = np.asarray(M, dtype=float)
+    K = np.asarray(K, dtype=float)
+    C = np.zeros_like(M) if C is None else np.asarray(C, dtype=float)
+    if np.any(np.linalg.eigvalsh(M) <= 0):
+        raise ValueError("mass matrix is not positive definite: check the modal masses")
+    omega_s, vec_s = structural_modes(M, K)
+    w_top = gaf.omega_max if omega_max is None else min(float(omega_max), gaf.omega_max)
+    omegas = np.linspace(0.0, w_top, int(n_omega) + 1)[1:]
+    scale = max(float(np.max(omega_s)), w_top)
+    sig_prev, U_prev = _sigma_problem(M, C, K, q_dyn_pa, gaf, omegas[0])
+    branches_s = [sig_prev]
+    branches_u = [U_prev]
+    for w_last, w in zip(omegas[:-1], omegas[1:], strict=True):
+        sig, U = _sigma_problem(M, C, K, q_dyn_pa, gaf, w)
+        # a root s = sigma + i omega stays put while omega moves: predict sigma - i d omega
+        perm = match_roots(sig_prev - 1j * (w - w_last), U_prev, sig, U, scale)
+        sig, U = sig[perm], U[:, perm]
+        branches_s.append(sig)
+        branches_u.append(U)
+        sig_prev, U_prev = sig, U
+    S = np.array(branches_s)  # (n_omega, 2n) sigma per branch
+    poles: list[Pole] = []
+    for b in range(S.shape[1]):
+        im = S[:, b].imag
+        for j in np.flatnonzero(np.sign(im[:-1]) * np.sign(im[1:]) < 0):
+            # a true crossing: Im sigma moves by about -d omega per step near a root
+            if abs(im[j] - im[j + 1]) > 3 * (omegas[j + 1] - omegas[j]) + 1e-12 * scale:
+                continue
+            u_ref = branches_u[j][:, b]
+            s_ref = S[j, b]
+            count = [0]
+
+            def pick(w, u_ref=u_ref, s_ref=s_ref, count=count):
+                count[0] += 1
+                sig, U = _sigma_problem(M, C, K, q_dyn_pa, gaf, w)
+                i = match_roots(np.array([s_ref]), u_ref[:, None], sig, U, scale)[0]
+                return sig[i], U[:, i]
+
+            w_root = brentq(
+                lambda w, pick=pick: pick(w)[0].imag,
+                omegas[j],
+                omegas[j + 1],
+                xtol=1e-13 * scale,
+                rtol=1e-13,
+            )
+            sig, u = pick(w_root)
+            poles.append(
+                Pole(
+                    complex(sig.real, w_root + sig.imag),
+                    normalise_eigenvector(u),
+                    _dominant_structural_mode(u, vec_s, M),
+                    count[0],
+                    True,
+                )
+            )
+    poles.sort(key=lambda p: p.s.imag)
+    if real_roots:
+        poles.extend(real_roots_at_zero(M, K, q_dyn_pa, gaf, C))
+    return poles
+
+
+def real_roots_at_zero(
+    M: np.ndarray,
+    K: np.ndarray,
+    q_dyn_pa: float,
+    gaf: TabulatedGAF,
+    C: np.ndarray | None = None,
+    rtol: float = 1e-8,
+) -> list[Pole]:
+    """Real (aperiodic) roots of the g-method at omega = 0.
+
+    [sigma^2 M + sigma (C - q_D E'(0)) + K - q_D E(0)] u = 0 with real matrices; the real
+    eigenvalues are divergence roots (sigma > 0) or real damped roots (sigma <= 0: lag roots of
+    the aerodynamics and over-damped motions).
+    """
+    M = np.asarray(M, dtype=float)
+    K = np.asarray(K, dtype=float)
+    C = np.zeros_like(M) if C is None else np.asarray(C, dtype=float)
+    omega_s, vec_s = structural_modes(M, K)
+    E0 = gaf(0.0).real
+    dE0 = (-1j * gaf.d_domega(0.0)).real
+    sig, U = quadratic_eigen(M.astype(complex), C - q_dyn_pa * dE0, K - q_dyn_pa * E0)
+    out = []
+    for i in np.flatnonzero(np.isfinite(sig)):
+        if abs(sig[i].imag) <= rtol * max(abs(sig[i]), float(np.max(omega_s)) * 1e-6):
+            u = U[:, i]
+            kind = "divergence" if sig[i].real > 0 else "real"
+            out.append(
+                Pole(
+                    complex(sig[i].real, 0.0),
+                    normalise_eigenvector(u),
+                    _dominant_structural_mode(u, vec_s, M),
+                    0,
+                    True,
+                    kind,
+                )
+            )
+    return sorted(out, key=lambda p: -p.s.real)
+

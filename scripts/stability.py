@@ -140,6 +140,78 @@ def plot_poles(
     plt.close(fig)
 
 
+# --- issue 4: solver choice and the eigenvector figure (Table 2 form) -----------------------
+METHOD_NAMES = {
+    "g": "g-method (iterative)",
+    "g-sweep": "g-method (sweep, Chen 2000)",
+    "pk": "p-k (Nastran PK)",
+}
+
+
+def solve_by_method(sys_, flutter: dict) -> list[Pole]:
+    """Poles of a case system by ``flutter["method"]``: "g" (iterative, the paper's), "g-sweep"
+    (Chen's damping-perturbation sweep; oscillatory roots only here) or "pk" (Nastran PK)."""
+    method = flutter.get("method", "g")
+    if method == "g":
+        return solve_system(sys_, flutter["tolerance"])
+    if method == "g-sweep":
+        from scripts.flutter import g_sweep
+
+        poles = g_sweep(
+            sys_.M,
+            sys_.K,
+            sys_.q_dyn_pa,
+            sys_.tabulated,
+            int(flutter.get("sweep_points", 800)),
+            C=sys_.C,
+            real_roots=False,
+        )
+    elif method == "pk":
+        from scripts.pk import pk_method
+
+        poles = pk_method(sys_.M, sys_.K, sys_.q_dyn_pa, sys_.tabulated, flutter["tolerance"],
+                          C=sys_.C)
+    else:
+        raise ValueError(f"flutter.method = {method!r}: use 'g', 'g-sweep' or 'pk'")
+    bad = [sys_.mode_ids[q.start_mode] for q in poles if not q.converged]
+    if bad or not poles:
+        raise RuntimeError(f"{method}: no converged root for modes {bad}; raise gaf.k_max")
+    return poles
+
+
+def plot_eigenvectors(path, table: pd.DataFrame, poles: list[Pole], title: str) -> None:
+    """The eigenvector table as a figure: |u| (colour, max = 1) and phase in degrees relative
+    to the largest component (text), one column per pole, one row per structural mode."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    mag = table[[c for c in table.columns if c.endswith("_magnitude")]].to_numpy()
+    ph = table[[c for c in table.columns if c.endswith("_phase_deg")]].to_numpy()
+    ph = np.where(np.abs(ph) < 0.5, 0.0, ph)  # no "-0" for the reference components
+    n_m, n_p = mag.shape
+    fig, ax = plt.subplots(figsize=(1.0 + 0.9 * n_p, 1.2 + 0.45 * n_m), constrained_layout=True)
+    im = ax.imshow(mag, cmap="Blues", vmin=0.0, vmax=1.0, aspect="auto")
+    for i in range(n_m):
+        for j in range(n_p):
+            ax.text(j, i, f"{mag[i, j]:.2f}\n{ph[i, j]:.0f}°", ha="center", va="center",
+                    fontsize=6, color="w" if mag[i, j] > 0.6 else "k")
+    ax.set_xticks(range(n_p))
+    ax.set_xticklabels(
+        [f"{j + 1}\n{q.s.imag / (2 * math.pi):.2f} Hz" for j, q in enumerate(poles)], fontsize=7
+    )
+    ax.set_yticks(range(n_m))
+    ax.set_yticklabels(list(table["mode"]), fontsize=7)
+    ax.set_xlabel("aeroelastic pole (frequency Im(s) / 2 pi)")
+    ax.set_ylabel("structural mode")
+    fig.colorbar(im, ax=ax, label="|u| / max |u|  [-]  (text: |u|, phase [deg] rel. to max)")
+    ax.set_title(title, fontsize=8)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=150, format="png")
+    plt.close(fig)
+
+
 def main(snakemake) -> None:
     from scripts.logs import setup_logging
     from scripts.structure import FEModes
@@ -152,7 +224,7 @@ def main(snakemake) -> None:
     sys_ = case_system(
         gaf, list(modes.mode_id), list(modes.plane), modes.modal_mass, modes.omega_rad_s, variant
     )
-    poles = solve_system(sys_, p.flutter["tolerance"])
+    poles = solve_by_method(sys_, p.flutter)
     w_ref = float(np.min(modes.omega_rad_s))
     table = pole_table(poles, sys_.mode_ids, sys_.planes, sys_.omega_rad_s, w_ref)
     log.info("case %s, q_D = %.1f Pa:\n%s", p.case, sys_.q_dyn_pa, table.to_string(index=False))
@@ -173,7 +245,7 @@ def main(snakemake) -> None:
         step="stability",
         params={"case": p.case, "variant": p.variant, "flutter": p.flutter},
         adapter=gaf.adapter,
-        attrs={"q_dyn_pa": sys_.q_dyn_pa, "method": "g-method (iterative)"},
+        attrs={"q_dyn_pa": sys_.q_dyn_pa, "method": METHOD_NAMES[p.flutter.get("method", "g")]},
     )
     extra = []
     if variant.frequency_scale != 1.0:
@@ -186,9 +258,11 @@ def main(snakemake) -> None:
         f"{p.case}: M = {gaf.flight['mach']:g}, alpha = {gaf.flight['alpha_deg']:g} deg, "
         f"V = {variant.speed_m_s:g} m/s, rho = {variant.density_kg_m3:g} kg/m3"
         + (f" ({', '.join(extra)})" if extra else "")
-        + " (g-method)"
+        + f" ({p.flutter.get('method', 'g')}-method)"
     )
     plot_poles(out.png, table, sys_.omega_rad_s, sys_.planes, title, w_ref)
+    if hasattr(out, "eigenvectors_png"):
+        plot_eigenvectors(out.eigenvectors_png, vec, poles, f"{p.case}: aeroelastic eigenvectors")
     with atomic_path(out.poles) as tmp:
         table.to_csv(tmp, index=False, float_format="%.8g")
 

@@ -1,24 +1,22 @@
 """Shared fixtures: the Vega-like vehicle, its selected modes on a test surface mesh, and the
 GAF identified through the same functions the workflow steps call."""
 
+import sys
 from pathlib import Path
 
-import numpy as np
 import pytest
 import yaml
 
 from cfd_adapters.contract import FlightCondition
-from cfd_adapters.surrogate import SurrogateAdapter
-from scripts.artefacts import ModalForces
-from scripts.cfd_unsteady import run_unsteady
-from scripts.identify_gaf import identify_gaf
 from scripts.modes_on_surface import expand_rigid_sections
-from scripts.motion import MotionLaw
-from scripts.project_forces import project_pressure_on_modes
 from scripts.structure import build_beam_model, free_free_modes, select_modes
 from scripts.surface_mesh import build_surface_mesh
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))
+
+from surrogate_chain import identify_surrogate_gaf  # noqa: E402
+
 REFERENCE_FLIGHT = dict(
     mach=0.855, alpha_deg=1.0, speed_m_s=287.03, density_kg_m3=0.842, reference_length_m=2.526
 )
@@ -58,23 +56,4 @@ def psi(modes, surface):
 @pytest.fixture(scope="session")
 def identified(modes, surface, psi, flight):
     """(GAF, adapter): the identification chain of the workflow on the surrogate."""
-    adapter = SurrogateAdapter()
-    law = MotionLaw.from_params(DEFAULT_MOTION)
-    steady = adapter.steady(surface, flight)
-    runs = []
-    for j, mid in enumerate(modes.mode_id):
-        _, motion, sol = run_unsteady(surface, flight, psi[0][j], law, steady.cp, "surrogate", {})
-        e = project_pressure_on_modes(surface, sol.cp - steady.cp, motion.q, psi[0][j], psi[1])
-        runs.append(
-            ModalForces(
-                mid,
-                np.asarray(modes.mode_id),
-                motion.time_s,
-                motion.q,
-                e,
-                (adapter.name, adapter.version),
-                flight.as_dict(),
-            )
-        )
-    gaf = identify_gaf(runs, flight.reference_length_m, flight.speed_m_s, 1.1, 1.0, 1e-3, 1e-2)
-    return gaf, adapter
+    return identify_surrogate_gaf(modes, surface, psi, flight)

@@ -60,12 +60,12 @@ def test_speed_in_reduced_frequency_equals_a_new_surrogate_run(
 ):
     """Issue 5: the GAF of V0 read in reduced frequency at V1 (same Mach and incidence, inviscid)
     gives the poles of a new surrogate run at V1."""
-    import conftest
+    from surrogate_chain import identify_surrogate_gaf
 
     gaf0, _ = identified
     v1 = 1.1 * flight.speed_m_s
     f1 = FlightCondition(**{**flight.as_dict(), "speed_m_s": v1})
-    gaf1, _ = conftest.identified.__wrapped__(modes, surface, psi, f1)
+    gaf1, _ = identify_surrogate_gaf(modes, surface, psi, f1)
     rescaled = solve_system(_system(gaf0, modes, speed_m_s=v1, rescale_speed=True))
     direct = solve_system(_system(gaf1, modes, speed_m_s=v1))
     for a, b in zip(rescaled, direct, strict=True):

@@ -20,9 +20,6 @@ def _workflow_file(path):
 
 _validate(config, Path(workflow.basedir) / "workflow/schemas/config.schema.yaml")
 VEHICLE = yaml.safe_load(_workflow_file(config["vehicle"]).read_text())
-_validate(
-    VEHICLE, Path(workflow.basedir) / "workflow/schemas/vehicle.schema.yaml", "vehicle"
-)
 CASES = pd.read_csv(
     _workflow_file(config["cases"]), sep="\t", comment="#", dtype={"modes": str}
 )
@@ -80,7 +77,11 @@ CODE = {
         "scripts/identify_gaf.py",
     ),
     "stability": source_hash(
-        *_COMMON, "scripts/flutter.py", "scripts/case_system.py", "scripts/stability.py"
+        *_COMMON,
+        "scripts/flutter.py",
+        "scripts/case_system.py",
+        "scripts/stability.py",
+        "scripts/pk.py",
     ),
     "sensitivity": source_hash(
         *_COMMON,
@@ -105,6 +106,12 @@ POINTS = {
     }
     for p, g in CASES.groupby("point", sort=False)
 }
+for _p, _g in CASES.groupby("point", sort=False):
+    if len(_g[["mach", "alpha_deg", "gaf_speed_m_s"]].drop_duplicates()) > 1:
+        raise ValueError(
+            f"cases {list(_g['case'])}: one CFD point name {_p} for different flow values; give "
+            "Mach, alpha and speed to at most 6 significant digits"
+        )
 CASE_ROWS = {r["case"]: r for r in CASES.to_dict("records")}
 
 
@@ -189,8 +196,9 @@ def _sweep_points(sw):
     for v in sw["values"]:
         row = {"mach": float(ref["mach"]), "alpha_deg": float(ref["alpha_deg"])}
         row[sw["parameter"]] = float(v)
+        # rounded to 1 mm/s, the precision of the point's name, so names never alias speeds
         row["gaf_speed_m_s"] = (
-            row["mach"] * sound
+            round(row["mach"] * sound, 3)
             if sw["parameter"] == "mach"
             else float(ref["gaf_speed_m_s"])
         )

@@ -14,6 +14,7 @@ rule stability:
             category="Stability",
         ),
         h5="results/stability/{case}/poles.h5",
+        eigenvectors_png="results/stability/{case}/eigenvectors.png",
     log:
         "results/logs/stability/{case}.log",
     conda:
@@ -21,8 +22,8 @@ rule stability:
     params:
         case=lambda wildcards: wildcards.case,
         variant=case_variant,
-        flutter=config["flutter"],
-        code=CODE_VERSION,
+        flutter={k: config["flutter"][k] for k in ("method", "tolerance", "sweep_points")},
+        code=CODE["stability"],
     script:
         "../../scripts/stability.py"
 

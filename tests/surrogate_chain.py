@@ -1,0 +1,38 @@
+"""The GAF identification chain of the workflow on the surrogate, as the tests run it."""
+
+import numpy as np
+
+from cfd_adapters.surrogate import SurrogateAdapter
+from scripts.artefacts import ModalForces
+from scripts.cfd_unsteady import run_unsteady
+from scripts.identify_gaf import identify_gaf
+from scripts.motion import MotionLaw
+from scripts.project_forces import project_pressure_on_modes
+
+DEFAULT_MOTION = dict(
+    law="gaussian", amplitude=0.325, window_s=0.05, kappa=0.1, time_step_s=2.5e-4, record_s=0.2
+)
+
+
+def identify_surrogate_gaf(modes, surface, psi, flight, motion=DEFAULT_MOTION):
+    """(GAF, adapter): steady run, one forced run per mode, Eq. 10 projection, FFT ratio."""
+    adapter = SurrogateAdapter()
+    law = MotionLaw.from_params(motion)
+    steady = adapter.steady(surface, flight)
+    runs = []
+    for j, mid in enumerate(modes.mode_id):
+        _, mot, sol = run_unsteady(surface, flight, psi[0][j], law, steady.cp, "surrogate", {})
+        e = project_pressure_on_modes(surface, sol.cp - steady.cp, mot.q, psi[0][j], psi[1])
+        runs.append(
+            ModalForces(
+                mid,
+                np.asarray(modes.mode_id),
+                mot.time_s,
+                mot.q,
+                e,
+                (adapter.name, adapter.version),
+                flight.as_dict(),
+            )
+        )
+    gaf = identify_gaf(runs, flight.reference_length_m, flight.speed_m_s, 1.1, 1.0, 1e-3, 1e-2)
+    return gaf, adapter

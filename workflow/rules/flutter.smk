@@ -1,0 +1,106 @@
+# Issue 4: rational approximation and state space, flutter margin, external GAFs.
+
+FLUTTER_CODE = source_hash(
+    *_COMMON,
+    "scripts/flutter.py",
+    "scripts/case_system.py",
+    "scripts/rfa.py",
+    "scripts/pk.py",
+    "scripts/flutter_margin.py",
+    "scripts/external_gaf.py",
+    "scripts/stability.py",
+)
+
+
+rule rfa:
+    input:
+        gaf=gaf_of_case,
+        modes="results/structure/modes.h5",
+        poles="results/stability/{case}/poles.h5",
+    output:
+        h5="results/stability/{case}/rfa.h5",
+        poles="results/stability/{case}/rfa_poles.csv",
+    log:
+        "results/logs/stability/{case}_rfa.log",
+    conda:
+        "../envs/lvae.yaml"
+    params:
+        case=lambda wildcards: wildcards.case,
+        variant=case_variant,
+        rfa=config["flutter"]["rfa"],
+        code=FLUTTER_CODE,
+    script:
+        "../../scripts/rfa.py"
+
+
+rule flutter_margin:
+    input:
+        gaf=gaf_of_case,
+        modes="results/structure/modes.h5",
+    output:
+        margin="results/stability/{case}/margin.csv",
+        sweep="results/stability/{case}/margin_sweep.csv",
+        vg="results/stability/{case}/vg.png",
+        vf="results/stability/{case}/vf.png",
+        rootlocus="results/stability/{case}/rootlocus.png",
+    log:
+        "results/logs/stability/{case}_margin.log",
+    conda:
+        "../envs/lvae.yaml"
+    params:
+        case=lambda wildcards: wildcards.case,
+        variant=case_variant,
+        margin=config["flutter"]["margin"],
+        tolerance=config["flutter"]["tolerance"],
+        code=FLUTTER_CODE,
+    script:
+        "../../scripts/flutter_margin.py"
+
+
+rule all_rfa:
+    input:
+        expand("results/stability/{case}/rfa_poles.csv", case=CASE_ROWS),
+
+
+rule all_margin:
+    input:
+        expand("results/stability/{case}/margin.csv", case=CASE_ROWS),
+
+
+EXTERNAL_GAF = config["flutter"]["external_gaf"]
+EXTERNAL_NAME = Path(EXTERNAL_GAF).stem if EXTERNAL_GAF else None
+
+
+rule external_gaf_stability:
+    input:
+        gaf=lambda wildcards: str(_workflow_file(EXTERNAL_GAF)),
+    output:
+        poles="results/external/{name}/poles.csv",
+        eigenvectors="results/external/{name}/eigenvectors.csv",
+        eigenvectors_png="results/external/{name}/eigenvectors.png",
+        methods="results/external/{name}/methods.csv",
+        rfa="results/external/{name}/rfa.h5",
+        rfa_poles="results/external/{name}/rfa_poles.csv",
+        margin="results/external/{name}/margin.csv",
+        sweep="results/external/{name}/margin_sweep.csv",
+        vg="results/external/{name}/vg.png",
+        vf="results/external/{name}/vf.png",
+        rootlocus="results/external/{name}/rootlocus.png",
+    log:
+        "results/logs/external/{name}.log",
+    conda:
+        "../envs/lvae.yaml"
+    params:
+        flutter=config["flutter"],
+        code=FLUTTER_CODE,
+    script:
+        "../../scripts/external_gaf.py"
+
+
+rule external_stability:
+    input:
+        (
+            expand("results/external/{name}/margin.csv", name=EXTERNAL_NAME)
+            if EXTERNAL_GAF
+            else []
+        ),
