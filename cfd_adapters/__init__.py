@@ -23,6 +23,7 @@ ENTRY_POINT_GROUP = "lv_aeroelastic.cfd_adapters"
 
 BUILTIN = {
     "surrogate": "cfd_adapters.surrogate:SurrogateAdapter",
+    "su2": "cfd_adapters.su2:SU2Adapter",
 }
 
 __all__ = [

@@ -3,6 +3,7 @@
 
 rule cfd_steady:
     input:
+        unpack(lambda wildcards: workflow_extra_input(ADAPTER, ADAPTER_OPTIONS)),
         surface="results/mesh/surface.vtu",
     output:
         "results/cfd/{point}/steady.h5",
@@ -18,7 +19,9 @@ rule cfd_steady:
     params:
         flight=flight_of_point,
         adapter=ADAPTER,
-        adapter_options=ADAPTER_OPTIONS,
+        adapter_options=lambda wildcards, input: workflow_adapter_options(
+            ADAPTER_OPTIONS, input
+        ),
         code=CODE["cfd"],
     script:
         "../../scripts/cfd_steady.py"
@@ -26,6 +29,7 @@ rule cfd_steady:
 
 rule cfd_unsteady:
     input:
+        unpack(lambda wildcards: workflow_extra_input(ADAPTER, ADAPTER_OPTIONS)),
         surface="results/mesh/surface.vtu",
         modes="results/mesh/modes_on_surface.h5",
         steady="results/cfd/{point}/steady.h5",
@@ -45,7 +49,9 @@ rule cfd_unsteady:
         mode_id=lambda wildcards: wildcards.mode,
         motion=config["motion"],
         adapter=ADAPTER,
-        adapter_options=ADAPTER_OPTIONS,
+        adapter_options=lambda wildcards, input: workflow_adapter_options(
+            ADAPTER_OPTIONS, input
+        ),
         code=CODE["cfd"],
     script:
         "../../scripts/cfd_unsteady.py"

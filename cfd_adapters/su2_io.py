@@ -1,0 +1,199 @@
+"""Reading what SU2 writes, judging its convergence, and mapping wall-vertex values to panels.
+
+SU2 keeps values at mesh nodes (wall vertices); the contract wants Cp per panel of the surface
+mesh and a displacement at every wall vertex. :class:`WallMap` does both with two sparse
+matrices: vertex values -> surface nodes (a permutation when the volume mesh was built from the
+surface mesh, as :mod:`cfd_adapters.su2_mesh` does; inverse-distance weights of the nearest wall
+vertices for a user's mesh), then surface nodes -> panels (the vertex mean, the value at the
+panel's vertex-mean centroid for linear triangles and bilinear quads). Surface fields go the
+other way, surface nodes -> wall vertices.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.spatial import cKDTree
+
+from cfd_adapters.contract import SurfaceMesh
+
+
+class SU2Error(RuntimeError):
+    """A fault of an SU2 run (not found, bad mesh, diverged, inverted cell); one-line message."""
+
+
+def read_su2_csv(path: str | Path) -> dict[str, np.ndarray]:
+    """Read an SU2 CSV (history or surface solution): quoted, space-padded header, numbers.
+
+    Returns
+    -------
+    dict of str to ndarray
+        One float array per column, keyed by the column name without quotes and padding.
+        ``nan``/``-nan``/``inf`` entries (a diverged run) are kept as such.
+    """
+    path = Path(path)
+    with path.open() as fh:
+        header = fh.readline()
+        names = [h.strip().strip('"').strip() for h in header.rstrip("\n").split(",")]
+        text = fh.read()
+    if not names or not names[0]:
+        raise SU2Error(f"{path}: empty SU2 CSV file (the run wrote no output)")
+    tokens = text.replace(",", " ").split()
+    if len(tokens) % len(names):
+        raise SU2Error(f"{path}: truncated SU2 CSV ({len(tokens)} values, {len(names)} columns)")
+    data = np.array(tokens, dtype=float).reshape(-1, len(names))
+    return {n: data[:, i] for i, n in enumerate(names)}
+
+
+def history_for_h5(history: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """History columns under names HDF5 and Python tolerate (``rms[Rho]`` -> ``rms_Rho``)."""
+    return {re.sub(r"\W+", "_", k).strip("_"): np.asarray(v, float) for k, v in history.items()}
+
+
+def divergence(residual_log10: np.ndarray, orders: float) -> str | None:
+    """Why a residual history counts as diverged, or None.
+
+    Diverged means a non-finite value, or the last value more than ``orders`` decades above the
+    lowest value reached so far.
+    """
+    r = np.asarray(residual_log10, dtype=float)
+    if r.size == 0:
+        return "no residual was recorded"
+    bad = np.flatnonzero(~np.isfinite(r))
+    if bad.size:
+        return f"residual is {r[bad[0]]} at entry {int(bad[0])}"
+    rise = r[-1] - r.min()
+    if rise > orders:
+        return f"residual grew {rise:.2f} decades above its minimum {r.min():.2f}"
+    return None
+
+
+@dataclass(frozen=True)
+class SurfaceSolution:
+    """Values of an SU2 surface CSV: global point ids, coordinates and the columns."""
+
+    point_id: np.ndarray
+    xyz: np.ndarray
+    columns: dict[str, np.ndarray]
+
+    @classmethod
+    def read(cls, path: str | Path) -> SurfaceSolution:
+        cols = read_su2_csv(path)
+        axes = [c for c in ("x", "y", "z") if c in cols]
+        if "PointID" not in cols or len(axes) < 2:
+            raise SU2Error(f"{path}: not an SU2 surface CSV (no PointID/x/y columns)")
+        xyz = np.stack([cols[c] for c in axes], axis=1)
+        return cls(cols["PointID"].astype(np.int64), xyz, cols)
+
+    def column(self, name: str) -> np.ndarray:
+        if name not in self.columns:
+            raise SU2Error(f"surface CSV has no column {name!r} (columns: {sorted(self.columns)})")
+        return self.columns[name]
+
+
+class WallMap:
+    """Maps between wall vertices of an SU2 mesh and the nodes and panels of a surface mesh.
+
+    Parameters
+    ----------
+    surface : SurfaceMesh
+        The contract's surface mesh (panels in block order).
+    wall_xyz : ndarray, shape (n_vertices, 3)
+        Coordinates of the wall vertices (undeformed).
+    match_tol : float
+        Relative distance (to the body length) under which a vertex is a surface node.
+    max_gap : float
+        Relative distance beyond which the mesh is not of this surface (raises).
+    k : int
+        Neighbours of the inverse-distance interpolation when the nodes do not coincide.
+
+    Raises
+    ------
+    SU2Error
+        When the wall is not the surface (a vertex or a node farther than ``max_gap``).
+    """
+
+    def __init__(
+        self,
+        surface: SurfaceMesh,
+        wall_xyz: np.ndarray,
+        match_tol: float = 1e-7,
+        max_gap: float = 0.02,
+        k: int = 4,
+    ):
+        nodes = np.asarray(surface.nodes_m, dtype=float)
+        wall = np.asarray(wall_xyz, dtype=float)
+        if wall.ndim != 2 or wall.shape[1] != 3 or wall.shape[0] == 0:
+            raise SU2Error(f"wall vertices have shape {wall.shape}; a 3-D wall marker is needed")
+        scale = float(np.ptp(nodes[:, 0])) or 1.0
+        to_node_d, to_node = cKDTree(nodes).query(wall)
+        to_wall_d, to_wall = cKDTree(wall).query(nodes)
+        gap = max(to_node_d.max(), to_wall_d.max()) / scale
+        if gap > max_gap:
+            raise SU2Error(
+                f"the mesh wall does not match the surface mesh (gap {gap * scale:.3g} m, "
+                f"{gap:.1%} of the body length): mesh the same geometry as the workflow"
+            )
+        n_nodes, n_vert = nodes.shape[0], wall.shape[0]
+        self.exact = bool(
+            n_nodes == n_vert and to_wall_d.max() <= match_tol * scale
+            and np.array_equal(np.sort(to_wall), np.arange(n_vert))
+        )
+        if self.exact:
+            self.vertex_to_node = sp.csr_matrix(
+                (np.ones(n_nodes), (np.arange(n_nodes), to_wall)), shape=(n_nodes, n_vert)
+            )
+            self.node_to_vertex = self.vertex_to_node.T.tocsr()
+        else:
+            self.vertex_to_node = _idw(wall, nodes, k)
+            self.node_to_vertex = _idw(nodes, wall, k)
+        rows, cols, vals = [], [], []
+        start = 0
+        for _, cells in surface.blocks:
+            n, m = cells.shape
+            rows.append(np.repeat(np.arange(start, start + n), m))
+            cols.append(cells.ravel())
+            vals.append(np.full(n * m, 1.0 / m))
+            start += n
+        self.node_to_panel = sp.csr_matrix(
+            (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+            shape=(start, n_nodes),
+        )
+        self.vertex_to_panel = (self.node_to_panel @ self.vertex_to_node).tocsr()
+
+    def panels(self, vertex_values: np.ndarray) -> np.ndarray:
+        """Panel values (..., n_panels) of vertex values (..., n_vertices)."""
+        v = np.asarray(vertex_values, dtype=float)
+        flat = v.reshape(-1, v.shape[-1])
+        return (self.vertex_to_panel @ flat.T).T.reshape(*v.shape[:-1], -1)
+
+    def vertices(self, node_field: np.ndarray) -> np.ndarray:
+        """Vertex values (n_vertices, ...) of a surface-node field (n_nodes, ...)."""
+        f = np.asarray(node_field, dtype=float)
+        return (self.node_to_vertex @ f.reshape(f.shape[0], -1)).reshape(-1, *f.shape[1:])
+
+
+def field_at_points(nodes_m: np.ndarray, field: np.ndarray, xyz: np.ndarray) -> np.ndarray:
+    """A surface-node field (n_nodes, 3) at points ``xyz`` (n, 3) on the surface: the node's
+    value where a point is a node, inverse-distance weights of the 4 nearest nodes otherwise."""
+    if xyz.shape[0] == 0:
+        return np.zeros((0, *np.shape(field)[1:]))
+    return _idw(np.asarray(nodes_m, float), np.asarray(xyz, float), 4) @ np.asarray(field, float)
+
+
+def _idw(src: np.ndarray, dst: np.ndarray, k: int) -> sp.csr_matrix:
+    """Inverse-distance weights (power 2) from the ``k`` nearest ``src`` points to each ``dst``."""
+    k = min(k, src.shape[0])
+    d, idx = cKDTree(src).query(dst, k=k)
+    d, idx = d.reshape(dst.shape[0], k), idx.reshape(dst.shape[0], k)
+    w = 1.0 / np.maximum(d**2, 1e-300)
+    hit = d[:, 0] <= 1e-12 * (np.ptp(src, axis=0).max() or 1.0)
+    w[hit] = 0.0
+    w[hit, 0] = 1.0
+    w /= w.sum(axis=1, keepdims=True)
+    rows = np.repeat(np.arange(dst.shape[0]), k)
+    return sp.csr_matrix((w.ravel(), (rows, idx.ravel())), shape=(dst.shape[0], src.shape[0]))

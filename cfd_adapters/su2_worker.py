@@ -1,0 +1,312 @@
+"""SU2 driven through pysu2: the steady solve and the forced-motion loop, serial or under MPI.
+
+The same functions run in the adapter's own process (serial) and, for MPI, in every rank of
+
+    mpirun -n N python -m cfd_adapters.su2_worker RUN_DIR/job.json    (or: srun -n N ...)
+
+which the adapter launches with an argument list. Rank 0 gathers the wall values of the vertices
+each rank owns (halo vertices, ``GetNodeDomain() == False``, are skipped), maps them to panels and
+writes ``result.npz`` atomically, or ``error.txt`` with a one-line message.
+
+Facts of SU2 8.x this relies on (``su2-reference/README.md``): per physical step the wall
+displacement (total, from the undeformed mesh) is set before ``Preprocess(it)``; then ``Run()``,
+``Postprocess()``, ``Update()``, ``Monitor(it)``, ``Output(it)``. ``GetTimeIter()`` returns
+``RESTART_ITER`` on a restart and does not advance, so the loop counts its own steps. SU2 does not
+stop on inverted cells (``DEFORM_MIN_VOLUME``) and, on SIGTERM, only marks the run converged: the
+loop checks the first after every step and stops itself on the second, keeping nothing.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import importlib
+import json
+import os
+import signal
+import sys
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from cfd_adapters.contract import SurfaceMesh
+from cfd_adapters.su2_io import SU2Error, WallMap, divergence, field_at_points
+
+SU2_MISSING = (
+    "SU2 not found: 'import pysu2' failed ({err}). Install SU2 >= 8 built with the Python "
+    "wrapper and put its lib directory (the one holding pysu2.py and _pysu2*.so, usually "
+    "$SU2_RUN) on PYTHONPATH; see docs/su2.md"
+)
+
+
+def import_pysu2():
+    """The pysu2 module, or :class:`SU2Error` saying how to make it importable."""
+    try:
+        return importlib.import_module("pysu2")
+    except Exception as exc:  # ImportError, or a broken shared library (OSError)
+        raise SU2Error(SU2_MISSING.format(err=f"{type(exc).__name__}: {exc}")) from None
+
+
+def default_comm():
+    """``MPI.COMM_WORLD`` when mpi4py imports and more than one rank runs, else 0 (serial)."""
+    try:
+        from mpi4py import MPI
+    except ImportError:
+        return 0
+    return MPI.COMM_WORLD
+
+
+def open_driver(pysu2, cfg: str | Path, comm=None):
+    """``CSinglezoneDriver(cfg, 1, comm)``; retries with the other comm kind on TypeError
+    (a serial build takes 0, an MPI build an ``MPI.Comm``)."""
+    first = default_comm() if comm is None else comm
+    try:
+        return pysu2.CSinglezoneDriver(str(cfg), 1, first)
+    except TypeError:
+        other = 0 if first != 0 else default_comm()
+        if other == first:
+            raise SU2Error(
+                "pysu2 rejected the communicator: an MPI build of SU2 needs mpi4py "
+                "(pip install mpi4py) and an MPI launch"
+            ) from None
+        return pysu2.CSinglezoneDriver(str(cfg), 1, other)
+
+
+def _rank_size(comm) -> tuple[int, int]:
+    if comm == 0 or comm is None:
+        return 0, 1
+    return comm.Get_rank(), comm.Get_size()
+
+
+@contextlib.contextmanager
+def _stop_on_sigterm():
+    """Turn SIGTERM into a flag the loop checks (SU2's own handler only fakes convergence)."""
+    state = {"term": False}
+
+    def handler(signum, frame):
+        state["term"] = True
+
+    try:
+        old = signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not the main thread: nothing to install
+        yield state
+        return
+    try:
+        yield state
+    finally:
+        signal.signal(signal.SIGTERM, old)
+
+
+def missing_marker(marker: str, known) -> SU2Error:
+    return SU2Error(
+        f"SU2 has no marker {marker!r} (markers: {sorted(known)}); set "
+        "cfd.options.su2.wall_marker to the wall's MARKER_TAG"
+    )
+
+
+def wall_vertices(driver, marker: str):
+    """(marker index, initial coordinates (n, 3), owned mask, global point ids) on this rank.
+
+    A rank whose partition holds no wall vertex may not list the marker: it gets index -1 and
+    empty arrays (the caller checks the total over the ranks).
+    """
+    im = int(driver.GetMarkerIndices().get(marker, -1))
+    n = driver.GetNumberMarkerNodes(im) if im >= 0 else 0
+    coords = driver.MarkerInitialCoordinates(im) if n else None
+    xyz = np.array([coords.Get(i) for i in range(n)], dtype=float).reshape(n, 3)
+    nodes = [driver.GetMarkerNode(im, i) for i in range(n)]
+    owned = np.array([bool(driver.GetNodeDomain(p)) for p in nodes], dtype=bool)
+    gid = np.array([driver.GetNodeGlobalIndex(p) for p in nodes], dtype=np.int64)
+    return im, xyz, owned, gid
+
+
+def run_steady_solver(pysu2, cfg: str | Path, comm=None) -> None:
+    """One steady solve (SU2 iterates to ``ITER`` or ``CONV_RESIDUAL_MINVAL`` inside ``Run``)."""
+    driver = open_driver(pysu2, cfg, comm)
+    try:
+        with _stop_on_sigterm() as sig:
+            driver.Preprocess(0)
+            driver.Run()
+            driver.Postprocess()
+            driver.Update()
+            driver.Monitor(0)
+            driver.Output(0)
+            if sig["term"]:
+                raise SU2Error("steady SU2 run stopped by SIGTERM; its output is discarded")
+    finally:
+        driver.Finalize()
+
+
+@dataclass
+class UnsteadyJob:
+    """Everything a rank needs for the forced-motion loop (saved as ``job.json`` + ``job.npz``)."""
+
+    cfg: str
+    wall_marker: str
+    restart_iter: int
+    pressure_inf_pa: float
+    dynamic_pressure_pa: float
+    divergence_orders: float
+    q: np.ndarray  # (n_steps,)
+    field_m: np.ndarray  # (n_nodes, 3)
+    nodes_m: np.ndarray  # (n_nodes, 3)
+    blocks: tuple[tuple[str, np.ndarray], ...]
+
+    @property
+    def surface(self) -> SurfaceMesh:
+        return SurfaceMesh(self.nodes_m, self.blocks)
+
+    def save(self, run_dir: Path) -> Path:
+        arrays = {"q": self.q, "field_m": self.field_m, "nodes_m": self.nodes_m}
+        arrays |= {f"block_{i}_{k}": c for i, (k, c) in enumerate(self.blocks)}
+        np.savez(run_dir / "job.npz", **arrays)
+        meta = {k: v for k, v in asdict(self).items() if k not in ("q", "field_m", "nodes_m",
+                                                                     "blocks")}
+        path = run_dir / "job.json"
+        path.write_text(json.dumps(meta, indent=1))
+        return path
+
+    @classmethod
+    def load(cls, path: Path) -> UnsteadyJob:
+        meta = json.loads(path.read_text())
+        with np.load(path.with_suffix(".npz")) as z:
+            keys = sorted((k for k in z.files if k.startswith("block_")),
+                          key=lambda k: int(k.split("_")[1]))
+            blocks = tuple((k.split("_", 2)[2], z[k]) for k in keys)
+            return cls(**meta, q=z["q"], field_m=z["field_m"], nodes_m=z["nodes_m"],
+                       blocks=blocks)
+
+
+def run_unsteady_solver(pysu2, job: UnsteadyJob, comm=None) -> dict[str, np.ndarray] | None:
+    """The dual-time loop with the wall at ``field_m * q[n]`` in step ``n``.
+
+    Returns
+    -------
+    dict or None
+        On rank 0: ``cp`` (n_steps, n_panels), ``residual`` (n_steps,) log10 of the final inner
+        ``RMS_DENSITY``, ``min_volume`` (n_steps,), ``time_iter`` (n_steps,) the iteration
+        numbers passed to SU2. None on the other ranks.
+
+    Raises
+    ------
+    SU2Error
+        On an inverted cell, a diverged residual or pressure, an early stop or SIGTERM.
+    """
+    driver = open_driver(pysu2, job.cfg, comm)
+    rank, size = _rank_size(comm)
+    try:
+        im, xyz, owned, gid = wall_vertices(driver, job.wall_marker)
+        total = xyz.shape[0] if size == 1 else comm.allreduce(xyz.shape[0])
+        if total == 0:
+            raise missing_marker(job.wall_marker, driver.GetMarkerIndices())
+        disp = field_at_points(job.nodes_m, job.field_m, xyz)
+        ip = driver.GetPrimitiveIndices()["PRESSURE"]
+        own_idx = np.flatnonzero(owned).tolist()
+        n_steps = int(job.q.size)
+        p_wall = np.empty((n_steps, len(own_idx)))
+        residual = np.empty(n_steps)
+        min_volume = np.empty(n_steps)
+        iters = np.empty(n_steps, dtype=np.int64)
+        with _stop_on_sigterm() as sig:
+            for n in range(n_steps):
+                it = job.restart_iter + n  # GetTimeIter() stays at RESTART_ITER: count here
+                d = (disp * job.q[n]).tolist()
+                for i, di in enumerate(d):
+                    driver.SetMarkerCustomDisplacement(im, i, di)
+                driver.Preprocess(it)
+                driver.Run()
+                driver.Postprocess()
+                driver.Update()
+                stop = driver.Monitor(it)
+                driver.Output(it)
+                iters[n] = it
+                min_volume[n] = driver.GetOutputValue("DEFORM_MIN_VOLUME")
+                residual[n] = driver.GetOutputValue("RMS_DENSITY")
+                prim = driver.MarkerPrimitives(im)
+                p_wall[n] = [prim.Get(i, ip) for i in own_idx]
+                where = f"step {n + 1} of {n_steps} (TIME_ITER {it})"
+                if sig["term"]:
+                    raise SU2Error(f"unsteady SU2 run stopped by SIGTERM at {where}; "
+                                   "output discarded")
+                if not min_volume[n] > 0:
+                    raise SU2Error(
+                        f"inverted cell in the mesh deformation at {where}: DEFORM_MIN_VOLUME = "
+                        f"{min_volume[n]:.3g}; lower motion.amplitude or use a finer mesh"
+                    )
+                why = divergence(residual[: n + 1], job.divergence_orders)
+                if why or not np.all(np.isfinite(p_wall[n])):
+                    raise SU2Error(
+                        f"SU2 diverged at {where}: {why or 'non-finite wall pressure'}; lower "
+                        "the time step or CFL, or check the mesh"
+                    )
+                if stop and n < n_steps - 1:
+                    raise SU2Error(
+                        f"SU2 stopped itself at {where} (MAX_TIME reached or a signal); "
+                        "output discarded"
+                    )
+    finally:
+        driver.Finalize()
+    parts = [(xyz[owned], gid[owned], p_wall)]
+    if size > 1:
+        parts = comm.gather(parts[0], root=0)
+        if rank != 0:
+            return None
+    xyz_all = np.concatenate([p[0] for p in parts])
+    gid_all = np.concatenate([p[1] for p in parts])
+    p_all = np.concatenate([p[2] for p in parts], axis=1)
+    _, first = np.unique(gid_all, return_index=True)  # one value per global point
+    wall_map = WallMap(job.surface, xyz_all[first])
+    cp_vert = (p_all[:, first] - job.pressure_inf_pa) / job.dynamic_pressure_pa
+    return {
+        "cp": wall_map.panels(cp_vert),
+        "residual": residual,
+        "min_volume": min_volume,
+        "time_iter": iters,
+    }
+
+
+def _write_atomic_npz(path: Path, arrays: dict[str, np.ndarray]) -> None:
+    tmp = path.with_name(f".{path.stem}.partial-{os.getpid()}.npz")
+    try:
+        np.savez(tmp, **arrays)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Worker entry point: ``python -m cfd_adapters.su2_worker {steady,unsteady} RUN_DIR/FILE``.
+
+    For ``steady`` FILE is the configuration; for ``unsteady`` it is ``job.json``. The working
+    directory must be the run directory (SU2 writes its files there).
+    """
+    argv = sys.argv[1:] if argv is None else argv
+    if len(argv) != 2 or argv[0] not in ("steady", "unsteady"):
+        print("usage: python -m cfd_adapters.su2_worker {steady|unsteady} FILE", file=sys.stderr)
+        return 2
+    kind, path = argv[0], Path(argv[1]).resolve()
+    run_dir = path.parent
+    comm = default_comm()
+    rank, _ = _rank_size(comm)
+    try:
+        pysu2 = import_pysu2()
+        if kind == "steady":
+            run_steady_solver(pysu2, path, comm)
+            if rank == 0:
+                (run_dir / "done.txt").write_text("steady\n")
+        else:
+            out = run_unsteady_solver(pysu2, UnsteadyJob.load(path), comm)
+            if rank == 0 and out is not None:
+                _write_atomic_npz(run_dir / "result.npz", out)
+    except Exception as exc:  # report one line to the adapter, exit non-zero
+        if rank == 0:
+            msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            (run_dir / "error.txt").write_text(msg + "\n")
+        print(f"su2_worker: {exc}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,243 @@
+"""A stand-in for SU2 8.x's ``pysu2`` module, for the adapter's tests where SU2 is absent.
+
+It mimics the documented API and quirks of ``su2-reference/README.md`` (never SU2 itself):
+``CSinglezoneDriver(cfg, 1, comm)`` takes ``comm=0`` (a serial build) and raises TypeError
+otherwise; ``GetTimeIter()`` returns ``RESTART_ITER`` on a restart and never advances (the
+driver must count steps itself; ``Preprocess(it)`` rejects an iteration that does not advance);
+``MarkerInitialCoordinates`` needs ``DEFORM_MESH= YES``; a restart needs
+``solution_flow_<RESTART_ITER-2>.dat`` and ``<RESTART_ITER-1>``; the wall marker carries a few
+halo vertices (``GetNodeDomain`` False, garbage pressure) as in an MPI partition;
+``DEFORM_MIN_VOLUME`` and ``RMS_DENSITY`` are history outputs, set by ``Monitor``.
+
+The "flow" is an analytic pressure law on the wall vertices,
+
+    Cp = cp0(x0) + A (d . e_r) + B (v . e_r),   cp0 = 0.1 cos(x0) + 0.02 z0,
+
+with d the vertex displacement, v its backward-difference velocity and e_r the radial unit
+vector, so the tests know the exact answer. ``FAULT`` injects faults: ``"nan"``, ``"grow"``,
+``"stall"`` (residual floor above the criterion), ``"invert"`` (negative DEFORM_MIN_VOLUME).
+Files are written in SU2's CSV layout (quoted, padded header).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from cfd_adapters.su2_mesh import read_su2
+
+A_DISP = 0.5
+B_VEL = 0.01
+N_HALO = 3
+FAULT: str | None = None
+DRIVERS: list = []
+
+
+def cp0(xyz: np.ndarray) -> np.ndarray:
+    return 0.1 * np.cos(xyz[:, 0]) + 0.02 * xyz[:, 2]
+
+
+def _radial(xyz: np.ndarray) -> np.ndarray:
+    r = np.hypot(xyz[:, 1], xyz[:, 2])
+    out = np.zeros_like(xyz)
+    ok = r > 1e-12
+    out[ok, 1] = xyz[ok, 1] / r[ok]
+    out[ok, 2] = xyz[ok, 2] / r[ok]
+    return out
+
+
+def _cfg(path: str) -> dict[str, str]:
+    out = {}
+    for ln in Path(path).read_text().splitlines():
+        ln = ln.split("%", 1)[0].strip()
+        if ln:
+            k, _, v = ln.partition("=")
+            out[k.strip()] = v.strip()
+    return out
+
+
+def _names(v: str) -> list[str]:
+    return [x.strip() for x in v.strip("() ").split(",") if x.strip()]
+
+
+def _csv(path: str, names: list[str], rows: np.ndarray) -> None:
+    head = ",".join(f'"{n}"' for n in names)
+    body = "\n".join(", ".join(f"{v:.15e}" for v in r) for r in np.atleast_2d(rows))
+    Path(path).write_text(head + "\n" + body + "\n")
+
+
+class _View:
+    """CPyWrapperMatrixView: ``Get(i)`` a row tuple, ``Get(i, j)`` a value."""
+
+    def __init__(self, data: np.ndarray):
+        self._d = data
+
+    def Get(self, i, j=None):  # noqa: N802 - SU2's name
+        return tuple(float(v) for v in self._d[i]) if j is None else float(self._d[i, j])
+
+
+class CSinglezoneDriver:
+    def __init__(self, cfg: str, n_zone: int, comm):
+        if not (isinstance(comm, int) and comm == 0):
+            raise TypeError("in method 'new_CSinglezoneDriver', argument 3 of type 'MPI_Comm'")
+        if n_zone != 1:
+            raise RuntimeError("nZone must be 1")
+        self.c = _cfg(cfg)
+        mesh = read_su2(self.c["MESH_FILENAME"])
+        self.wall, self.far = _names(self.c["MARKER_EULER"])[0], _names(self.c["MARKER_FAR"])[0]
+        for name in mesh.markers:
+            if name not in (self.wall, self.far):
+                raise RuntimeError(f"Marker {name} has no boundary condition")
+        if self.wall not in mesh.markers:
+            raise RuntimeError(f"marker {self.wall} not in mesh")
+        self.markers = {self.wall: 0, self.far: 1}
+        nodes = mesh.marker_nodes(self.wall)
+        n_pts = mesh.points.shape[0]
+        # halo copies: extra local points whose global index repeats an owned point
+        self.point = np.concatenate([nodes, n_pts + np.arange(N_HALO)])
+        self.gid = np.concatenate([nodes, nodes[:N_HALO]])
+        self.domain = np.r_[np.ones(nodes.size, bool), np.zeros(N_HALO, bool)]
+        self.x0 = mesh.points[np.r_[nodes, nodes[:N_HALO]]]
+        self.n = self.x0.shape[0]
+        self.unsteady = self.c.get("TIME_DOMAIN", "NO") == "YES"
+        self.restart_iter = int(self.c.get("RESTART_ITER", 0)) if self.unsteady else 0
+        if self.unsteady:
+            for lvl in (self.restart_iter - 2, self.restart_iter - 1):
+                if not Path(f"solution_flow_{lvl:05d}.dat").is_file():
+                    raise RuntimeError(f"restart file solution_flow_{lvl:05d}.dat not found")
+            self.dt = float(self.c["TIME_STEP"])
+        fs_p = float(self.c["FREESTREAM_PRESSURE"])
+        t, g, r = (float(self.c[k]) for k in ("FREESTREAM_TEMPERATURE", "GAMMA_VALUE",
+                                               "GAS_CONSTANT"))
+        v = float(self.c["MACH_NUMBER"]) * np.sqrt(g * r * t)
+        self.p_inf, self.q_inf = fs_p, 0.5 * fs_p / (r * t) * v**2
+        self.pending = np.zeros((self.n, 3))
+        self.disp = np.zeros((self.n, 3))
+        self.prev = np.zeros((self.n, 3))
+        self.iters: list[int] = []
+        self.outputs: dict[str, float] = {}
+        self.prim = np.zeros((self.n, 6))
+        self.finalized = False
+        self.step_res: list[float] = []
+        DRIVERS.append(self)
+
+    # --- markers and geometry
+    def GetMarkerIndices(self):  # noqa: N802
+        return dict(self.markers)
+
+    def GetNumberMarkerNodes(self, im):  # noqa: N802
+        return self.n if im == 0 else 0
+
+    def GetMarkerNode(self, im, i):  # noqa: N802
+        return int(self.point[i])
+
+    def GetNodeDomain(self, ip):  # noqa: N802
+        return bool(self.domain[np.flatnonzero(self.point == ip)[0]])
+
+    def GetNodeGlobalIndex(self, ip):  # noqa: N802
+        return int(self.gid[np.flatnonzero(self.point == ip)[0]])
+
+    def MarkerInitialCoordinates(self, im):  # noqa: N802
+        if self.c.get("DEFORM_MESH", "NO") != "YES":
+            raise RuntimeError("MarkerInitialCoordinates needs DEFORM_MESH= YES")
+        return _View(self.x0)
+
+    def MarkerCoordinates(self, im):  # noqa: N802
+        return _View(self.x0 + self.disp)
+
+    def SetMarkerCustomDisplacement(self, im, i, d):  # noqa: N802
+        if im != 0 or self.wall not in _names(self.c.get("MARKER_DEFORM_MESH", "()")):
+            raise RuntimeError("displacement set on a marker not in MARKER_DEFORM_MESH")
+        self.pending[i] = d
+
+    def GetPrimitiveIndices(self):  # noqa: N802
+        return {"TEMPERATURE": 0, "VELOCITY_X": 1, "VELOCITY_Y": 2, "VELOCITY_Z": 3,
+                "PRESSURE": 4, "DENSITY": 5}
+
+    def MarkerPrimitives(self, im):  # noqa: N802
+        return _View(self.prim)
+
+    def GetTimeIter(self):  # noqa: N802 - the quirk: stays at RESTART_ITER
+        return self.restart_iter
+
+    def GetOutputValue(self, name):  # noqa: N802
+        return self.outputs[name]
+
+    # --- the loop
+    def Preprocess(self, it):  # noqa: N802
+        if self.iters and it <= self.iters[-1]:
+            raise RuntimeError(f"Preprocess({it}) after Preprocess({self.iters[-1]}): "
+                               "the time iteration did not advance")
+        if self.unsteady and not self.iters and it != self.restart_iter:
+            raise RuntimeError(f"first Preprocess({it}) of a restart at {self.restart_iter}")
+        self.iters.append(it)
+        self.prev, self.disp = self.disp, self.pending.copy()
+
+    def Run(self):  # noqa: N802
+        if not self.unsteady:
+            self._steady_history()
+        vel = (self.disp - self.prev) / self.dt if self.unsteady else 0.0 * self.disp
+        er = _radial(self.x0)
+        cp = cp0(self.x0) + A_DISP * (self.disp * er).sum(1) + B_VEL * (vel * er).sum(1)
+        n = len(self.iters)
+        if FAULT == "nan" and self.unsteady and n >= 3:
+            cp[:] = np.nan
+        self.prim[:, 4] = self.p_inf + self.q_inf * cp
+        self.prim[~self.domain, 4] = 1e30  # halo: never read it
+        self.cp = cp
+
+    def Postprocess(self):  # noqa: N802
+        pass
+
+    def Update(self):  # noqa: N802
+        pass
+
+    def Monitor(self, it):  # noqa: N802
+        if not self.unsteady:
+            self.outputs["RMS_DENSITY"] = float(self.res[-1])
+            return True
+        n = len(self.iters)
+        res = {"grow": -8.0 + 1.5 * n, "stall": -5.0, "nan": -8.0}.get(FAULT, -8.0 - 0.01 * n)
+        if FAULT == "nan" and n >= 3:
+            res = float("nan")
+        self.outputs["RMS_DENSITY"] = res
+        self.step_res.append(res)
+        vol = -2.5e-4 if FAULT == "invert" and n >= 2 else 1e-3
+        self.outputs["DEFORM_MIN_VOLUME"] = vol
+        return it + 1 >= int(self.c["TIME_ITER"])
+
+    def Output(self, it):  # noqa: N802
+        if not self.unsteady:
+            own = self.domain
+            x = self.x0[own]
+            _csv(self.c["SURFACE_FILENAME"] + ".csv",
+                 ["PointID", "x", "y", "z", "Pressure", "Pressure_Coefficient"],
+                 np.column_stack([self.gid[own], x, self.prim[own, 4], self.cp[own]]))
+            Path(self.c["RESTART_FILENAME"]).write_text("fake restart\n")
+        else:
+            Path(f"restart_unst_{it:05d}.dat").write_text("fake restart\n")
+
+    def Finalize(self):  # noqa: N802
+        self.finalized = True
+
+    def _steady_history(self):
+        n_max = int(self.c["ITER"])
+        minval = float(self.c["CONV_RESIDUAL_MINVAL"])
+        k = np.arange(n_max)
+        res = -1.5 - 0.1 * k
+        if FAULT == "stall":
+            res = np.maximum(res, minval + 2.0)
+        elif FAULT == "grow":
+            res = -1.5 - 0.1 * k + 0.2 * np.maximum(k - 20, 0)
+        elif FAULT == "nan":
+            res = np.where(k > 8, np.nan, res)
+        done = np.flatnonzero(res <= minval)
+        self.res = res[: done[0] + 1] if done.size else res
+        m = self.res.size
+        rows = np.column_stack([np.zeros(m), np.zeros(m), np.arange(m), self.res,
+                                self.res + 3, self.res + 3, self.res + 3, self.res + 6,
+                                np.full(m, 0.01), np.full(m, 0.1)])
+        _csv(self.c["CONV_FILENAME"] + ".csv",
+             ["Time_Iter", "Outer_Iter", "Inner_Iter", "rms[Rho]", "rms[RhoU]", "rms[RhoV]",
+              "rms[RhoW]", "rms[RhoE]", "CD", "CL"], rows)

@@ -1,0 +1,105 @@
+"""The readers on the CSV files SU2 8.1 wrote, convergence judgement, and the wall <-> panel map."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from cfd_adapters.su2_io import (
+    SU2Error,
+    SurfaceSolution,
+    WallMap,
+    divergence,
+    field_at_points,
+    history_for_h5,
+    read_su2_csv,
+)
+from scripts.surface_mesh import build_surface_mesh
+
+ROOT = Path(__file__).resolve().parents[2]
+REF = ROOT.parent / "shared" / "su2-reference"
+needs_ref = pytest.mark.skipif(not REF.is_dir(), reason="su2-reference files not present")
+
+
+@pytest.fixture(scope="module")
+def surface():
+    veh = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
+    return build_surface_mesh(veh["geometry"], 1.0, 8, 4)
+
+
+@needs_ref
+def test_steady_history():
+    h = read_su2_csv(REF / "history_steady.csv")
+    assert list(h)[:4] == ["Time_Iter", "Outer_Iter", "Inner_Iter", "rms[Rho]"]
+    assert h["Inner_Iter"].size == 145 and h["Inner_Iter"][-1] == 144
+    assert h["rms[Rho]"][0] == pytest.approx(-1.565807056)
+    assert h["rms[Rho]"][-1] == pytest.approx(-10.05236626)
+    assert h["rms[Rho]"][-1] <= -10  # CONV_RESIDUAL_MINVAL of steady.cfg: converged
+    assert divergence(h["rms[Rho]"], 3.0) is None
+    assert "rms_Rho" in history_for_h5(h)
+
+
+@needs_ref
+def test_unsteady_history():
+    h = read_su2_csv(REF / "history_unst_00002.csv")
+    np.testing.assert_array_equal(h["Time_Iter"], np.arange(2, 12))  # starts at RESTART_ITER
+    np.testing.assert_allclose(h["Cur_Time"], 2.94e-4 * np.arange(1, 11), rtol=1e-9)
+    assert np.all(h["rms[Rho]"] <= -7)
+
+
+@needs_ref
+@pytest.mark.parametrize("name", ["surface_steady.csv", "surface_unst_00002.csv",
+                                  "surface_unst_00003.csv"])
+def test_surface_solution(name):
+    s = SurfaceSolution.read(REF / name)
+    assert s.xyz.shape == (200, 2)
+    np.testing.assert_array_equal(s.point_id, np.arange(200))
+    cp = s.column("Pressure_Coefficient")
+    # stagnation: compressible Cp0 = ((1 + 0.2 M^2)^3.5 - 1) / (0.7 M^2) = 1.064 at M 0.5
+    assert np.all(np.isfinite(cp)) and cp.max() == pytest.approx(1.064, abs=0.02)
+    # Cp is (p - p_inf) / q_inf of the configured free stream (M 0.5, p 101325 Pa)
+    q_inf = 0.5 * 1.4 * 101325.0 * 0.5**2
+    np.testing.assert_allclose(cp, (s.column("Pressure") - 101325.0) / q_inf, atol=1e-12)
+    with pytest.raises(SU2Error, match="no column"):
+        s.column("Skin_Friction")
+
+
+def test_divergence_detection():
+    assert "nan" in divergence(np.array([-3.0, -4.0, np.nan]), 3.0)
+    assert "grew" in divergence(np.array([-3.0, -8.0, -4.0]), 3.0)
+    assert divergence(np.array([-3.0, -8.0, -6.0]), 3.0) is None
+
+
+def test_truncated_csv_is_an_error(tmp_path):
+    p = tmp_path / "h.csv"
+    p.write_text('"a","b"\n1, 2\n3\n')
+    with pytest.raises(SU2Error, match="truncated"):
+        read_su2_csv(p)
+
+
+def test_wall_map_exact(surface):
+    """Wall vertices = surface nodes (any order): the panel value is the vertex mean."""
+    perm = np.random.default_rng(1).permutation(surface.n_nodes)
+    m = WallMap(surface, surface.nodes_m[perm])
+    assert m.exact
+    f = surface.nodes_m @ [1.0, -2.0, 0.5] + 3.0  # linear: exact at the vertex-mean centroid
+    np.testing.assert_allclose(m.panels(f[perm]), surface.panel_geometry().centroid_m
+                               @ [1.0, -2.0, 0.5] + 3.0, atol=1e-12)
+    steps = np.stack([f[perm], 2 * f[perm]])
+    assert m.panels(steps).shape == (2, surface.n_panels)
+    field = np.random.default_rng(2).random((surface.n_nodes, 3))
+    np.testing.assert_allclose(m.vertices(field), field[perm])
+    np.testing.assert_allclose(field_at_points(surface.nodes_m, field, surface.nodes_m[perm]),
+                               field[perm])
+
+
+def test_wall_map_user_mesh_and_gap(surface):
+    """A user's wall near the surface interpolates; one of another body is refused."""
+    jitter = surface.nodes_m[3:] * (1 + 1e-4)
+    m = WallMap(surface, jitter)
+    assert not m.exact
+    ones = m.panels(np.ones(jitter.shape[0]))
+    np.testing.assert_allclose(ones, 1.0)
+    with pytest.raises(SU2Error, match="does not match the surface mesh"):
+        WallMap(surface, surface.nodes_m * 1.5)

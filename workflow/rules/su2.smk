@@ -1,0 +1,24 @@
+# SU2 adapter: the volume mesh around the workflow's surface (only needed when cfd.adapter is
+# su2; a user's mesh, cfd.options.su2.mesh_file, replaces it). The CFD rules take it as the
+# extra input "volume" (cfd_adapters.su2.workflow_extra_input) and pass it as mesh_file.
+from cfd_adapters.su2 import (
+    volume_mesh_params,
+    workflow_adapter_options,
+    workflow_extra_input,
+)
+
+
+rule su2_volume_mesh:
+    input:
+        surface="results/mesh/surface.vtu",
+    output:
+        "results/mesh/volume.su2",
+    log:
+        "results/logs/mesh/su2_volume_mesh.log",
+    conda:
+        "../envs/lvae.yaml"
+    params:
+        options=volume_mesh_params(config["cfd"]["options"].get("su2", {})),
+        code=CODE_VERSION,
+    script:
+        "../../cfd_adapters/su2_mesh.py"
