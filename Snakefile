@@ -27,3 +27,6 @@ rule all:
     input:
         rules.all_flutter.input,
         rules.all_sensitivity.input,
+        # the g-method cross-checked by the rational-fit state space, and the flutter margin
+        f"results/stability/{REFERENCE_CASE}/rfa_poles.csv",
+        f"results/stability/{REFERENCE_CASE}/margin.csv",

@@ -25,6 +25,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 import scipy.linalg
+import scipy.sparse
 
 DOF_NAMES: tuple[str, ...] = ("ux", "uy", "uz", "rx", "ry", "rz")
 KE_GROUPS: tuple[str, ...] = ("axial", "torsion", "pitch", "yaw")
@@ -422,9 +423,136 @@ def assemble(
     return K_ext + K_int, M, K_ext, K_int, dm
 
 
-def _group_masks(model: BeamModel, dm: dict[str, np.ndarray]) -> np.ndarray:
-    """Boolean (4, n_dof) masks of the kinetic-energy groups axial, torsion, pitch, yaw."""
-    masks = np.zeros((4, model.n_dof), dtype=bool)
+def _geometric_matrix(le: float, compression_n: float) -> np.ndarray:
+    """Consistent geometric stiffness of a Hermite beam in (w1, w1', w2, w2') for an axial
+    compression ``P`` (> 0 compressive): ``P / (30 L) [36, 3L, -36, 3L; ...]``, to be
+    subtracted from the elastic stiffness."""
+    L = le
+    return (compression_n / (30.0 * L)) * np.array(
+        [
+            [36.0, 3 * L, -36.0, 3 * L],
+            [3 * L, 4 * L**2, -3 * L, -(L**2)],
+            [-36.0, -3 * L, 36.0, -3 * L],
+            [3 * L, -(L**2), -3 * L, 4 * L**2],
+        ]
+    )
+
+
+def geometric_stiffness(model: BeamModel, compression_N: np.ndarray) -> np.ndarray:
+    """Geometric stiffness of the beam elements for a per-element axial compression.
+
+    Parameters
+    ----------
+    model : BeamModel
+    compression_N : ndarray, shape (n_nodes - 1,)
+        Axial compression of each element in N (positive compressive, negative tensile).
+
+    Returns
+    -------
+    ndarray, shape (n_dof, n_dof)
+        ``K_G`` in both bending planes (zero on the axial, torsion and payload dof); the
+        loaded stiffness is ``K - K_G``, so a compression softens the bending modes.
+    """
+    p = np.asarray(compression_N, dtype=float)
+    le_all = np.diff(model.node_x_m)
+    if p.shape != le_all.shape:
+        raise ValueError(
+            f"compression_N has shape {p.shape}: expected one value per element {le_all.shape}"
+        )
+    beam = dof_map(model)["beam"]
+    kg = np.zeros((model.n_dof, model.n_dof))
+    sp = np.outer(_PITCH_SIGN, _PITCH_SIGN)
+    for e, le in enumerate(le_all):
+        a, b = beam[e], beam[e + 1]
+        g = _geometric_matrix(le, p[e])
+        yaw = np.array([a[1], a[5], b[1], b[5]])
+        pitch = np.array([a[2], a[4], b[2], b[4]])
+        kg[np.ix_(yaw, yaw)] += g
+        kg[np.ix_(pitch, pitch)] += g * sp
+    return kg
+
+
+def thrust_options(structure: dict) -> dict[str, Any] | None:
+    """Validated ``structure.thrust`` mapping, or None when thrust softening is off.
+
+    Keys: exactly one of ``thrust_N`` (thrust at the base) or ``axial_acceleration_m_s2``
+    (the vehicle's axial acceleration); optional ``use_softened`` (default False: the
+    analysis keeps the unloaded frequencies and shapes, as the paper).
+    """
+    t = structure.get("thrust") if isinstance(structure, dict) else None
+    if t is None:
+        return None
+    if not isinstance(t, dict):
+        raise ValueError(
+            f"structure.thrust = {t!r}: must be a mapping with thrust_N or "
+            "axial_acceleration_m_s2 (and optional use_softened)"
+        )
+    has_t, has_a = t.get("thrust_N") is not None, t.get("axial_acceleration_m_s2") is not None
+    if has_t == has_a:
+        raise ValueError(
+            f"structure.thrust = {t!r}: give exactly one of thrust_N (N, at the base) or "
+            "axial_acceleration_m_s2"
+        )
+    out: dict[str, Any] = {"use_softened": bool(t.get("use_softened", False))}
+    if has_t:
+        out["thrust_N"] = _number(
+            "structure.thrust.thrust_N", t["thrust_N"], "give the thrust at the base in N"
+        )
+    else:
+        out["axial_acceleration_m_s2"] = _number(
+            "structure.thrust.axial_acceleration_m_s2",
+            t["axial_acceleration_m_s2"],
+            "give the axial acceleration in m/s^2",
+        )
+    return out
+
+
+def axial_compression(model: BeamModel, thrust: dict) -> np.ndarray:
+    """Axial compression of each element of a vehicle accelerated by its thrust.
+
+    The thrust ``T`` acts at the base (x = L) and accelerates the free vehicle by
+    ``a = T / m_total``; the section at x carries the inertia of the mass ahead of it,
+    ``P(x) = a m(0..x)`` (distributed mass, lumped masses and payloads attached ahead), so
+    ``P(0) = 0`` and ``P(L-) = T``. Each element gets ``P`` at its midpoint (exact mean for
+    its distributed mass). Aerodynamic drag and the follower character of the thrust are
+    neglected (the thrust keeps its direction: a conservative load).
+
+    Parameters
+    ----------
+    model : BeamModel
+    thrust : dict
+        From :func:`thrust_options`: ``thrust_N`` or ``axial_acceleration_m_s2``.
+
+    Returns
+    -------
+    ndarray, shape (n_nodes - 1,)
+        Compression in N (positive compressive).
+    """
+    m_tot = model.total_mass_kg
+    acc = (
+        float(thrust["thrust_N"]) / m_tot
+        if thrust.get("thrust_N") is not None
+        else float(thrust["axial_acceleration_m_s2"])
+    )
+    le = np.diff(model.node_x_m)
+    m_el = model.element_mass_per_length_kg_m * le
+    node_mass = np.zeros(model.n_nodes)
+    np.add.at(node_mass, model.lumped_node, model.lumped_mass_kg)
+    np.add.at(node_mass, model.payload_node, model.payload_mass_kg)
+    # mass ahead of the midpoint of element e: elements before it, half of it, nodes 0..e
+    ahead = np.concatenate([[0.0], np.cumsum(m_el)[:-1]]) + 0.5 * m_el
+    ahead += np.cumsum(node_mass)[:-1]
+    return acc * ahead
+
+
+def _group_masks(model: BeamModel | int, dm: dict[str, np.ndarray]) -> np.ndarray:
+    """Boolean (4, n_dof) masks of the kinetic-energy groups axial, torsion, pitch, yaw.
+
+    ``model`` is a :class:`BeamModel` or the number of dof (for imported modes, which have
+    the same dof layout: 6 per beam node, then 3 translations per internal point).
+    """
+    n_dof = model if isinstance(model, (int, np.integer)) else model.n_dof
+    masks = np.zeros((4, int(n_dof)), dtype=bool)
     beam, pay = dm["beam"], dm["payload"]
     masks[0, beam[:, 0]] = True
     masks[0, pay[:, 0]] = True
@@ -464,9 +592,23 @@ class FEModes:
         Fractions in the groups of :data:`KE_GROUPS` (axial, torsion, pitch, yaw).
     n_rigid : int
         Number of rigid-body modes found and dropped (6).
+    rigid_frequency_hz : ndarray, shape (n_rigid,)
+        Their frequencies (round-off for an exact free-free model), for the log.
+    frequency_unloaded_hz : ndarray, shape (n_modes,)
+        Frequencies without thrust softening (equal to ``frequency_hz`` unless the softened
+        frequencies are used downstream).
+    frequency_softened_hz : ndarray, shape (n_modes,)
+        Frequencies with the geometric stiffness of the thrust-induced axial load; NaN when
+        no thrust is given. ``frequency_hz`` is one of the two (``structure.thrust.use_softened``).
     """
 
     STEP: ClassVar[str] = "fe_modes"
+    NOT_PER_MODE: ClassVar[tuple[str, ...]] = (
+        "beam_x_m",
+        "payload_x_m",
+        "n_rigid",
+        "rigid_frequency_hz",
+    )
 
     beam_x_m: np.ndarray
     frequency_hz: np.ndarray
@@ -482,6 +624,14 @@ class FEModes:
     kinetic_energy_fraction: np.ndarray
     n_rigid: int = N_RIGID
     rigid_frequency_hz: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    frequency_unloaded_hz: np.ndarray | None = None
+    frequency_softened_hz: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.frequency_unloaded_hz is None:
+            self.frequency_unloaded_hz = np.asarray(self.frequency_hz, dtype=float).copy()
+        if self.frequency_softened_hz is None:
+            self.frequency_softened_hz = np.full(np.shape(self.frequency_hz), np.nan)
 
     @property
     def n_modes(self) -> int:
@@ -498,7 +648,7 @@ class FEModes:
         per_mode = {
             f.name: getattr(self, f.name)[idx]
             for f in fields(self)
-            if f.name not in ("beam_x_m", "payload_x_m", "n_rigid", "rigid_frequency_hz")
+            if f.name not in self.NOT_PER_MODE
         }
         return replace(self, **per_mode)
 
@@ -524,6 +674,8 @@ class FEModes:
             "dof_names": (np.asarray(DOF_NAMES, dtype=str), "1"),
             "n_rigid": (np.int64(self.n_rigid), "1"),
             "rigid_frequency_hz": (self.rigid_frequency_hz, "Hz"),
+            "frequency_unloaded_hz": (self.frequency_unloaded_hz, "Hz"),
+            "frequency_softened_hz": (self.frequency_softened_hz, "Hz"),
         }
         write_h5(
             path,
@@ -558,6 +710,16 @@ class FEModes:
             kinetic_energy_fraction=np.asarray(d["kinetic_energy_fraction"], dtype=float),
             n_rigid=int(d["n_rigid"]),
             rigid_frequency_hz=np.asarray(d["rigid_frequency_hz"], dtype=float),
+            frequency_unloaded_hz=(
+                np.asarray(d["frequency_unloaded_hz"], dtype=float)
+                if "frequency_unloaded_hz" in d
+                else None
+            ),
+            frequency_softened_hz=(
+                np.asarray(d["frequency_softened_hz"], dtype=float)
+                if "frequency_softened_hz" in d
+                else None
+            ),
         )
 
 
@@ -581,7 +743,135 @@ def _quad(phi: np.ndarray, a: np.ndarray) -> np.ndarray:
     return np.sum(phi * (a @ phi), axis=0)
 
 
-def free_free_modes(model: BeamModel, rigid_tolerance_hz: float = 0.05) -> FEModes:
+def _finish_modes(
+    phi_e: np.ndarray,
+    lam_e: np.ndarray,
+    mass: np.ndarray,
+    masks: np.ndarray,
+    dm: dict[str, np.ndarray],
+    *,
+    orthonormalise: bool = True,
+    cluster_rtol: float = _CLUSTER_RTOL,
+) -> dict[str, np.ndarray]:
+    """Plane-pure, unit-mass, signed and classified elastic modes from eigenvectors.
+
+    Shared by the stick model and the FE import (same dof layout: 6 per beam node in
+    ``dm["beam"]``, 3 translations per payload/internal point in ``dm["payload"]``).
+
+    Parameters
+    ----------
+    phi_e : ndarray, shape (n_dof, n_modes)
+        Elastic eigenvectors, frequency order.
+    lam_e : ndarray, shape (n_modes,)
+        Eigenvalues omega^2 in (rad/s)^2.
+    mass : ndarray, shape (n_dof, n_dof)
+        The mass matrix, or (import) positive diagonal weights standing in for it.
+    masks : ndarray of bool, shape (4, n_dof)
+        Kinetic-energy groups axial, torsion, pitch, yaw (:func:`_group_masks`).
+    dm : dict
+        ``beam`` (n_nodes, 6) and ``payload`` (n_payloads, 3) dof numbers.
+    orthonormalise : bool
+        True when ``mass`` is the true mass matrix: clusters are re-M-orthonormalised and the
+        modes scaled to unit modal mass. False for imported modes already at unit modal mass
+        (``mass`` then only weighs the classification; rotations inside a cluster stay
+        orthogonal, so M-orthonormality of the input is kept).
+    cluster_rtol : float
+        Relative frequency agreement of a degenerate cluster.
+
+    Returns
+    -------
+    dict
+        ``phi`` (n_dof, n_modes), ``lam``, ``freq``, ``ke`` (n_modes, 4), ``kind``, ``plane``,
+        ``shapes`` (n_modes, n_nodes, 6), ``payload_shapes`` (n_modes, n_payloads, 3).
+    """
+    phi_e = np.array(phi_e, dtype=float, copy=True)
+    lam_e = np.array(lam_e, dtype=float, copy=True)
+    freq = np.sqrt(np.maximum(lam_e, 0.0)) / (2 * np.pi)
+    pitch_dofs = masks[2]
+    mass_dense = mass
+    mass = scipy.sparse.csr_array(mass_dense)  # banded: sparse products are O(n)
+    m_pitch = scipy.sparse.csr_array(mass_dense[np.ix_(pitch_dofs, pitch_dofs)])
+    for c in _clusters(freq, cluster_rtol):
+        if c.size < 2:
+            continue
+        sub = phi_e[:, c]
+        if orthonormalise:
+            mm = sub.T @ (mass @ sub)
+            lchol = np.linalg.cholesky(0.5 * (mm + mm.T))
+            sub = sub @ np.linalg.inv(lchol).T
+        sp = sub[pitch_dofs]
+        a = sp.T @ (m_pitch @ sp)
+        w, q = np.linalg.eigh(0.5 * (a + a.T))
+        order = np.argsort(-w)  # pitch-dominant first
+        phi_e[:, c] = sub @ q[:, order]
+        lam_mean = lam_e[c].mean()
+        lam_e[c] = lam_mean
+        freq[c] = math.sqrt(max(lam_mean, 0.0)) / (2 * np.pi)
+    if orthonormalise:
+        phi_e /= np.sqrt(_quad(phi_e, mass))[None, :]
+    total_ke = _quad(phi_e, mass)
+    ke = np.stack(
+        [
+            _quad(phi_e[g], scipy.sparse.csr_array(mass_dense[np.ix_(g, g)])) / total_ke
+            for g in masks
+        ],
+        axis=1,
+    )
+    bending = ke[:, 2] + ke[:, 3]
+    which = np.argmax(np.stack([ke[:, 0], ke[:, 1], bending], axis=1), axis=1)
+    kind = np.array(["axial", "torsion", "bending"])[which]
+    plane = np.where(kind == "bending", np.where(ke[:, 2] >= ke[:, 3], "pitch", "yaw"), "")
+
+    beam = dm["beam"]
+    n_nodes, n_pay = beam.shape[0], dm["payload"].shape[0]
+    n_el = phi_e.shape[1]
+    # sign: the largest own-kind beam component is positive
+    shapes = phi_e[beam.ravel(), :].T.reshape(n_el, n_nodes, 6)
+    comp = np.select([kind == "axial", kind == "torsion", plane == "pitch"], [0, 3, 2], default=1)
+    own = shapes[np.arange(n_el), :, comp]
+    peak = own[np.arange(n_el), np.argmax(np.abs(own), axis=1)]
+    sign = np.where(peak < 0, -1.0, 1.0)
+    phi_e *= sign[None, :]
+    shapes = phi_e[beam.ravel(), :].T.reshape(n_el, n_nodes, 6)
+    pshapes = phi_e[dm["payload"].ravel(), :].T.reshape(n_el, n_pay, 3)
+    return {
+        "phi": phi_e,
+        "lam": lam_e,
+        "freq": freq,
+        "ke": ke,
+        "kind": kind,
+        "plane": plane,
+        "shapes": shapes,
+        "payload_shapes": pshapes,
+    }
+
+
+def mode_ids(numbers: np.ndarray, kind: np.ndarray, plane: np.ndarray) -> np.ndarray:
+    """Readable, stable mode ids ``m<FE number>_<plane or kind>``, e.g. ``m07_pitch``.
+
+    ``numbers`` is the mode's 1-based index in the full FE list (rigid-body modes included,
+    as an FE code numbers them), so an id never depends on the selection.
+    """
+    label = np.where(np.asarray(plane) == "", np.asarray(kind), np.asarray(plane))
+    return np.array([f"m{int(i):02d}_{lab}" for i, lab in zip(numbers, label, strict=True)])
+
+
+def _match_modes(phi_ref: np.ndarray, phi: np.ndarray, mass: np.ndarray) -> np.ndarray:
+    """Column order of ``phi`` that best matches ``phi_ref`` (mass-weighted MAC)."""
+    from scipy.optimize import linear_sum_assignment
+
+    mac = np.abs(phi_ref.T @ (mass @ phi)) ** 2
+    mac /= np.outer(_quad(phi_ref, mass), _quad(phi, mass))
+    rows, cols = linear_sum_assignment(-mac)
+    return cols[np.argsort(rows)]
+
+
+def free_free_modes(
+    model: BeamModel,
+    rigid_tolerance_hz: float = 0.05,
+    axial_compression_N: np.ndarray | None = None,
+    use_softened: bool = False,
+) -> FEModes:
     """Solve the free-free eigenproblem and classify the elastic modes.
 
     Parameters
@@ -589,20 +879,32 @@ def free_free_modes(model: BeamModel, rigid_tolerance_hz: float = 0.05) -> FEMod
     model : BeamModel
     rigid_tolerance_hz : float
         Modes below this frequency are rigid-body modes; there must be exactly 6.
+    axial_compression_N : ndarray, shape (n_nodes - 1,), optional
+        Per-element axial compression (:func:`axial_compression`). The loaded problem
+        ``(K - K_G) phi = omega^2 M phi`` is solved in the elastic subspace (spanned by all
+        unloaded elastic modes, i.e. M-orthogonal to the rigid-body modes: the mean-axis
+        constraint), because ``K_G`` would otherwise turn the rigid rotations into spurious
+        negative eigenvalues. Softened modes are matched to the unloaded ones by
+        mass-weighted MAC and keep their ids.
+    use_softened : bool
+        With ``axial_compression_N``: report the softened frequencies and shapes in
+        ``frequency_hz`` and ``shapes`` (default False: the unloaded ones; the softened
+        frequencies are stored in ``frequency_softened_hz`` either way).
 
     Returns
     -------
     FEModes
-        Elastic modes sorted by frequency. Degenerate clusters (frequencies agreeing to a
-        relative 1e-6) are rotated to the M-orthonormal basis that diagonalises the pitch
-        kinetic-energy form, so pitch/yaw pairs come out plane-pure (pitch first). Each mode has
-        unit modal mass and its largest own-kind beam component (uz for pitch, uy for yaw, ux
-        for axial, rx for torsion) positive.
+        Elastic modes sorted by unloaded frequency. Degenerate clusters (frequencies agreeing
+        to a relative 1e-6) are rotated to the M-orthonormal basis that diagonalises the pitch
+        kinetic-energy form, so pitch/yaw pairs come out plane-pure (pitch first). Each mode
+        has unit modal mass and its largest own-kind beam component (uz for pitch, uy for yaw,
+        ux for axial, rx for torsion) positive.
 
     Raises
     ------
     ValueError
-        If the number of modes below ``rigid_tolerance_hz`` is not 6.
+        If the number of modes below ``rigid_tolerance_hz`` is not 6, or the axial load
+        buckles the vehicle.
     """
     K, M, K_ext, _, dm = assemble(model)
     lam, phi = scipy.linalg.eigh(K, M)
@@ -617,73 +919,49 @@ def free_free_modes(model: BeamModel, rigid_tolerance_hz: float = 0.05) -> FEMod
             "disconnected parts) or the tolerance is above the first elastic mode, with fewer "
             "it is over-constrained or the tolerance is too small"
         )
-    lam_e = lam[N_RIGID:]
-    phi_e = phi[:, N_RIGID:].copy()
-    freq = np.sqrt(np.maximum(lam_e, 0.0)) / (2 * np.pi)
     masks = _group_masks(model, dm)
-    pitch_dofs = masks[2]
-
-    # plane-pure rotation inside degenerate clusters
-    for c in _clusters(freq):
-        if c.size < 2:
-            continue
-        sub = phi_e[:, c]
-        mm = sub.T @ M @ sub
-        # M-orthonormalise the cluster first (eigh already does, up to round-off)
-        lchol = np.linalg.cholesky(0.5 * (mm + mm.T))
-        sub = sub @ np.linalg.inv(lchol).T
-        sp = sub[pitch_dofs]
-        a = sp.T @ M[np.ix_(pitch_dofs, pitch_dofs)] @ sp
-        w, q = np.linalg.eigh(0.5 * (a + a.T))
-        order = np.argsort(-w)  # pitch-dominant first
-        phi_e[:, c] = sub @ q[:, order]
-        lam_mean = lam_e[c].mean()
-        lam_e[c] = lam_mean
-        freq[c] = math.sqrt(max(lam_mean, 0.0)) / (2 * np.pi)
-
-    # unit modal mass
-    phi_e /= np.sqrt(_quad(phi_e, M))[None, :]
-    total_ke = _quad(phi_e, M)
-    ke = np.stack([_quad(phi_e[g], M[np.ix_(g, g)]) / total_ke for g in masks], axis=1)
-    se_frac = _quad(phi_e, K_ext) / _quad(phi_e, K)
-
-    bending = ke[:, 2] + ke[:, 3]
-    which = np.argmax(np.stack([ke[:, 0], ke[:, 1], bending], axis=1), axis=1)
-    kind = np.array(["axial", "torsion", "bending"])[which]
-    plane = np.where(kind == "bending", np.where(ke[:, 2] >= ke[:, 3], "pitch", "yaw"), "")
-
-    beam = dm["beam"]
-    n_el = phi_e.shape[1]
-    shapes = phi_e[beam.ravel(), :].T.reshape(n_el, model.n_nodes, 6)
-    pshapes = phi_e[dm["payload"].ravel(), :].T.reshape(n_el, model.n_payloads, 3)
-
-    # sign: the largest own-kind beam component is positive
-    comp = np.select([kind == "axial", kind == "torsion", plane == "pitch"], [0, 3, 2], default=1)
-    own = shapes[np.arange(shapes.shape[0]), :, comp]  # (n_modes, n_nodes)
-    peak = own[np.arange(own.shape[0]), np.argmax(np.abs(own), axis=1)]
-    sign = np.where(peak < 0, -1.0, 1.0)
-    shapes *= sign[:, None, None]
-    pshapes *= sign[:, None, None]
-
-    omega = 2 * np.pi * freq
-    index = np.arange(freq.size) + N_RIGID + 1
-    label = np.where(plane == "", kind, plane)
-    ids = np.array([f"m{i:02d}_{lab}" for i, lab in zip(index, label, strict=True)])
+    un = _finish_modes(phi[:, N_RIGID:], lam[N_RIGID:], M, masks, dm)
+    f_soft = np.full(un["freq"].size, np.nan)
+    used = un
+    if axial_compression_N is not None:
+        kg = scipy.sparse.csr_array(geometric_stiffness(model, axial_compression_N))
+        pe = un["phi"]
+        kr = np.diag(un["lam"]) - pe.T @ (kg @ pe)
+        lam_s, q = scipy.linalg.eigh(0.5 * (kr + kr.T), driver="evd")
+        if lam_s[0] <= 0:
+            raise ValueError(
+                f"structure.thrust: the axial load buckles the vehicle (lowest loaded "
+                f"eigenvalue {lam_s[0]:.4g} (rad/s)^2); lower thrust_N or "
+                "axial_acceleration_m_s2"
+            )
+        soft = _finish_modes(pe @ q, lam_s, M, masks, dm)
+        order = _match_modes(pe, soft["phi"], scipy.sparse.csr_array(M))
+        soft = {k: v[..., order] if k == "phi" else v[order] for k, v in soft.items()}
+        f_soft = soft["freq"]
+        if use_softened:
+            used = {**soft, "kind": un["kind"], "plane": un["plane"]}
+    se_frac = _quad(used["phi"], scipy.sparse.csr_array(K_ext)) / _quad(
+        used["phi"], scipy.sparse.csr_array(K)
+    )
+    freq = used["freq"]
+    ids = mode_ids(np.arange(freq.size) + N_RIGID + 1, un["kind"], un["plane"])
     return FEModes(
         beam_x_m=model.node_x_m.copy(),
-        frequency_hz=freq,
-        omega_rad_s=omega,
+        frequency_hz=freq.copy(),
+        omega_rad_s=2 * np.pi * freq,
         mode_id=ids,
-        kind=kind,
-        plane=plane,
-        shapes=shapes,
-        payload_shapes=pshapes,
+        kind=un["kind"],
+        plane=un["plane"],
+        shapes=used["shapes"],
+        payload_shapes=used["payload_shapes"],
         payload_x_m=model.payload_x_m.copy(),
         modal_mass=np.ones(freq.size),
         strain_energy_external_fraction=se_frac,
-        kinetic_energy_fraction=ke,
+        kinetic_energy_fraction=used["ke"],
         n_rigid=n_rigid,
         rigid_frequency_hz=f_all[:N_RIGID].copy(),
+        frequency_unloaded_hz=un["freq"].copy(),
+        frequency_softened_hz=f_soft,
     )
 
 
@@ -793,7 +1071,8 @@ def format_strain_energy_table(
 ) -> str:
     """Plain-text table of the elastic modes and the selection.
 
-    Columns: id, f [Hz], kind, plane, external strain energy %, kinetic-energy split (axial /
+    Columns: id, f [Hz] (the frequency the analysis uses; with thrust also f0, unloaded, and
+    f_T, softened), kind, plane, external strain energy %, kinetic-energy split (axial /
     torsion / pitch / yaw %) and "selected" or the reason the mode is dropped. Arguments as
     :func:`select_modes`; ``max_rows`` limits the rows (at least up to the last selected mode),
     ``None`` prints every mode.
@@ -803,15 +1082,23 @@ def format_strain_energy_table(
     if max_rows is not None:
         sel = np.flatnonzero(np.asarray(status) == "selected")
         n_rows = min(fe.n_modes, max(max_rows, int(sel[-1]) + 1 if sel.size else 0))
+    soft = bool(np.any(np.isfinite(fe.frequency_softened_hz)))
+    extra = f" {'f0 [Hz]':>9} {'f_T [Hz]':>9}" if soft else ""
     head = (
-        f"{'id':<14} {'f [Hz]':>9} {'kind':<8} {'plane':<6} {'ext SE %':>8} "
+        f"{'id':<14} {'f [Hz]':>9}{extra} {'kind':<8} {'plane':<6} {'ext SE %':>8} "
         f"{'KE ax/tor/pit/yaw %':>21}  status"
     )
     lines = [head, "-" * len(head)]
     for j in range(n_rows):
         ke = "/".join(f"{100 * v:.0f}" for v in fe.kinetic_energy_fraction[j])
+        fx = (
+            f" {fe.frequency_unloaded_hz[j]:>9.3f} {fe.frequency_softened_hz[j]:>9.3f}"
+            if soft
+            else ""
+        )
         lines.append(
-            f"{fe.mode_id[j]:<14} {fe.frequency_hz[j]:>9.3f} {fe.kind[j]:<8} {fe.plane[j]:<6} "
+            f"{fe.mode_id[j]:<14} {fe.frequency_hz[j]:>9.3f}{fx} {fe.kind[j]:<8} "
+            f"{fe.plane[j]:<6} "
             f"{100 * fe.strain_energy_external_fraction[j]:>8.1f} {ke:>21}  {status[j]}"
         )
     if n_rows < fe.n_modes:
@@ -834,17 +1121,81 @@ def selection_kwargs(selection: dict | None) -> dict[str, Any]:
     }
 
 
+SOURCES: tuple[str, ...] = ("beam", "nastran_punch", "neutral")
+
+
+def structure_source(structure: dict) -> str:
+    """The ``structure.source`` of a vehicle file (``beam`` by default), checked."""
+    src = structure.get("source", "beam") if isinstance(structure, dict) else "beam"
+    if src not in SOURCES:
+        raise ValueError(
+            f"structure.source = {src!r}: unknown source; use one of {', '.join(SOURCES)}"
+        )
+    return str(src)
+
+
+def rigid_tolerance_of(structure: dict) -> float:
+    """``structure.rigid_tolerance_hz`` (default 0.05 Hz), checked."""
+    v = structure.get("rigid_tolerance_hz") if isinstance(structure, dict) else None
+    if v is None:
+        return 0.05
+    return _number(
+        "structure.rigid_tolerance_hz", v, "give a frequency in Hz below the first elastic mode"
+    )
+
+
+def compute_fe_modes(structure: dict, geometry: dict | None = None) -> FEModes:
+    """All elastic modes of a vehicle's ``structure:`` mapping, whatever its source.
+
+    Parameters
+    ----------
+    structure : dict
+        ``source: beam`` (default): the stick model of :func:`build_beam_model`, with optional
+        ``thrust`` (:func:`thrust_options`); ``source: nastran_punch`` or ``neutral``: modes
+        imported by :func:`scripts.fe_import.import_fe_modes` (docs/fe_import.md). Optional
+        ``rigid_tolerance_hz`` (default 0.05).
+    geometry : dict, optional
+        The vehicle's ``geometry:``; an imported model's length is checked against it (a unit
+        mismatch shows as a length off by a factor).
+
+    Returns
+    -------
+    FEModes
+    """
+    src = structure_source(structure)
+    tol = rigid_tolerance_of(structure)
+    if src != "beam":
+        from scripts.fe_import import import_fe_modes
+
+        return import_fe_modes(structure, geometry=geometry, rigid_tolerance_hz=tol)
+    model = build_beam_model(structure)
+    thrust = thrust_options(structure)
+    if thrust is None:
+        return free_free_modes(model, rigid_tolerance_hz=tol)
+    return free_free_modes(
+        model,
+        rigid_tolerance_hz=tol,
+        axial_compression_N=axial_compression(model, thrust),
+        use_softened=thrust["use_softened"],
+    )
+
+
 def selected_mode_ids(structure: dict, selection: dict) -> list[str]:
     """Ids of the selected modes, cheap enough for Snakemake parse time.
 
     Parameters
     ----------
     structure : dict
-        The ``structure:`` mapping of the vehicle file.
+        The ``structure:`` mapping of the vehicle file (any ``source``; an imported file is
+        read, which takes milliseconds for a stick model).
     selection : dict
         ``n_modes``, ``strain_energy_threshold``, optional ``max_frequency_hz`` and
         ``include``.
     """
     args = selection_kwargs(selection)
-    fe = free_free_modes(build_beam_model(structure))
+    thrust = thrust_options(structure)
+    if thrust is not None and not thrust["use_softened"]:
+        # ids, kinds and the criterion come from the unloaded modes: skip the softened solve
+        structure = {k: v for k, v in structure.items() if k != "thrust"}
+    fe = compute_fe_modes(structure)
     return [str(i) for i in select_modes(fe, **args).mode_id]

@@ -20,6 +20,9 @@ def _workflow_file(path):
 
 _validate(config, Path(workflow.basedir) / "workflow/schemas/config.schema.yaml")
 VEHICLE = yaml.safe_load(_workflow_file(config["vehicle"]).read_text())
+_validate(
+    VEHICLE, Path(workflow.basedir) / "workflow/schemas/vehicle.schema.yaml", "vehicle"
+)
 CASES = pd.read_csv(
     _workflow_file(config["cases"]), sep="\t", comment="#", dtype={"modes": str}
 )

@@ -1,7 +1,14 @@
-# Structural stage: free-free stick model -> all FE modes -> selected modes.
+# Structural stage: free-free stick model or imported FE modes -> all FE modes -> selected modes.
+from scripts.fe_import import check_against_geometry, source_files
+
+# an imported model is checked against the vehicle geometry (units, length) at parse time
+check_against_geometry(VEHICLE["structure"], VEHICLE["geometry"])
 
 
 rule fe_modes:
+    input:
+        # the imported FE files (punch, grids, f06 or neutral); none for the stick model
+        lambda wildcards: source_files(VEHICLE["structure"]),
     output:
         "results/structure/fe_modes.h5",
     log:
@@ -10,6 +17,7 @@ rule fe_modes:
         "../envs/lvae.yaml"
     params:
         structure=VEHICLE["structure"],
+        geometry=VEHICLE["geometry"],
         code=CODE_VERSION,
     script:
         "../../scripts/fe_modes.py"

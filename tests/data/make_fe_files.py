@@ -1,0 +1,188 @@
+"""Regenerate the FE import files of tests/data (run from the repository root).
+
+These are *not* Nastran runs: the eigenvectors come from this project's stick-model solver
+(scripts.structure, Hermite beams, consistent mass) of the model that the bulk data describes,
+written in Nastran's real punch layout by scripts.fe_import.write_punch and, for the f06, in the
+layout of its REAL EIGENVALUES table. They exercise the readers on the real card formats.
+
+free_beam_5node.bdf / .pch / .f06
+    Aluminium tube (R = 0.1 m, t = 5 mm, E = 70 GPa, nu = 0.3, rho = 2700 kg/m^3), 4 m, four
+    CBAR elements along x (grids 1-5 at x = 0, 1, 2, 3, 4 m), free-free. The first 16 modes
+    (6 rigid + 10 elastic), normalised as EIGRL NORM = MAX (largest component 1): the
+    generalized masses are in the .f06 table. The degenerate pitch/yaw pairs are mixed by a
+    30 degree rotation, as an eigensolver may return them.
+
+vega_like_stick.bdf / .pch
+    The Vega-like stick model of config/vehicles/vega_like.yaml at 1 element per metre (grids
+    1..n along x from the nose; the payload grid 1001 at x = 7.5 m on springs of 1.179e7 N/m to
+    the beam grid there), NORM = MASS, modes up to 60 Hz.
+"""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import numpy as np
+import scipy.linalg
+import yaml
+
+from scripts.fe_import import write_punch
+from scripts.structure import assemble, build_beam_model
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parents[1]
+
+R, T, E, NU, RHO, L = 0.1, 0.005, 70e9, 0.3, 2700.0, 4.0
+A = 2 * np.pi * R * T
+I_AREA = np.pi * R**3 * T
+
+
+def free_beam_structure() -> dict:
+    return {
+        "elements_per_metre": 1,
+        "sections": [
+            {
+                "name": "tube",
+                "x_start_m": 0.0,
+                "x_end_m": L,
+                "mass_kg": RHO * A * L,
+                "EI_Nm2": E * I_AREA,
+                "radius_m": R,
+            }
+        ],
+    }
+
+
+def _real(v: float) -> str:
+    """A Nastran real in at most 8 characters (``1.5708-5`` is 1.5708e-5)."""
+    best = None
+    for p in range(7, 0, -1):
+        s = f"{v:.{p}g}"
+        if "e" in s:
+            mant, ex = s.split("e")
+            mant = mant if "." in mant else mant + "."
+            s = f"{mant}{int(ex):+d}"
+        elif "." not in s:
+            s += "."
+        if len(s) <= 8:
+            best = s
+            break
+    assert best is not None, v
+    return best
+
+
+def _grid(gid: int, x: float) -> str:
+    return f"{'GRID':<8}{gid:>8d}{'':>8}{_real(x):>8}{'0.':>8}{'0.':>8}"
+
+
+def _modes(structure: dict):
+    model = build_beam_model(structure)
+    K, M, _, _, dm = assemble(model)
+    lam, phi = scipy.linalg.eigh(K, M)
+    return model, lam, phi, M, dm
+
+
+def _grid_shapes(model, phi, dm) -> np.ndarray:
+    """(n_modes, n_grids, 6): beam grids then payload grids (translations only)."""
+    n = phi.shape[1]
+    beam = phi[dm["beam"].ravel()].T.reshape(n, model.n_nodes, 6)
+    pay = np.zeros((n, model.n_payloads, 6))
+    pay[..., :3] = phi[dm["payload"].ravel()].T.reshape(n, model.n_payloads, 3)
+    return np.concatenate([beam, pay], axis=1)
+
+
+def make_free_beam() -> None:
+    model, lam, phi, M, dm = _modes(free_beam_structure())
+    n = 16
+    lam, phi = lam[:n].copy(), phi[:, :n].copy()
+    lam[:6] = np.round(lam[:6], 6)  # rigid-body round-off, as printed by an FE code
+    # mix each degenerate pair by 30 degrees (an eigensolver's arbitrary basis)
+    c, s = np.cos(np.pi / 6), np.sin(np.pi / 6)
+    j = 6
+    while j < n - 1:
+        if abs(lam[j + 1] - lam[j]) < 1e-8 * lam[j]:
+            a, b = phi[:, j].copy(), phi[:, j + 1].copy()
+            phi[:, j], phi[:, j + 1] = c * a + s * b, -s * a + c * b
+            j += 2
+        else:
+            j += 1
+    # NORM = MAX: the largest component of each mode is 1
+    big = phi[np.argmax(np.abs(phi), axis=0), np.arange(n)]
+    phi /= big[None, :]
+    gm = np.sum(phi * (M @ phi), axis=0)
+    shapes = _grid_shapes(model, phi, dm)
+    write_punch(HERE / "free_beam_5node.pch", np.arange(1, 6), shapes, lam, title="FREE BEAM")
+    g = E / (2 * (1 + NU))
+    bulk = [
+        "$ 5-node free-free aluminium tube, four CBAR along x (units: m, kg, s, N)",
+        "SOL 103",
+        "CEND",
+        "TITLE = FREE BEAM",
+        "METHOD = 1",
+        "DISPLACEMENT(PUNCH) = ALL",
+        "BEGIN BULK",
+        "PARAM   COUPMASS1",
+        f"{'EIGRL':<8}{1:>8d}{'':>8}{'':>8}{n:>8d}{'':>8}{'':>8}{'':>8}{'MAX':>8}",
+        *[_grid(i + 1, float(x)) for i, x in enumerate(model.node_x_m)],
+        *[
+            f"{'CBAR':<8}{e + 1:>8d}{1:>8d}{e + 1:>8d}{e + 2:>8d}{'0.':>8}{'0.':>8}{'1.':>8}"
+            for e in range(4)
+        ],
+        f"{'PBAR':<8}{1:>8d}{1:>8d}{_real(A):>8}{_real(I_AREA):>8}{_real(I_AREA):>8}"
+        f"{_real(2 * I_AREA):>8}",
+        f"{'MAT1':<8}{1:>8d}{_real(E):>8}{_real(g):>8}{_real(NU):>8}{_real(RHO):>8}",
+        "ENDDATA",
+    ]
+    (HERE / "free_beam_5node.bdf").write_text("\n".join(bulk) + "\n")
+    rad = np.sqrt(np.abs(lam))
+    rows = [
+        "1    FREE BEAM                                                                PAGE     7",
+        "0",
+        "                                              R E A L   E I G E N V A L U E S",
+        "   MODE    EXTRACTION      EIGENVALUE            RADIANS             CYCLES"
+        "            GENERALIZED         GENERALIZED",
+        "    NO.       ORDER                                                         "
+        "              MASS              STIFFNESS",
+    ]
+    for k in range(n):
+        rows.append(
+            f"{k + 1:>9d}{k + 1:>10d}{lam[k]:>20.6E}{rad[k]:>20.6E}{rad[k] / (2 * np.pi):>20.6E}"
+            f"{gm[k]:>20.6E}{gm[k] * lam[k]:>20.6E}"
+        )
+    rows.append(
+        "1    FREE BEAM                                                                PAGE     8"
+    )
+    (HERE / "free_beam_5node.f06").write_text("\n".join(rows) + "\n")
+
+
+def vega_structure() -> dict:
+    s = copy.deepcopy(yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text()))
+    st = s["structure"]
+    st.pop("thrust", None)
+    st["elements_per_metre"] = 1
+    return st
+
+
+def make_vega() -> None:
+    model, lam, phi, M, dm = _modes(vega_structure())
+    f = np.sqrt(np.abs(lam)) / (2 * np.pi)
+    n = int(np.count_nonzero(f < 60.0))
+    lam, phi = lam[:n].copy(), phi[:, :n]
+    lam[:6] = np.round(lam[:6], 6)
+    shapes = _grid_shapes(model, phi, dm)
+    ids = np.r_[np.arange(1, model.n_nodes + 1), 1001 + np.arange(model.n_payloads)]
+    write_punch(HERE / "vega_like_stick.pch", ids, shapes, lam, title="VEGA-LIKE STICK MODEL")
+    lines = [
+        "$ Grids of the Vega-like stick model (m, basic system, x from the nose).",
+        "$ Beam grids 1..n on the x axis; grid 1001 is the payload (CONM2 1070 kg), tied by",
+        "$ CELAS2 springs of 1.179e7 N/m in x, y, z to the beam grid at x = 7.5 m.",
+        *[_grid(i + 1, float(x)) for i, x in enumerate(model.node_x_m)],
+        *[_grid(1001 + p, float(x)) for p, x in enumerate(model.payload_x_m)],
+    ]
+    (HERE / "vega_like_stick.bdf").write_text("\n".join(lines) + "\n")
+
+
+if __name__ == "__main__":
+    make_free_beam()
+    make_vega()
