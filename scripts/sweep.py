@@ -155,24 +155,76 @@ def monte_carlo_over_grid(
     return values, out
 
 
-def plot_sweep(path, poles: pd.DataFrame, grid, parameter: str, title: str) -> None:
+def margin_over_sweep(gafs, grid, fine, fine_speeds, variant_params, modes, kind, margin):
+    """Flutter margin (q_flutter / q_flight, divergence) at every sweep value, on the
+    interpolated GAF: a continuous curve over the envelope."""
+    from scripts.flutter_margin import margin_sweep
+
+    k, E_grid = gafs_on_common_k(gafs)
+    rows = []
+    for value, speed in zip(fine, fine_speeds, strict=True):
+        E_k = interpolate_gaf(grid, E_grid, value, kind)
+        sys_, _ = poles_at(k, E_k, gafs[0], speed, variant_params, modes)
+        m = margin_sweep(
+            sys_, margin["through"], float(margin["q_ratio_max"]), int(margin["n_points"])
+        )
+        row = m.summary().iloc[0].to_dict()
+        rows.append({"value": value, **row})
+    return pd.DataFrame(rows)
+
+
+def plot_sweep(
+    path, poles: pd.DataFrame, grid, parameter: str, title: str, margin: pd.DataFrame | None = None
+) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6.4, 4.8), constrained_layout=True)
+    n = 1 if margin is None else 2
+    fig, axes = plt.subplots(
+        n, 1, figsize=(6.4, 4.0 * n), constrained_layout=True, sharex=True, squeeze=False
+    )
+    ax = axes[0, 0]
     for mode, d in poles.groupby("mode", sort=False):
         ls = "-" if d["plane"].iloc[0] == "pitch" else "--"
         ax.plot(d["value"], d["zeta"], ls, lw=1.2, label=mode)
     for g in grid:
         ax.axvline(g, color="0.8", lw=0.6, zorder=0)
     unit = {"mach": "Mach number  [-]", "alpha_deg": "angle of attack  [deg]"}[parameter]
-    ax.set_xlabel(unit + "   (grey lines: CFD grid points)")
     ax.set_ylabel(r"damping ratio $\zeta = -$Re$(s)/|s|$  [-]")
     ax.set_title(title, fontsize=9)
     ax.grid(True, lw=0.4, alpha=0.5)
     ax.legend(fontsize=7, ncol=2)
+    if margin is not None:
+        ax2 = axes[1, 0]
+        top = float(margin["q_ratio_max"].max())
+        fl = margin["q_flutter_over_q_flight"].to_numpy(dtype=float)
+        dv = margin["q_divergence_over_q_flight"].to_numpy(dtype=float)
+        ax2.plot(
+            margin["value"],
+            np.where(np.isfinite(fl), fl, np.nan),
+            "-o",
+            ms=2,
+            label="flutter: first zero-damping crossing (searched up to the dotted line)",
+        )
+        ax2.plot(
+            margin["value"],
+            np.where(np.isfinite(dv), dv, np.nan),
+            "--",
+            label="divergence: det(K - q_D E(0)) = 0 (closed form)",
+        )
+        ax2.axhline(top, color="0.6", lw=0.8, ls=":")
+        ax2.axhline(1.0, color="k", lw=0.8)
+        ax2.set_yscale("log")
+        finite = dv[np.isfinite(dv)]
+        ax2.set_ylim(0.5, 2.0 * max(top, finite.max() if finite.size else top))
+        ax2.set_ylabel(r"$q_D / q_{flight}$  [-]   (flight: 1)")
+        ax2.grid(True, lw=0.4, alpha=0.5)
+        ax2.legend(fontsize=7)
+        for g in grid:
+            ax2.axvline(g, color="0.8", lw=0.6, zorder=0)
+    axes[-1, 0].set_xlabel(unit + "   (grey lines: CFD grid points)")
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=150, format="png")
     plt.close(fig)
@@ -246,14 +298,20 @@ def main(snakemake) -> None:
         poles.to_csv(tmp, index=False, float_format="%.8g")
     with atomic_path(snakemake.output.loo) as tmp:
         loo.to_csv(tmp, index=False, float_format="%.6g")
+    margin = margin_over_sweep(
+        gafs, grid, fine, fine_speeds, p.variant, modes, p.sweep["interpolation"], p.margin
+    )
+    with atomic_path(snakemake.output.margin) as tmp:
+        margin.to_csv(tmp, index=False, float_format="%.8g")
     worst = loo["error_over_shift"].max() if len(loo) else math.nan
     plot_sweep(
         snakemake.output.png,
         poles,
         grid,
         p.sweep["parameter"],
-        f"sweep {p.sweep['name']}: {p.sweep['interpolation']} interpolation of the GAF "
-        f"in reduced frequency; leave-one-out error <= {worst:.1%} of the shift",
+        f"sweep {p.sweep['name']}: {p.sweep['interpolation']} interpolation of the GAF in k;\n"
+        f"leave-one-out error <= {worst:.1e} of the aerodynamic shift",
+        margin,
     )
 
 

@@ -46,3 +46,21 @@ def test_reduced_frequency_resampling_and_range_checks(identified):
     assert np.allclose(E[0], E[1], rtol=1e-9, atol=1e-15)  # the same operator in k
     with pytest.raises(ValueError, match="outside the grid"):
         interpolate_gaf(np.array([0.0, 1.0, 2.0]), E[[0, 0, 0]], 3.0, "cubic")
+
+
+def test_margin_over_the_sweep_follows_the_operator(identified, modes):
+    """Divergence q_D scales as 1 / (size of E(0)): with E(p) = E law(p), q_div(p) law(p) is
+    constant along the sweep."""
+    from scripts.sweep import margin_over_sweep
+
+    gaf, _ = identified
+    grid = np.array([0.80, 0.85, 0.90, 0.95])
+    law = lambda p: 1.0 + 20.0 * (p - 0.80)  # noqa: E731
+    gafs = _grid(gaf, grid, law)
+    fine = np.array([0.80, 0.86, 0.95])
+    m = margin_over_sweep(gafs, grid, fine, np.full(3, gaf.speed_m_s), {"density_kg_m3": 0.842},
+                          modes, "cubic", {"through": "density", "q_ratio_max": 2.0,
+                                           "n_points": 5})
+    qd = m["q_divergence_over_q_flight"].to_numpy() * law(fine)
+    assert np.all(np.isfinite(qd)) and np.allclose(qd, qd[0], rtol=1e-6)
+    assert not m["flutter_found"].any()  # the surrogate is stable up to twice q_flight

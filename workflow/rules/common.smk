@@ -91,6 +91,8 @@ CODE = {
         "scripts/flutter.py",
         "scripts/case_system.py",
         "scripts/*sensitivity*.py",
+        "scripts/sweep.py",
+        "scripts/flutter_margin.py",
     ),
 }
 

@@ -58,6 +58,7 @@ rule sweep:
         loo="results/sensitivity/sweep_{sweep}_leave_one_out.csv",
         png="results/sensitivity/sweep_{sweep}.png",
         uncertainty="results/sensitivity/sweep_{sweep}_uncertainty.csv",
+        margin="results/sensitivity/sweep_{sweep}_margin.csv",
     log:
         "results/logs/sensitivity/sweep_{sweep}.log",
     conda:
@@ -69,6 +70,7 @@ rule sweep:
             CASE_ROWS[REFERENCE_CASE][SWEEPS[wildcards.sweep]["sweep"]["parameter"]]
         ),
         variant=lambda wildcards: case_variant(SimpleNamespace(case=REFERENCE_CASE)),
+        margin=config["flutter"]["margin"],
         code=CODE["sensitivity"],
     script:
         "../../scripts/sweep.py"

@@ -22,7 +22,9 @@ rule stability:
     params:
         case=lambda wildcards: wildcards.case,
         variant=case_variant,
-        flutter={k: config["flutter"][k] for k in ("method", "tolerance", "sweep_points")},
+        flutter={
+            k: config["flutter"][k] for k in ("method", "tolerance", "sweep_points")
+        },
         code=CODE["stability"],
     script:
         "../../scripts/stability.py"
