@@ -156,6 +156,23 @@ def case_system(gaf: GAF, mode_ids, planes, modal_mass, omega_rad_s, variant: Va
     )
 
 
+def system_for(gaf: GAF, modes, variant: Variant) -> CaseSystem:
+    """:func:`case_system` from a structural mode set (``scripts.structure.FEModes``)."""
+    return case_system(
+        gaf, list(modes.mode_id), list(modes.plane), modes.modal_mass, modes.omega_rad_s, variant
+    )
+
+
+def load_case(gaf_path, modes_path, variant_params: dict):
+    """(CaseSystem, GAF, modes, Variant) of a case from its gaf.h5, modes.h5 and variant."""
+    from scripts.structure import FEModes
+
+    gaf = GAF.from_h5(gaf_path)
+    modes = FEModes.from_h5(modes_path)
+    variant = Variant.from_params(variant_params)
+    return system_for(gaf, modes, variant), gaf, modes, variant
+
+
 def solve_system(sys_: CaseSystem, tol: float = 1e-10) -> list[Pole]:
     """g-method poles of a case system, one per mode in mode order; fails loudly when a root
     does not converge."""

@@ -14,7 +14,6 @@ q_D E(s). Run ``python -m scripts.external_gaf file.h5 --out dir`` or the Snakem
 ``external_stability`` with ``flutter.external_gaf: file.h5``.
 """
 
-
 import argparse
 import logging
 import math
@@ -107,20 +106,51 @@ def read_external(path) -> tuple[CaseSystem, float]:
         raise ValueError(f"{path}: {len(ids)} mode_id for a {n} x {n} GAF")
     L, V, rho = (float(a[x]) for x in ("reference_length_m", "speed_m_s", "density_kg_m3"))
     omega = np.asarray(k, dtype=float) * V / L
-    gaf = GAF(np.asarray(ids), omega, np.asarray(E, dtype=complex), L, V,
-              {"mach": float(a.get("mach", math.nan)), "alpha_deg": float(a.get("alpha_deg", 0.0)),
-               "speed_m_s": V}, ("external", str(a.get("source", Path(path).name))),
-              float(omega[-1]))
+    gaf = GAF(
+        np.asarray(ids),
+        omega,
+        np.asarray(E, dtype=complex),
+        L,
+        V,
+        {
+            "mach": float(a.get("mach", math.nan)),
+            "alpha_deg": float(a.get("alpha_deg", 0.0)),
+            "speed_m_s": V,
+        },
+        ("external", str(a.get("source", Path(path).name))),
+        float(omega[-1]),
+    )
     M = np.asarray(M, dtype=float)
     K = np.asarray(K, dtype=float)
     w_s, _ = structural_modes(M, K)
-    sys_ = CaseSystem(ids, [""] * n, M, np.zeros_like(M) if C is None else np.asarray(C, float),
-                      K, w_s, 0.5 * rho * V**2, gaf, TabulatedGAF(omega, gaf.E))
+    sys_ = CaseSystem(
+        ids,
+        [""] * n,
+        M,
+        np.zeros_like(M) if C is None else np.asarray(C, float),
+        K,
+        w_s,
+        0.5 * rho * V**2,
+        gaf,
+        TabulatedGAF(omega, gaf.E),
+    )
     return sys_, rho
 
 
-def write_external(path, k, E, reference_length_m, speed_m_s, density_kg_m3, M=None, K=None,
-                   modal_mass=None, omega_rad_s=None, mode_id=None, source="") -> None:
+def write_external(
+    path,
+    k,
+    E,
+    reference_length_m,
+    speed_m_s,
+    density_kg_m3,
+    M=None,
+    K=None,
+    modal_mass=None,
+    omega_rad_s=None,
+    mode_id=None,
+    source="",
+) -> None:
     """Write a GAF in the external layout (used by tests and as an example for other codes)."""
     with atomic_path(path) as tmp, h5py.File(tmp, "w", locking=False) as f:
         f["k"] = np.asarray(k, dtype=float)
@@ -131,8 +161,12 @@ def write_external(path, k, E, reference_length_m, speed_m_s, density_kg_m3, M=N
             f["modal_mass"], f["omega_rad_s"] = np.asarray(modal_mass), np.asarray(omega_rad_s)
         if mode_id is not None:
             f["mode_id"] = np.asarray(mode_id, dtype=h5py.string_dtype())
-        f.attrs.update(reference_length_m=float(reference_length_m), speed_m_s=float(speed_m_s),
-                       density_kg_m3=float(density_kg_m3), source=source)
+        f.attrs.update(
+            reference_length_m=float(reference_length_m),
+            speed_m_s=float(speed_m_s),
+            density_kg_m3=float(density_kg_m3),
+            source=source,
+        )
 
 
 def analyse(path, out: dict, flutter: dict) -> pd.DataFrame:
@@ -156,24 +190,42 @@ def analyse(path, out: dict, flutter: dict) -> pd.DataFrame:
     for m in ("g", "g-sweep", "pk"):
         try:
             for p in solve_by_method(sys_, {**flutter, "method": m}):
-                rows.append({"method": m, "structural_mode": sys_.mode_ids[p.start_mode],
-                             "s_real_rad_s": p.s.real, "s_imag_rad_s": p.s.imag})
+                rows.append(
+                    {
+                        "method": m,
+                        "structural_mode": sys_.mode_ids[p.start_mode],
+                        "s_real_rad_s": p.s.real,
+                        "s_imag_rad_s": p.s.imag,
+                    }
+                )
         except RuntimeError as err:
             log.warning("%s: %s", m, err)
     with atomic_path(out["methods"]) as tmp:
         pd.DataFrame(rows).to_csv(tmp, index=False, float_format="%.8g")
     fit, ss, cmp_ = run_rfa(
-        sys_, np.array([p.s for p in poles]), np.stack([p.eigenvector for p in poles], 1),
+        sys_,
+        np.array([p.s for p in poles]),
+        np.stack([p.eigenvector for p in poles], 1),
         flutter.get("rfa", {}),
     )
-    write_h5(out["rfa"], rfa_datasets(fit, ss, sys_.mode_ids, sys_.q_dyn_pa), step="rfa",
-             params={"external_gaf": str(path), "rfa": flutter.get("rfa", {})},
-             adapter=sys_.gaf.adapter, attrs={"family": fit.family, "q_dyn_pa": sys_.q_dyn_pa})
+    write_h5(
+        out["rfa"],
+        rfa_datasets(fit, ss, sys_.mode_ids, sys_.q_dyn_pa),
+        step="rfa",
+        params={"external_gaf": str(path), "rfa": flutter.get("rfa", {})},
+        adapter=sys_.gaf.adapter,
+        attrs={"family": fit.family, "q_dyn_pa": sys_.q_dyn_pa},
+    )
     with atomic_path(out["rfa_poles"]) as tmp:
         cmp_.to_csv(tmp, index=False, float_format="%.8g")
     mg = flutter.get("margin", {})
-    margin = margin_sweep(sys_, mg.get("through", "density"), float(mg.get("q_ratio_max", 3.0)),
-                          int(mg.get("n_points", 31)), float(flutter.get("tolerance", 1e-10)))
+    margin = margin_sweep(
+        sys_,
+        mg.get("through", "density"),
+        float(mg.get("q_ratio_max", 3.0)),
+        int(mg.get("n_points", 31)),
+        float(flutter.get("tolerance", 1e-10)),
+    )
     write_margin_outputs(margin, w1, out, f"{Path(path).name}: flutter margin (g-method)")
     # the aperiodic roots (divergence / lag) of the flight point, logged
     for p in g_sweep(sys_.M, sys_.K, sys_.q_dyn_pa, sys_.tabulated, 50, C=sys_.C):
@@ -183,10 +235,17 @@ def analyse(path, out: dict, flutter: dict) -> pd.DataFrame:
 
 
 OUTPUTS = {
-    "poles": "poles.csv", "eigenvectors": "eigenvectors.csv",
-    "eigenvectors_png": "eigenvectors.png", "methods": "methods.csv", "rfa": "rfa.h5",
-    "rfa_poles": "rfa_poles.csv", "margin": "margin.csv", "sweep": "margin_sweep.csv",
-    "vg": "vg.png", "vf": "vf.png", "rootlocus": "rootlocus.png",
+    "poles": "poles.csv",
+    "eigenvectors": "eigenvectors.csv",
+    "eigenvectors_png": "eigenvectors.png",
+    "methods": "methods.csv",
+    "rfa": "rfa.h5",
+    "rfa_poles": "rfa_poles.csv",
+    "margin": "margin.csv",
+    "sweep": "margin_sweep.csv",
+    "vg": "vg.png",
+    "vf": "vf.png",
+    "rootlocus": "rootlocus.png",
 }
 
 

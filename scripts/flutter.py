@@ -392,4 +392,3 @@ def real_roots_at_zero(
                 )
             )
     return sorted(out, key=lambda p: -p.s.real)
-

@@ -15,7 +15,6 @@ at fixed Mach number and incidence; at low speed the band omega_max = k_max V / 
 roots that leave it are reported as missing).
 """
 
-
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -271,9 +270,7 @@ def plot_sweep(
                 i1 = int(np.flatnonzero(ok)[-1])
                 ax.plot(s.real[i1] / omega_ref, s.imag[i1] / omega_ref, "o", c=line.get_color())
     if crossing is not None:
-        xs = (
-            crossing.x * x_scale if what != "locus" else crossing.s.real / omega_ref
-        )
+        xs = crossing.x * x_scale if what != "locus" else crossing.s.real / omega_ref
         ys = 0.0 if what == "g" else crossing.s.imag / omega_ref
         ax.plot(xs, ys, "r*", ms=12, label=f"flutter ({crossing.label})")
     if what == "g":
@@ -325,27 +322,23 @@ def write_margin_outputs(margin: Margin, omega_ref: float, out, title: str) -> N
 def main(snakemake) -> None:
     import logging
 
-    from scripts.artefacts import GAF
-    from scripts.case_system import Variant, case_system
+    from scripts.case_system import load_case
     from scripts.logs import setup_logging
-    from scripts.structure import FEModes
 
     setup_logging(snakemake)
     log = logging.getLogger(__name__)
     p = snakemake.params
-    gaf = GAF.from_h5(snakemake.input.gaf)
-    modes = FEModes.from_h5(snakemake.input.modes)
-    sys_ = case_system(
-        gaf, list(modes.mode_id), list(modes.plane), modes.modal_mass, modes.omega_rad_s,
-        Variant.from_params(p.variant),
-    )
+    sys_, gaf, modes, _ = load_case(snakemake.input.gaf, snakemake.input.modes, p.variant)
     m = p.margin
-    margin = margin_sweep(sys_, m["through"], float(m["q_ratio_max"]), int(m["n_points"]),
-                          float(p.tolerance))
+    margin = margin_sweep(
+        sys_, m["through"], float(m["q_ratio_max"]), int(m["n_points"]), float(p.tolerance)
+    )
     log.info("case %s margin:\n%s", p.case, margin.summary().T.to_string())
     w_ref = float(np.min(modes.omega_rad_s))
     write_margin_outputs(
-        margin, w_ref, snakemake.output,
+        margin,
+        w_ref,
+        snakemake.output,
         f"{p.case}: flutter margin, q_flight = {margin.q_flight_pa:.4g} Pa (g-method)",
     )
 

@@ -97,9 +97,7 @@ def pk_method(
                 omega = s.imag
                 break
             omega = float(s.imag)
-        poles.append(
-            Pole(complex(s), normalise_eigenvector(u_prev[:, 0]), j, n_iter, converged)
-        )
+        poles.append(Pole(complex(s), normalise_eigenvector(u_prev[:, 0]), j, n_iter, converged))
     return poles
 
 

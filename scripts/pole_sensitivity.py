@@ -7,8 +7,7 @@ import logging
 import numpy as np
 import pandas as pd
 
-from scripts.artefacts import GAF
-from scripts.case_system import Variant, case_system, solve_system
+from scripts.case_system import solve_system
 from scripts.h5io import atomic_path
 from scripts.sensitivity import (
     analytic_derivatives,
@@ -71,18 +70,13 @@ def plot_uncertainty(path, mc: np.ndarray, sys_, omega_ref: float, title: str) -
 
 
 def main(snakemake) -> None:
+    from scripts.case_system import load_case
     from scripts.logs import setup_logging
-    from scripts.structure import FEModes
 
     setup_logging(snakemake)
     p = snakemake.params
     u = p.uncertainty
-    gaf = GAF.from_h5(snakemake.input.gaf)
-    modes = FEModes.from_h5(snakemake.input.modes)
-    variant = Variant.from_params(p.variant)
-    sys_ = case_system(
-        gaf, list(modes.mode_id), list(modes.plane), modes.modal_mass, modes.omega_rad_s, variant
-    )
+    sys_, gaf, modes, variant = load_case(snakemake.input.gaf, snakemake.input.modes, p.variant)
     tol = float(p.flutter["tolerance"])
     poles = solve_system(sys_, tol)
     rho, v = variant.density_kg_m3, variant.speed_m_s

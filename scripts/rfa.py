@@ -22,7 +22,6 @@ states x_j = s / (s + beta_j) q (beta_j = b_j V / L),
 i.e. dX/dt = A X + B f, q = C X + D f with f the external generalized force (D = 0).
 """
 
-
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -370,27 +369,24 @@ def run_rfa(sys_, g_s: np.ndarray, g_vectors: np.ndarray, params: dict):
 def main(snakemake) -> None:
     import logging
 
-    from scripts.artefacts import GAF
-    from scripts.case_system import Variant, case_system
+    from scripts.case_system import load_case
     from scripts.h5io import atomic_path, read_h5, write_h5
     from scripts.logs import setup_logging
-    from scripts.structure import FEModes
 
     setup_logging(snakemake)
     log = logging.getLogger(__name__)
     p = snakemake.params
-    gaf = GAF.from_h5(snakemake.input.gaf)
-    modes = FEModes.from_h5(snakemake.input.modes)
-    sys_ = case_system(
-        gaf, list(modes.mode_id), list(modes.plane), modes.modal_mass, modes.omega_rad_s,
-        Variant.from_params(p.variant),
-    )
+    sys_, gaf, modes, _ = load_case(snakemake.input.gaf, snakemake.input.modes, p.variant)
     d, _ = read_h5(snakemake.input.poles)
     fit, ss, cmp_ = run_rfa(sys_, d["s_rad_s"], d["eigenvectors"], p.rfa)
     log.info(
         "case %s: %s fit, lags %s, max fit error %.3g (per entry) %.3g (global); "
         "max |s_rfa - s_g| / |s_g| = %.3g",
-        p.case, fit.family, fit.lags, fit.error_entry.max(), fit.error_global.max(),
+        p.case,
+        fit.family,
+        fit.lags,
+        fit.error_entry.max(),
+        fit.error_global.max(),
         cmp_["rel_diff"].max(),
     )
     write_h5(

@@ -12,7 +12,7 @@ from scripts.sensitivity import plot_comparison, pole_frame, ranking, shift_tabl
 log = logging.getLogger(__name__)
 
 
-def load_case(path):
+def load_poles(path):
     d, _ = read_h5(path)
     return pole_frame(d["mode_id"], d["plane"], d["s_rad_s"], float(d["reference_omega1_rad_s"]))
 
@@ -22,7 +22,7 @@ def main(snakemake) -> None:
 
     setup_logging(snakemake)
     p = snakemake.params
-    frames = {c: load_case(f) for c, f in zip(p.cases, snakemake.input.poles, strict=True)}
+    frames = {c: load_poles(f) for c, f in zip(p.cases, snakemake.input.poles, strict=True)}
     ref = frames.pop(p.reference)
     shifts = shift_table(ref, frames)
     rank = ranking(shifts)

@@ -12,8 +12,7 @@ import math
 import numpy as np
 import pandas as pd
 
-from scripts.artefacts import GAF
-from scripts.case_system import Variant, case_system, solve_system
+from scripts.case_system import solve_system
 from scripts.flutter import Pole
 from scripts.h5io import atomic_path, write_h5
 
@@ -169,8 +168,9 @@ def solve_by_method(sys_, flutter: dict) -> list[Pole]:
     elif method == "pk":
         from scripts.pk import pk_method
 
-        poles = pk_method(sys_.M, sys_.K, sys_.q_dyn_pa, sys_.tabulated, flutter["tolerance"],
-                          C=sys_.C)
+        poles = pk_method(
+            sys_.M, sys_.K, sys_.q_dyn_pa, sys_.tabulated, flutter["tolerance"], C=sys_.C
+        )
     else:
         raise ValueError(f"flutter.method = {method!r}: use 'g', 'g-sweep' or 'pk'")
     bad = [sys_.mode_ids[q.start_mode] for q in poles if not q.converged]
@@ -195,8 +195,15 @@ def plot_eigenvectors(path, table: pd.DataFrame, poles: list[Pole], title: str) 
     im = ax.imshow(mag, cmap="Blues", vmin=0.0, vmax=1.0, aspect="auto")
     for i in range(n_m):
         for j in range(n_p):
-            ax.text(j, i, f"{mag[i, j]:.2f}\n{ph[i, j]:.0f}°", ha="center", va="center",
-                    fontsize=6, color="w" if mag[i, j] > 0.6 else "k")
+            ax.text(
+                j,
+                i,
+                f"{mag[i, j]:.2f}\n{ph[i, j]:.0f}°",
+                ha="center",
+                va="center",
+                fontsize=6,
+                color="w" if mag[i, j] > 0.6 else "k",
+            )
     ax.set_xticks(range(n_p))
     ax.set_xticklabels(
         [f"{j + 1}\n{q.s.imag / (2 * math.pi):.2f} Hz" for j, q in enumerate(poles)], fontsize=7
@@ -213,17 +220,12 @@ def plot_eigenvectors(path, table: pd.DataFrame, poles: list[Pole], title: str) 
 
 
 def main(snakemake) -> None:
+    from scripts.case_system import load_case
     from scripts.logs import setup_logging
-    from scripts.structure import FEModes
 
     setup_logging(snakemake)
     p = snakemake.params
-    gaf = GAF.from_h5(snakemake.input.gaf)
-    modes = FEModes.from_h5(snakemake.input.modes)
-    variant = Variant.from_params(p.variant)
-    sys_ = case_system(
-        gaf, list(modes.mode_id), list(modes.plane), modes.modal_mass, modes.omega_rad_s, variant
-    )
+    sys_, gaf, modes, variant = load_case(snakemake.input.gaf, snakemake.input.modes, p.variant)
     poles = solve_by_method(sys_, p.flutter)
     w_ref = float(np.min(modes.omega_rad_s))
     table = pole_table(poles, sys_.mode_ids, sys_.planes, sys_.omega_rad_s, w_ref)

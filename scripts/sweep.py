@@ -16,7 +16,7 @@ import pandas as pd
 from scipy.interpolate import CubicSpline, interp1d
 
 from scripts.artefacts import GAF
-from scripts.case_system import Variant, case_system, solve_system
+from scripts.case_system import Variant, solve_system, system_for
 from scripts.flutter import TabulatedGAF
 from scripts.h5io import atomic_path
 
@@ -59,9 +59,7 @@ def poles_at(k, E_k, template: GAF, speed_m_s, variant_params, modes):
         template.band_omega_max_rad_s,
     )
     v = Variant.from_params({**variant_params, "speed_m_s": speed_m_s})
-    sys_ = case_system(
-        gaf, list(modes.mode_id), list(modes.plane), modes.modal_mass, modes.omega_rad_s, v
-    )
+    sys_ = system_for(gaf, modes, v)
     return sys_, solve_system(sys_)
 
 
@@ -146,9 +144,7 @@ def monte_carlo_over_grid(
             gafs[0].band_omega_max_rad_s,
         )
         var = Variant.from_params({**variant_params, "speed_m_s": speed, "density_kg_m3": rho[i]})
-        sys_ = case_system(
-            gaf, list(modes.mode_id), list(modes.plane), modes.modal_mass, modes.omega_rad_s, var
-        )
+        sys_ = system_for(gaf, modes, var)
         w = sys_.omega_rad_s * fac[i]
         sys_ = replace(sys_, omega_rad_s=w, K=np.diag(w**2 * np.diag(sys_.M)))
         out[i] = [p.s for p in solve_system(sys_)]

@@ -193,9 +193,12 @@ def flutter_point(
             lam, vec = state_space(fit, ts.M, ts.K, ts.q_dyn(v), v).poles()
             up = np.flatnonzero(lam.imag > 1e-6)
             up = up[np.argsort(lam[up].imag)][-2:]
-            return [Pole(complex(lam[i]), normalise_eigenvector(vec[:, i]), j, 0, True)
-                    for j, i in enumerate(up)]
+            return [
+                Pole(complex(lam[i]), normalise_eigenvector(vec[:, i]), j, 0, True)
+                for j, i in enumerate(up)
+            ]
     else:
+
         def solve(v, start):
             g = rescale_gaf_speed(gaf, v)
             tab = TabulatedGAF(g.omega_rad_s, g.E)
