@@ -979,7 +979,7 @@ def selection_status(
 ) -> list[str]:
     """Per mode: "selected" or the reason it is dropped (the criterion of :func:`select_modes`).
 
-    With ``n_modes=None`` every qualifying mode is "selected".
+    With ``n_modes=None`` every qualifying mode "passes the criterion" (nothing is selected yet).
     """
     ids = [str(i) for i in fe.mode_id]
     if include:
@@ -1005,7 +1005,8 @@ def selection_status(
         elif n_modes is not None and count >= n_modes:
             out.append(f"beyond the first n_modes = {n_modes}")
         else:
-            out.append("selected")
+            # without a mode count this only says the criterion passes (fe_modes.log)
+            out.append("selected" if n_modes is not None else "passes the criterion")
             count += 1
     return out
 

@@ -184,6 +184,10 @@ def test_selection_rules(vega):
         select_modes(vega, n_modes=2, include=["m07_pitch", "m07_pich"])
     table = format_strain_energy_table(vega, n_modes=8)
     assert "torsion mode" in table and "axial mode" in table and "selected" in table
+    assert "beyond the first n_modes = 8" in table
+    # without a mode count (the fe_modes log) nothing claims to be selected yet
+    plain = format_strain_energy_table(vega)
+    assert "passes the criterion" in plain and " selected" not in plain
 
 
 def test_payload_springs_are_internal(vega):
