@@ -32,7 +32,11 @@ rule pole_sensitivity:
     output:
         derivatives="results/sensitivity/derivatives.csv",
         uncertainty="results/sensitivity/uncertainty.csv",
-        png="results/sensitivity/uncertainty.png",
+        png=report(
+            "results/sensitivity/uncertainty.png",
+            caption="../report/uncertainty.rst",
+            category="Sensitivity",
+        ),
     log:
         "results/logs/sensitivity/pole_sensitivity.log",
     conda:
@@ -56,7 +60,11 @@ rule sweep:
     output:
         poles="results/sensitivity/sweep_{sweep}.csv",
         loo="results/sensitivity/sweep_{sweep}_leave_one_out.csv",
-        png="results/sensitivity/sweep_{sweep}.png",
+        png=report(
+            "results/sensitivity/sweep_{sweep}.png",
+            caption="../report/sweep.rst",
+            category="Sensitivity",
+        ),
         uncertainty="results/sensitivity/sweep_{sweep}_uncertainty.csv",
         margin="results/sensitivity/sweep_{sweep}_margin.csv",
     log:
