@@ -479,7 +479,8 @@ class SU2Adapter(CFDAdapter):
         u = self.options["unsteady"]
         q = np.asarray(motion.q, dtype=float)
         with self._run_dir(final, mesh) as run:
-            for lvl in range(u["restart_iter"]):
+            # the two time levels a 2nd-order dual-time restart at RESTART_ITER reads
+            for lvl in (u["restart_iter"] - 2, u["restart_iter"] - 1):
                 shutil.copyfile(restart, run / f"solution_flow_{lvl:05d}.dat")
             write_cfg(cfg, run / "unsteady.cfg", "dual-time forced motion, cfd_adapters.su2")
             job = UnsteadyJob(

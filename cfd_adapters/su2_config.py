@@ -69,7 +69,7 @@ def _fmt(v) -> str:
     if isinstance(v, (tuple, list)):
         return "( " + ", ".join(_fmt(x) for x in v) + " )"
     if isinstance(v, float):
-        return repr(v) if abs(v) >= 1e-4 or v == 0 else f"{v:.6g}"
+        return repr(v)  # shortest text that reads back as the same double (no rounding)
     return str(v)
 
 
@@ -231,6 +231,11 @@ def unsteady_config(
     """
     if n_steps < 1:
         raise ValueError(f"unsteady run: n_steps = {n_steps}; give at least one time step")
+    if int(restart_iter) < 2:
+        raise ValueError(
+            f"unsteady run: restart_iter = {restart_iter}; a 2nd-order dual-time restart reads "
+            "the time levels RESTART_ITER-2 and RESTART_ITER-1: give at least 2"
+        )
     num = numerics or Numerics()
     time_iter = int(restart_iter) + int(n_steps)
     cfg = _flow(fs, wall_marker, farfield_marker, reference_length_m, reference_area_m2,

@@ -8,12 +8,18 @@ which the adapter launches with an argument list. Rank 0 gathers the wall values
 each rank owns (halo vertices, ``GetNodeDomain() == False``, are skipped), maps them to panels and
 writes ``result.npz`` atomically, or ``error.txt`` with a one-line message.
 
-Facts of SU2 8.x this relies on (``su2-reference/README.md``): per physical step the wall
-displacement (total, from the undeformed mesh) is set before ``Preprocess(it)``; then ``Run()``,
-``Postprocess()``, ``Update()``, ``Monitor(it)``, ``Output(it)``. ``GetTimeIter()`` returns
-``RESTART_ITER`` on a restart and does not advance, so the loop counts its own steps. SU2 does not
-stop on inverted cells (``DEFORM_MIN_VOLUME``) and, on SIGTERM, only marks the run converged: the
-loop checks the first after every step and stops itself on the second, keeping nothing.
+Facts of SU2 8.x this relies on (``su2-reference/README.md``, SU2's ``CSinglezoneDriver.cpp``
+and ``CDriverBase.hpp``): per physical step the wall displacement (total, from the undeformed
+mesh) is set before ``Preprocess(it)``; then ``Run()``, ``Postprocess()``, ``Update()``,
+``Monitor(it)``, ``Output(it)``. A restart's first physical step is ``it = RESTART_ITER`` (what
+``StartSolver`` does). ``GetTimeIter()`` is no step counter: the driver's constructor sets it to
+0 and only ``Preprocess(it)`` changes it (the README saw it stay at ``RESTART_ITER``), so the loop
+counts its own steps and never reads it. Under MPI every rank sets the displacement of all the
+wall vertices it holds (halos included), then ``CommunicateMeshDisplacements()``; decisions that
+depend on rank-local data (a non-finite wall pressure, SIGTERM) are agreed over all ranks before
+anyone stops, so no rank is left waiting in a collective. SU2 does not stop on inverted cells
+(``DEFORM_MIN_VOLUME``) and, on SIGTERM, only marks the run converged: the loop checks the first
+after every step and stops itself on the second, keeping nothing.
 """
 
 from __future__ import annotations
@@ -48,7 +54,8 @@ def import_pysu2():
 
 
 def default_comm():
-    """``MPI.COMM_WORLD`` when mpi4py imports and more than one rank runs, else 0 (serial)."""
+    """``MPI.COMM_WORLD`` when mpi4py imports (an MPI build of SU2 needs an ``MPI.Comm`` even on
+    one rank), else 0 (what a serial build takes)."""
     try:
         from mpi4py import MPI
     except ImportError:
@@ -56,26 +63,41 @@ def default_comm():
     return MPI.COMM_WORLD
 
 
+def _rank_size(comm) -> tuple[int, int]:
+    if isinstance(comm, int) or comm is None:
+        return 0, 1
+    return comm.Get_rank(), comm.Get_size()
+
+
 def open_driver(pysu2, cfg: str | Path, comm=None):
-    """``CSinglezoneDriver(cfg, 1, comm)``; retries with the other comm kind on TypeError
-    (a serial build takes 0, an MPI build an ``MPI.Comm``)."""
+    """``(CSinglezoneDriver(cfg, 1, comm), comm in effect)``; retries with the other comm kind on
+    TypeError (a serial build takes 0, an MPI build an ``MPI.Comm``).
+
+    A serial build under an MPI launch of several ranks is refused: every rank would run the
+    whole problem and write the same files.
+    """
     first = default_comm() if comm is None else comm
     try:
-        return pysu2.CSinglezoneDriver(str(cfg), 1, first)
+        return pysu2.CSinglezoneDriver(str(cfg), 1, first), first
     except TypeError:
-        other = 0 if first != 0 else default_comm()
-        if other == first:
+        other = 0 if not isinstance(first, int) else default_comm()
+        if isinstance(other, int) and isinstance(first, int):
             raise SU2Error(
                 "pysu2 rejected the communicator: an MPI build of SU2 needs mpi4py "
                 "(pip install mpi4py) and an MPI launch"
             ) from None
-        return pysu2.CSinglezoneDriver(str(cfg), 1, other)
+        if isinstance(other, int) and _rank_size(first)[1] > 1:
+            raise SU2Error(
+                f"pysu2 is a serial build of SU2 but {_rank_size(first)[1]} MPI ranks were "
+                "launched: build SU2 with MPI (-Dwith-mpi=enabled) or set "
+                "cfd.options.su2.mpi_tasks: 1"
+            ) from None
+        return pysu2.CSinglezoneDriver(str(cfg), 1, other), other
 
 
-def _rank_size(comm) -> tuple[int, int]:
-    if comm == 0 or comm is None:
-        return 0, 1
-    return comm.Get_rank(), comm.Get_size()
+def _any_rank(comm, size: int, flag: bool) -> bool:
+    """True when ``flag`` is True on any rank (a collective call under MPI)."""
+    return bool(flag) if size == 1 else comm.allreduce(int(bool(flag))) > 0
 
 
 @contextlib.contextmanager
@@ -122,7 +144,7 @@ def wall_vertices(driver, marker: str):
 
 def run_steady_solver(pysu2, cfg: str | Path, comm=None) -> None:
     """One steady solve (SU2 iterates to ``ITER`` or ``CONV_RESIDUAL_MINVAL`` inside ``Run``)."""
-    driver = open_driver(pysu2, cfg, comm)
+    driver, _ = open_driver(pysu2, cfg, comm)
     try:
         with _stop_on_sigterm() as sig:
             driver.Preprocess(0)
@@ -192,7 +214,10 @@ def run_unsteady_solver(pysu2, job: UnsteadyJob, comm=None) -> dict[str, np.ndar
     SU2Error
         On an inverted cell, a diverged residual or pressure, an early stop or SIGTERM.
     """
-    driver = open_driver(pysu2, job.cfg, comm)
+    if job.restart_iter < 2:
+        raise SU2Error(f"RESTART_ITER = {job.restart_iter}: a 2nd-order dual-time restart needs "
+                       "at least 2 (two time levels)")
+    driver, comm = open_driver(pysu2, job.cfg, comm)
     rank, size = _rank_size(comm)
     try:
         im, xyz, owned, gid = wall_vertices(driver, job.wall_marker)
@@ -209,10 +234,12 @@ def run_unsteady_solver(pysu2, job: UnsteadyJob, comm=None) -> dict[str, np.ndar
         iters = np.empty(n_steps, dtype=np.int64)
         with _stop_on_sigterm() as sig:
             for n in range(n_steps):
-                it = job.restart_iter + n  # GetTimeIter() stays at RESTART_ITER: count here
+                it = job.restart_iter + n  # the time iteration of this step: counted here
                 d = (disp * job.q[n]).tolist()
                 for i, di in enumerate(d):
                     driver.SetMarkerCustomDisplacement(im, i, di)
+                if size > 1:
+                    driver.CommunicateMeshDisplacements()
                 driver.Preprocess(it)
                 driver.Run()
                 driver.Postprocess()
@@ -222,10 +249,13 @@ def run_unsteady_solver(pysu2, job: UnsteadyJob, comm=None) -> dict[str, np.ndar
                 iters[n] = it
                 min_volume[n] = driver.GetOutputValue("DEFORM_MIN_VOLUME")
                 residual[n] = driver.GetOutputValue("RMS_DENSITY")
-                prim = driver.MarkerPrimitives(im)
-                p_wall[n] = [prim.Get(i, ip) for i in own_idx]
+                if own_idx:  # a rank without wall vertices has no marker index to ask
+                    prim = driver.MarkerPrimitives(im)
+                    p_wall[n] = [prim.Get(i, ip) for i in own_idx]
                 where = f"step {n + 1} of {n_steps} (TIME_ITER {it})"
-                if sig["term"]:
+                term = _any_rank(comm, size, sig["term"])
+                bad_p = _any_rank(comm, size, not np.all(np.isfinite(p_wall[n])))
+                if term:
                     raise SU2Error(f"unsteady SU2 run stopped by SIGTERM at {where}; "
                                    "output discarded")
                 if not min_volume[n] > 0:
@@ -234,7 +264,7 @@ def run_unsteady_solver(pysu2, job: UnsteadyJob, comm=None) -> dict[str, np.ndar
                         f"{min_volume[n]:.3g}; lower motion.amplitude or use a finer mesh"
                     )
                 why = divergence(residual[: n + 1], job.divergence_orders)
-                if why or not np.all(np.isfinite(p_wall[n])):
+                if why or bad_p:
                     raise SU2Error(
                         f"SU2 diverged at {where}: {why or 'non-finite wall pressure'}; lower "
                         "the time step or CFL, or check the mesh"

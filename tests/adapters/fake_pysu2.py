@@ -1,13 +1,23 @@
 """A stand-in for SU2 8.x's ``pysu2`` module, for the adapter's tests where SU2 is absent.
 
-It mimics the documented API and quirks of ``su2-reference/README.md`` (never SU2 itself):
-``CSinglezoneDriver(cfg, 1, comm)`` takes ``comm=0`` (a serial build) and raises TypeError
-otherwise; ``GetTimeIter()`` returns ``RESTART_ITER`` on a restart and never advances (the
-driver must count steps itself; ``Preprocess(it)`` rejects an iteration that does not advance);
-``MarkerInitialCoordinates`` needs ``DEFORM_MESH= YES``; a restart needs
-``solution_flow_<RESTART_ITER-2>.dat`` and ``<RESTART_ITER-1>``; the wall marker carries a few
-halo vertices (``GetNodeDomain`` False, garbage pressure) as in an MPI partition;
-``DEFORM_MIN_VOLUME`` and ``RMS_DENSITY`` are history outputs, set by ``Monitor``.
+It mimics the documented API and quirks of ``su2-reference/README.md`` and of SU2's own
+sources (``CDriverBase.hpp``, ``CSinglezoneDriver.cpp``, ``CConfig.cpp``), never SU2 itself:
+``CSinglezoneDriver(cfg, 1, comm)`` takes ``comm=0`` (a serial build; ``MPI_BUILD`` True: an
+``MPI.Comm``-like object) and raises TypeError otherwise; a configuration option SU2 does not know
+is an error (``KNOWN_OPTIONS``: the options of the configurations that ran, plus
+``RESTART_STEADY_STATE`` of ``CConfig.cpp``). ``GetTimeIter()`` is the driver's ``TimeIter``: 0
+from the constructor, then what ``Preprocess(it)`` was given (SU2's source); with
+``TIME_ITER_MODE = "readme"`` it stays at ``RESTART_ITER`` (what the README saw). Either way the
+adapter must count steps itself; ``Preprocess(it)`` rejects an iteration that does not advance and
+a restart whose first step is not ``RESTART_ITER`` (SU2's ``StartSolver``).
+``MarkerInitialCoordinates`` needs ``DEFORM_MESH= YES``; a restart (``RESTART_SOL= YES``) needs
+``<SOLUTION_FILENAME>_<RESTART_ITER-2>.dat`` and ``<RESTART_ITER-1>``; marker indices are
+``unsigned short`` (a negative one is an OverflowError, as SWIG raises);
+``SetMarkerCustomDisplacement`` takes ``nDim`` values; the wall marker carries a few halo vertices
+(``GetNodeDomain`` False, garbage pressure) as in an MPI partition; ``EMPTY_WALL`` True: this
+rank's partition holds no wall vertex (the marker is not listed). ``DEFORM_MIN_VOLUME``,
+``RMS_DENSITY`` and ``CUR_TIME`` are history outputs, set by ``Monitor``, which stops at
+``TIME_ITER`` or when ``CUR_TIME`` (time since the start of this run) reaches ``MAX_TIME``.
 
 The "flow" is an analytic pressure law on the wall vertices,
 
@@ -32,6 +42,25 @@ B_VEL = 0.01
 N_HALO = 3
 FAULT: str | None = None
 DRIVERS: list = []
+TIME_ITER_MODE = "source"  # or "readme"
+MPI_BUILD = False
+EMPTY_WALL = False
+
+#: options SU2 8.1 accepted: those of su2-reference/steady.cfg and unsteady.cfg, plus
+#: RESTART_STEADY_STATE (CConfig.cpp: addBoolOption("RESTART_STEADY_STATE", SteadyRestart, false))
+KNOWN_OPTIONS = frozenset("""
+SOLVER MATH_PROBLEM RESTART_SOL MACH_NUMBER AOA SIDESLIP_ANGLE FREESTREAM_OPTION
+FREESTREAM_PRESSURE FREESTREAM_TEMPERATURE GAMMA_VALUE GAS_CONSTANT REF_DIMENSIONALIZATION
+REF_ORIGIN_MOMENT_X REF_ORIGIN_MOMENT_Y REF_ORIGIN_MOMENT_Z REF_LENGTH REF_AREA MARKER_EULER
+MARKER_FAR MARKER_PLOTTING MARKER_MONITORING NUM_METHOD_GRAD CONV_NUM_METHOD_FLOW JST_SENSOR_COEFF
+TIME_DISCRE_FLOW CFL_NUMBER CFL_ADAPT LINEAR_SOLVER LINEAR_SOLVER_PREC LINEAR_SOLVER_ERROR
+LINEAR_SOLVER_ITER MGLEVEL MGCYCLE ITER CONV_FIELD CONV_RESIDUAL_MINVAL CONV_STARTITER
+SCREEN_OUTPUT HISTORY_OUTPUT MESH_FILENAME MESH_FORMAT TABULAR_FORMAT CONV_FILENAME
+RESTART_FILENAME VOLUME_FILENAME SURFACE_FILENAME OUTPUT_FILES OUTPUT_WRT_FREQ TIME_DOMAIN
+TIME_MARCHING TIME_STEP MAX_TIME TIME_ITER INNER_ITER RESTART_ITER DEFORM_MESH MARKER_DEFORM_MESH
+DEFORM_STIFFNESS_TYPE DEFORM_LINEAR_SOLVER DEFORM_LINEAR_SOLVER_PREC DEFORM_LINEAR_SOLVER_ITER
+DEFORM_LINEAR_SOLVER_ERROR SOLUTION_FILENAME RESTART_STEADY_STATE
+""".split())
 
 
 def cp0(xyz: np.ndarray) -> np.ndarray:
@@ -77,13 +106,21 @@ class _View:
         return tuple(float(v) for v in self._d[i]) if j is None else float(self._d[i, j])
 
 
+def _is_comm(comm) -> bool:
+    return all(hasattr(comm, a) for a in ("Get_rank", "Get_size", "allreduce"))
+
+
 class CSinglezoneDriver:
     def __init__(self, cfg: str, n_zone: int, comm):
-        if not (isinstance(comm, int) and comm == 0):
+        serial_ok = isinstance(comm, int) and not isinstance(comm, bool) and comm == 0
+        if serial_ok == MPI_BUILD or (MPI_BUILD and not _is_comm(comm)):
             raise TypeError("in method 'new_CSinglezoneDriver', argument 3 of type 'MPI_Comm'")
         if n_zone != 1:
             raise RuntimeError("nZone must be 1")
         self.c = _cfg(cfg)
+        unknown = sorted(set(self.c) - KNOWN_OPTIONS)
+        if unknown:
+            raise RuntimeError(f"Unrecognized option(s) in the config file: {unknown}")
         mesh = read_su2(self.c["MESH_FILENAME"])
         self.wall, self.far = _names(self.c["MARKER_EULER"])[0], _names(self.c["MARKER_FAR"])[0]
         for name in mesh.markers:
@@ -91,21 +128,32 @@ class CSinglezoneDriver:
                 raise RuntimeError(f"Marker {name} has no boundary condition")
         if self.wall not in mesh.markers:
             raise RuntimeError(f"marker {self.wall} not in mesh")
-        self.markers = {self.wall: 0, self.far: 1}
-        nodes = mesh.marker_nodes(self.wall)
+        # a partition without wall vertices does not list the wall marker
+        self.markers = {self.far: 0} if EMPTY_WALL else {self.wall: 0, self.far: 1}
+        self.n_far = mesh.marker_nodes(self.far).size
+        nodes = mesh.marker_nodes(self.wall)[: 0 if EMPTY_WALL else None]
+        n_halo = 0 if EMPTY_WALL else N_HALO
         n_pts = mesh.points.shape[0]
         # halo copies: extra local points whose global index repeats an owned point
-        self.point = np.concatenate([nodes, n_pts + np.arange(N_HALO)])
-        self.gid = np.concatenate([nodes, nodes[:N_HALO]])
-        self.domain = np.r_[np.ones(nodes.size, bool), np.zeros(N_HALO, bool)]
-        self.x0 = mesh.points[np.r_[nodes, nodes[:N_HALO]]]
+        self.point = np.concatenate([nodes, n_pts + np.arange(n_halo)])
+        self.gid = np.concatenate([nodes, nodes[:n_halo]])
+        self.domain = np.r_[np.ones(nodes.size, bool), np.zeros(n_halo, bool)]
+        self.x0 = mesh.points[np.r_[nodes, nodes[:n_halo]].astype(np.int64)]
         self.n = self.x0.shape[0]
+        self.ndim = mesh.ndime
         self.unsteady = self.c.get("TIME_DOMAIN", "NO") == "YES"
-        self.restart_iter = int(self.c.get("RESTART_ITER", 0)) if self.unsteady else 0
+        restart = self.c.get("RESTART_SOL", "NO") == "YES"
+        self.restart_iter = int(self.c.get("RESTART_ITER", 0)) if self.unsteady and restart else 0
+        self.time_iter = 0  # CSinglezoneDriver's constructor: TimeIter = 0
+        self.comm_calls = 0
         if self.unsteady:
-            for lvl in (self.restart_iter - 2, self.restart_iter - 1):
-                if not Path(f"solution_flow_{lvl:05d}.dat").is_file():
-                    raise RuntimeError(f"restart file solution_flow_{lvl:05d}.dat not found")
+            stem = self.c.get("SOLUTION_FILENAME", "solution.dat").removesuffix(".dat")
+            levels = (2 if self.c["TIME_MARCHING"] == "DUAL_TIME_STEPPING-2ND_ORDER" else 1)
+            for lvl in range(self.restart_iter - levels, self.restart_iter) if restart else ():
+                if lvl < 0:
+                    raise RuntimeError(f"RESTART_ITER= {self.restart_iter}: no time level {lvl}")
+                if not Path(f"{stem}_{lvl:05d}.dat").is_file():
+                    raise RuntimeError(f"restart file {stem}_{lvl:05d}.dat not found")
             self.dt = float(self.c["TIME_STEP"])
         fs_p = float(self.c["FREESTREAM_PRESSURE"])
         t, g, r = (float(self.c[k]) for k in ("FREESTREAM_TEMPERATURE", "GAMMA_VALUE",
@@ -117,19 +165,34 @@ class CSinglezoneDriver:
         self.prev = np.zeros((self.n, 3))
         self.iters: list[int] = []
         self.outputs: dict[str, float] = {}
-        self.prim = np.zeros((self.n, 6))
+        self.prim = np.zeros((self.n, 8))
         self.finalized = False
         self.step_res: list[float] = []
         DRIVERS.append(self)
 
     # --- markers and geometry
+    def _marker(self, im) -> str:
+        """SWIG's unsigned short argument, then SU2's "Marker index exceeds size"."""
+        if not isinstance(im, int) or not 0 <= im <= 65535:
+            raise OverflowError("in method 'CDriverBase_...', argument 2 of type 'unsigned short'")
+        names = {v: k for k, v in self.markers.items()}
+        if im not in names:
+            raise RuntimeError("Marker index exceeds size.")
+        return names[im]
+
+    def _is_wall(self, im) -> bool:
+        return self._marker(im) == self.wall
+
     def GetMarkerIndices(self):  # noqa: N802
         return dict(self.markers)
 
     def GetNumberMarkerNodes(self, im):  # noqa: N802
-        return self.n if im == 0 else 0
+        return self.n if self._is_wall(im) else self.n_far
 
     def GetMarkerNode(self, im, i):  # noqa: N802
+        self._only_wall(im)
+        if not 0 <= i < self.n:
+            raise RuntimeError("Vertex index exceeds marker size.")
         return int(self.point[i])
 
     def GetNodeDomain(self, ip):  # noqa: N802
@@ -140,26 +203,43 @@ class CSinglezoneDriver:
 
     def MarkerInitialCoordinates(self, im):  # noqa: N802
         if self.c.get("DEFORM_MESH", "NO") != "YES":
-            raise RuntimeError("MarkerInitialCoordinates needs DEFORM_MESH= YES")
+            raise RuntimeError("Initial coordinates are only available with DEFORM_MESH= YES")
+        self._only_wall(im)
         return _View(self.x0)
 
     def MarkerCoordinates(self, im):  # noqa: N802
+        self._only_wall(im)
         return _View(self.x0 + self.disp)
 
+    def _only_wall(self, im):
+        if not self._is_wall(im):
+            raise NotImplementedError("the stand-in only models the wall vertices")
+
     def SetMarkerCustomDisplacement(self, im, i, d):  # noqa: N802
-        if im != 0 or self.wall not in _names(self.c.get("MARKER_DEFORM_MESH", "()")):
+        # SU2 stores any marker's value but moves only MARKER_DEFORM_MESH markers: the
+        # stand-in makes the silent no-op an error
+        if not self._is_wall(im) or self.wall not in _names(
+                self.c.get("MARKER_DEFORM_MESH", "()")):
             raise RuntimeError("displacement set on a marker not in MARKER_DEFORM_MESH")
+        if len(d) != self.ndim:
+            raise ValueError(f"SetMarkerCustomDisplacement: {len(d)} values, nDim = {self.ndim}")
+        if not 0 <= i < self.n:
+            raise RuntimeError("Vertex index exceeds marker size.")
         self.pending[i] = d
 
-    def GetPrimitiveIndices(self):  # noqa: N802
+    def CommunicateMeshDisplacements(self):  # noqa: N802
+        self.comm_calls += 1
+
+    def GetPrimitiveIndices(self):  # noqa: N802 - compressible, 3-D (PrimitiveNameToIndexMap)
         return {"TEMPERATURE": 0, "VELOCITY_X": 1, "VELOCITY_Y": 2, "VELOCITY_Z": 3,
-                "PRESSURE": 4, "DENSITY": 5}
+                "PRESSURE": 4, "DENSITY": 5, "ENTHALPY": 6, "SOUND_SPEED": 7}
 
     def MarkerPrimitives(self, im):  # noqa: N802
+        self._only_wall(im)
         return _View(self.prim)
 
-    def GetTimeIter(self):  # noqa: N802 - the quirk: stays at RESTART_ITER
-        return self.restart_iter
+    def GetTimeIter(self):  # noqa: N802
+        return self.restart_iter if TIME_ITER_MODE == "readme" else self.time_iter
 
     def GetOutputValue(self, name):  # noqa: N802
         return self.outputs[name]
@@ -172,6 +252,7 @@ class CSinglezoneDriver:
         if self.unsteady and not self.iters and it != self.restart_iter:
             raise RuntimeError(f"first Preprocess({it}) of a restart at {self.restart_iter}")
         self.iters.append(it)
+        self.time_iter = it  # CSinglezoneDriver::Preprocess: this->TimeIter = TimeIter
         self.prev, self.disp = self.disp, self.pending.copy()
 
     def Run(self):  # noqa: N802
@@ -205,7 +286,8 @@ class CSinglezoneDriver:
         self.step_res.append(res)
         vol = -2.5e-4 if FAULT == "invert" and n >= 2 else 1e-3
         self.outputs["DEFORM_MIN_VOLUME"] = vol
-        return it + 1 >= int(self.c["TIME_ITER"])
+        self.outputs["CUR_TIME"] = n * self.dt  # from the start of this run (history files)
+        return it + 1 >= int(self.c["TIME_ITER"]) or n * self.dt >= float(self.c["MAX_TIME"])
 
     def Output(self, it):  # noqa: N802
         if not self.unsteady:
@@ -216,7 +298,8 @@ class CSinglezoneDriver:
                  np.column_stack([self.gid[own], x, self.prim[own, 4], self.cp[own]]))
             Path(self.c["RESTART_FILENAME"]).write_text("fake restart\n")
         else:
-            Path(f"restart_unst_{it:05d}.dat").write_text("fake restart\n")
+            stem = self.c.get("RESTART_FILENAME", "restart.dat").removesuffix(".dat")
+            Path(f"{stem}_{it:05d}.dat").write_text("fake restart\n")
 
     def Finalize(self):  # noqa: N802
         self.finalized = True

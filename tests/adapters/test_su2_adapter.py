@@ -117,7 +117,11 @@ def _panel_cp0(fake, surface):
     return WallMap(surface, surface.nodes_m).panels(fake.cp0(surface.nodes_m))
 
 
-def test_unsteady_restart_quirk_and_layout(fake, surface, options, tmp_path):
+@pytest.mark.parametrize("mode", ["source", "readme"])
+def test_unsteady_restart_quirk_and_layout(fake, surface, options, tmp_path, mode):
+    """SU2's source sets GetTimeIter() in Preprocess(it) (0 before); the README saw it stay at
+    RESTART_ITER. The adapter must not depend on either: it counts from RESTART_ITER itself."""
+    fake.TIME_ITER_MODE = mode
     adapter = SU2Adapter(**options)
     steady = adapter.steady(surface, FLIGHT)
     motion = _motion(surface)
@@ -127,13 +131,19 @@ def test_unsteady_restart_quirk_and_layout(fake, surface, options, tmp_path):
     np.testing.assert_array_equal(sol.time_s, motion.time_s)
     assert sol.inner_residual.shape == (motion.time_s.size,)
     drv = fake.DRIVERS[-1]
-    assert drv.GetTimeIter() == 2  # the quirk: never advances
-    assert drv.iters == list(range(2, 2 + motion.time_s.size))  # the adapter counted itself
-    assert drv.c["TIME_ITER"] == str(2 + motion.time_s.size)
+    n = motion.time_s.size
+    assert drv.GetTimeIter() == (2 if mode == "readme" else 2 + n - 1)
+    assert drv.iters == list(range(2, 2 + n))  # the adapter counted itself
+    assert drv.c["TIME_ITER"] == str(2 + n)
+    assert float(drv.c["MAX_TIME"]) > (n + 2) * motion.dt_s  # never the stopping criterion
+    assert float(drv.c["TIME_STEP"]) == motion.dt_s  # exact, no rounding in the .cfg
+    assert drv.comm_calls == 0  # serial: no halo communication needed
     np.testing.assert_allclose(sol.cp, _expected_cp(fake, surface, motion), atol=1e-12)
     (run,) = _complete_dirs(tmp_path / "su2", "unsteady")
     assert (run / "solution_flow_00000.dat").is_file() and (run / "solution_flow_00001.dat")\
         .is_file()
+    assert sorted(p.name for p in run.glob("solution_flow_*.dat")) == [
+        "solution_flow_00000.dat", "solution_flow_00001.dat"]
 
 
 def test_unsteady_resolves_missing_steady(fake, surface, options):

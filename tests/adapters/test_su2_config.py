@@ -73,3 +73,22 @@ def test_freestream_from_flight_is_consistent():
 def test_unsteady_needs_a_step():
     with pytest.raises(ValueError, match="at least one time step"):
         unsteady_config(FS, **COMMON, time_step_s=1e-3, n_steps=0)
+
+
+def test_unsteady_needs_two_restart_levels():
+    """2nd-order dual time reads the levels RESTART_ITER-2 and RESTART_ITER-1."""
+    with pytest.raises(ValueError, match="at least 2"):
+        unsteady_config(FS, **COMMON, time_step_s=1e-3, n_steps=4, restart_iter=1)
+
+
+def test_values_are_written_without_rounding():
+    """SU2 moves the mesh with the .cfg's TIME_STEP, the motion uses its own dt: they must agree
+    to the last bit (and so must the free stream the Python Cp is referenced to)."""
+    dt = 1.2345678912345e-5
+    fs = FreeStream(mach=0.855, alpha_deg=1.0, pressure_pa=70123.456789012345,
+                    temperature_k=281.23456789012345)
+    cfg = unsteady_config(fs, **COMMON, time_step_s=dt, n_steps=4)
+    assert float(cfg["TIME_STEP"]) == dt
+    assert float(cfg["FREESTREAM_PRESSURE"]) == fs.pressure_pa
+    assert float(cfg["FREESTREAM_TEMPERATURE"]) == fs.temperature_k
+    assert float(cfg["MAX_TIME"]) > (2 + 4) * dt  # TIME_ITER, not MAX_TIME, ends the run
