@@ -100,8 +100,12 @@ _DEFAULTS: dict = {
     "runtime_min": None,
 }
 _STEADY = {"max_iter": 1000, "residual_minval": -10.0, "conv_startiter": 10}
-_UNSTEADY = {"inner_iter": 60, "residual_minval": -7.0, "residual_tolerance": 1.0,
-             "restart_iter": 2}
+_UNSTEADY = {
+    "inner_iter": 60,
+    "residual_minval": -7.0,
+    "residual_tolerance": 1.0,
+    "restart_iter": 2,
+}
 
 
 def _merge(name: str, given, defaults: dict) -> dict:
@@ -117,8 +121,9 @@ def _merge(name: str, given, defaults: dict) -> dict:
 def _sha(*parts) -> str:
     h = hashlib.sha1()
     for p in parts:
-        h.update(json.dumps(p, sort_keys=True, default=str).encode() if not isinstance(
-            p, bytes) else p)
+        h.update(
+            json.dumps(p, sort_keys=True, default=str).encode() if not isinstance(p, bytes) else p
+        )
     return h.hexdigest()[:12]
 
 
@@ -199,8 +204,11 @@ class SU2Adapter(CFDAdapter):
             raise ValueError("cfd.options.su2.launcher = 'none' runs serially: set mpi_tasks: 1")
         super().__init__(**opts)
         self.mesh_options = VolumeMeshOptions(
-            **{"wall_marker": opts["wall_marker"], "farfield_marker": opts["farfield_marker"],
-               **opts["volume_mesh"]}
+            **{
+                "wall_marker": opts["wall_marker"],
+                "farfield_marker": opts["farfield_marker"],
+                **opts["volume_mesh"],
+            }
         )
         self.work_dir = Path(opts["work_dir"])
 
@@ -251,8 +259,9 @@ class SU2Adapter(CFDAdapter):
             return [str(a).replace("{tasks}", n) for a in self.options["mpi_command"]]
         launcher = self.options["launcher"]
         if launcher == "auto":
-            launcher = "srun" if os.environ.get("SLURM_JOB_ID") and shutil.which("srun") \
-                else "mpirun"
+            launcher = (
+                "srun" if os.environ.get("SLURM_JOB_ID") and shutil.which("srun") else "mpirun"
+            )
         exe = shutil.which(launcher)
         if exe is None:
             raise SU2Error(
@@ -268,8 +277,11 @@ class SU2Adapter(CFDAdapter):
             if not path.is_file():
                 raise SU2Error(f"cfd.options.su2.mesh_file = {str(path)!r}: file not found")
             return path.resolve()
-        key = _sha(surface.nodes_m.tobytes(), [c.tobytes() for _, c in surface.blocks],
-                   self.mesh_options.__dict__)
+        key = _sha(
+            surface.nodes_m.tobytes(),
+            [c.tobytes() for _, c in surface.blocks],
+            self.mesh_options.__dict__,
+        )
         path = (self.work_dir / f"mesh-{key}" / "volume.su2").resolve()
         if not path.is_file():
             write_su2(build_volume_mesh(surface, self.mesh_options), path)
@@ -314,15 +326,21 @@ class SU2Adapter(CFDAdapter):
             reference_length_m=flight.reference_length_m,
             reference_area_m2=self._reference_area(surface),
             moment_origin_m=tuple(self.options["moment_origin_m"]),
-            numerics=Numerics(**{**self.options["numerics"], "jst_sensor_coeff": tuple(
-                self.options["numerics"]["jst_sensor_coeff"])}),
+            numerics=Numerics(
+                **{
+                    **self.options["numerics"],
+                    "jst_sensor_coeff": tuple(self.options["numerics"]["jst_sensor_coeff"]),
+                }
+            ),
         )
 
     def _steady_cfg(self, surface, flight) -> dict[str, str]:
         s = self.options["steady"]
         return steady_config(
-            self._freestream(flight), **self._common(surface, flight),
-            max_iter=s["max_iter"], residual_minval=s["residual_minval"],
+            self._freestream(flight),
+            **self._common(surface, flight),
+            max_iter=s["max_iter"],
+            residual_minval=s["residual_minval"],
             conv_startiter=s["conv_startiter"],
         )
 
@@ -356,12 +374,19 @@ class SU2Adapter(CFDAdapter):
 
     def _launch(self, kind: str, run_dir: Path, file: Path) -> None:
         """Run ``su2_worker`` under MPI in ``run_dir``; SIGTERM kills it and raises."""
-        argv = [*self._launch_prefix(), sys.executable, "-m", "cfd_adapters.su2_worker", kind,
-                str(file)]
+        argv = [
+            *self._launch_prefix(),
+            sys.executable,
+            "-m",
+            "cfd_adapters.su2_worker",
+            kind,
+            str(file),
+        ]
         log.info("launching %s", " ".join(argv))
         with (run_dir / "su2.log").open("w") as out:
-            proc = subprocess.Popen(argv, cwd=run_dir, stdout=out, stderr=subprocess.STDOUT,
-                                    start_new_session=True)
+            proc = subprocess.Popen(
+                argv, cwd=run_dir, stdout=out, stderr=subprocess.STDOUT, start_new_session=True
+            )
 
             def kill(signum, frame):
                 with contextlib.suppress(ProcessLookupError):
@@ -397,8 +422,11 @@ class SU2Adapter(CFDAdapter):
                     self._launch("steady", run, run / "steady.cfg")
                 sol = self._read_steady(run, surface)
                 if not sol.converged:
-                    log.error("steady SU2: residual %.2f above steady.residual_minval %.2f",
-                              sol.history["rms_Rho"][-1], self.options["steady"]["residual_minval"])
+                    log.error(
+                        "steady SU2: residual %.2f above steady.residual_minval %.2f",
+                        sol.history["rms_Rho"][-1],
+                        self.options["steady"]["residual_minval"],
+                    )
                     raise _NotConverged(sol)
         except _NotConverged as nc:
             return nc.solution
@@ -458,9 +486,13 @@ class SU2Adapter(CFDAdapter):
         u = self.options["unsteady"]
         q = np.asarray(motion.q, dtype=float)
         cfg = unsteady_config(
-            self._freestream(flight), **self._common(surface, flight),
-            time_step_s=motion.dt_s, n_steps=q.size, inner_iter=u["inner_iter"],
-            residual_minval=u["residual_minval"], restart_iter=u["restart_iter"],
+            self._freestream(flight),
+            **self._common(surface, flight),
+            time_step_s=motion.dt_s,
+            n_steps=q.size,
+            inner_iter=u["inner_iter"],
+            residual_minval=u["residual_minval"],
+            restart_iter=u["restart_iter"],
         )
         key = _sha(_file_sha(mesh), cfg, q.tobytes(), np.asarray(motion.field_m).tobytes())
         final = steady_dir.with_name(f"unsteady-{key}")
@@ -471,8 +503,10 @@ class SU2Adapter(CFDAdapter):
         else:
             converged = True
         return UnsteadySolution(
-            time_s=np.asarray(motion.time_s, float), cp=out["cp"],
-            inner_residual=out["residual"], converged=converged,
+            time_s=np.asarray(motion.time_s, float),
+            cp=out["cp"],
+            inner_residual=out["residual"],
+            converged=converged,
         )
 
     def _unsteady_run(self, final, mesh, restart, cfg, surface, flight, motion) -> dict:
@@ -484,11 +518,15 @@ class SU2Adapter(CFDAdapter):
                 shutil.copyfile(restart, run / f"solution_flow_{lvl:05d}.dat")
             write_cfg(cfg, run / "unsteady.cfg", "dual-time forced motion, cfd_adapters.su2")
             job = UnsteadyJob(
-                cfg=str(run / "unsteady.cfg"), wall_marker=self.options["wall_marker"],
-                restart_iter=int(u["restart_iter"]), pressure_inf_pa=flight.pressure_pa,
+                cfg=str(run / "unsteady.cfg"),
+                wall_marker=self.options["wall_marker"],
+                restart_iter=int(u["restart_iter"]),
+                pressure_inf_pa=flight.pressure_pa,
                 dynamic_pressure_pa=flight.dynamic_pressure_pa,
-                divergence_orders=float(self.options["divergence_orders"]), q=q,
-                field_m=np.asarray(motion.field_m, float), nodes_m=surface.nodes_m,
+                divergence_orders=float(self.options["divergence_orders"]),
+                q=q,
+                field_m=np.asarray(motion.field_m, float),
+                nodes_m=surface.nodes_m,
                 blocks=surface.blocks,
             )
             if self._in_process():
@@ -504,11 +542,15 @@ class SU2Adapter(CFDAdapter):
                 worst = int(np.argmax(out["residual"]))
                 log.error(
                     "unsteady SU2: step %d ended at residual %.2f > %.2f (INNER_ITER %d)",
-                    worst + 1, out["residual"][worst], limit, u["inner_iter"],
+                    worst + 1,
+                    out["residual"][worst],
+                    limit,
+                    u["inner_iter"],
                 )
                 raise _NotConverged(out)
-            np.savez(run / "cp.npz", cp=out["cp"], residual=out["residual"],
-                     min_volume=out["min_volume"])
+            np.savez(
+                run / "cp.npz", cp=out["cp"], residual=out["residual"], min_volume=out["min_volume"]
+            )
         return out
 
 

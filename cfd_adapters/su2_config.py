@@ -167,8 +167,9 @@ def steady_config(
         What SU2 writes, and the file names (SU2 adds ``.csv`` to histories and surfaces).
     """
     num = numerics or Numerics()
-    cfg = _flow(fs, wall_marker, farfield_marker, reference_length_m, reference_area_m2,
-                moment_origin_m)
+    cfg = _flow(
+        fs, wall_marker, farfield_marker, reference_length_m, reference_area_m2, moment_origin_m
+    )
     cfg = {**dict(list(cfg.items())[:2]), "RESTART_SOL": "NO", **dict(list(cfg.items())[2:])}
     cfg |= _numerics(num, num.mglevel)
     cfg |= {
@@ -238,8 +239,9 @@ def unsteady_config(
         )
     num = numerics or Numerics()
     time_iter = int(restart_iter) + int(n_steps)
-    cfg = _flow(fs, wall_marker, farfield_marker, reference_length_m, reference_area_m2,
-                moment_origin_m)
+    cfg = _flow(
+        fs, wall_marker, farfield_marker, reference_length_m, reference_area_m2, moment_origin_m
+    )
     cfg |= {
         "TIME_DOMAIN": "YES",
         "TIME_MARCHING": "DUAL_TIME_STEPPING-2ND_ORDER",

@@ -140,7 +140,8 @@ class WallMap:
             )
         n_nodes, n_vert = nodes.shape[0], wall.shape[0]
         self.exact = bool(
-            n_nodes == n_vert and to_wall_d.max() <= match_tol * scale
+            n_nodes == n_vert
+            and to_wall_d.max() <= match_tol * scale
             and np.array_equal(np.sort(to_wall), np.arange(n_vert))
         )
         if self.exact:

@@ -15,7 +15,6 @@ marker names into integers), so :func:`write_su2` and :func:`read_su2` are small
 tested against a mesh SU2 itself used. Element type ids are VTK's, as in SU2.
 """
 
-
 import io
 import logging
 import math
@@ -85,8 +84,9 @@ def _element_block(elems: dict[int, np.ndarray], with_index: bool, start: int = 
     for vtk, conn in elems.items():
         conn = np.asarray(conn, dtype=np.int64)
         if conn.ndim != 2 or conn.shape[1] != VTK_NODES[vtk]:
-            raise ValueError(f"elements of VTK type {vtk}: shape {conn.shape}, expected (n, "
-                             f"{VTK_NODES[vtk]})")
+            raise ValueError(
+                f"elements of VTK type {vtk}: shape {conn.shape}, expected (n, {VTK_NODES[vtk]})"
+            )
         n = conn.shape[0]
         cols = [np.full((n, 1), vtk, dtype=np.int64), conn]
         if with_index:
@@ -198,14 +198,45 @@ def icosphere(level: int) -> tuple[np.ndarray, np.ndarray]:
     """Unit icosphere: vertices (n, 3) and outward triangles (m, 3), ``level`` subdivisions."""
     t = (1.0 + 5.0**0.5) / 2.0
     v = np.array(
-        [[-1, t, 0], [1, t, 0], [-1, -t, 0], [1, -t, 0], [0, -1, t], [0, 1, t],
-         [0, -1, -t], [0, 1, -t], [t, 0, -1], [t, 0, 1], [-t, 0, -1], [-t, 0, 1]],
+        [
+            [-1, t, 0],
+            [1, t, 0],
+            [-1, -t, 0],
+            [1, -t, 0],
+            [0, -1, t],
+            [0, 1, t],
+            [0, -1, -t],
+            [0, 1, -t],
+            [t, 0, -1],
+            [t, 0, 1],
+            [-t, 0, -1],
+            [-t, 0, 1],
+        ],
         dtype=float,
     )
     f = np.array(
-        [[0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4],
-         [11, 10, 2], [10, 7, 6], [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8],
-         [3, 8, 9], [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1]],
+        [
+            [0, 11, 5],
+            [0, 5, 1],
+            [0, 1, 7],
+            [0, 7, 10],
+            [0, 10, 11],
+            [1, 5, 9],
+            [5, 11, 4],
+            [11, 10, 2],
+            [10, 7, 6],
+            [7, 1, 8],
+            [3, 9, 4],
+            [3, 4, 2],
+            [3, 2, 6],
+            [3, 6, 8],
+            [3, 8, 9],
+            [4, 9, 5],
+            [2, 4, 11],
+            [6, 2, 10],
+            [8, 6, 7],
+            [9, 8, 1],
+        ],
         dtype=np.int64,
     )
     for _ in range(level):
@@ -334,8 +365,9 @@ def build_volume_mesh(surface: SurfaceMesh, options: VolumeMeshOptions | None = 
         fd = gmsh.model.mesh.field.add("Distance")
         gmsh.model.mesh.field.setNumbers(fd, "SurfacesList", [1])
         fm = gmsh.model.mesh.field.add("MathEval")
-        gmsh.model.mesh.field.setString(fm, "F", f"Min({h_wall:.9g} + {opt.growth:.9g} * F{fd}, "
-                                                 f"{h_far:.9g})")
+        gmsh.model.mesh.field.setString(
+            fm, "F", f"Min({h_wall:.9g} + {opt.growth:.9g} * F{fd}, {h_far:.9g})"
+        )
         gmsh.model.mesh.field.setAsBackgroundMesh(fm)
         gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
         gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
@@ -365,7 +397,11 @@ def build_volume_mesh(surface: SurfaceMesh, options: VolumeMeshOptions | None = 
     )
     log.info(
         "volume mesh: %d nodes, %d cells, far field %.1f m (%g body lengths), wall size %.3g m",
-        xyz.shape[0], mesh.n_elements, radius, opt.farfield_body_lengths, h_wall,
+        xyz.shape[0],
+        mesh.n_elements,
+        radius,
+        opt.farfield_body_lengths,
+        h_wall,
     )
     return mesh
 
@@ -375,12 +411,15 @@ def main(snakemake) -> None:  # pragma: no cover - run by Snakemake
     import logging as _logging
 
     _logging.basicConfig(
-        filename=str(snakemake.log[0]), level=_logging.INFO,
+        filename=str(snakemake.log[0]),
+        level=_logging.INFO,
         format="%(asctime)s %(levelname)s %(name)s: %(message)s",
     )
     surface = SurfaceMesh.read(snakemake.input.surface)
-    write_su2(build_volume_mesh(surface, VolumeMeshOptions(**snakemake.params.options)),
-              snakemake.output[0])
+    write_su2(
+        build_volume_mesh(surface, VolumeMeshOptions(**snakemake.params.options)),
+        snakemake.output[0],
+    )
 
 
 if "snakemake" in globals():

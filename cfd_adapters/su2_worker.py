@@ -182,8 +182,9 @@ class UnsteadyJob:
         arrays = {"q": self.q, "field_m": self.field_m, "nodes_m": self.nodes_m}
         arrays |= {f"block_{i}_{k}": c for i, (k, c) in enumerate(self.blocks)}
         np.savez(run_dir / "job.npz", **arrays)
-        meta = {k: v for k, v in asdict(self).items() if k not in ("q", "field_m", "nodes_m",
-                                                                     "blocks")}
+        meta = {
+            k: v for k, v in asdict(self).items() if k not in ("q", "field_m", "nodes_m", "blocks")
+        }
         path = run_dir / "job.json"
         path.write_text(json.dumps(meta, indent=1))
         return path
@@ -192,11 +193,11 @@ class UnsteadyJob:
     def load(cls, path: Path) -> UnsteadyJob:
         meta = json.loads(path.read_text())
         with np.load(path.with_suffix(".npz")) as z:
-            keys = sorted((k for k in z.files if k.startswith("block_")),
-                          key=lambda k: int(k.split("_")[1]))
+            keys = sorted(
+                (k for k in z.files if k.startswith("block_")), key=lambda k: int(k.split("_")[1])
+            )
             blocks = tuple((k.split("_", 2)[2], z[k]) for k in keys)
-            return cls(**meta, q=z["q"], field_m=z["field_m"], nodes_m=z["nodes_m"],
-                       blocks=blocks)
+            return cls(**meta, q=z["q"], field_m=z["field_m"], nodes_m=z["nodes_m"], blocks=blocks)
 
 
 def run_unsteady_solver(pysu2, job: UnsteadyJob, comm=None) -> dict[str, np.ndarray] | None:
@@ -215,8 +216,10 @@ def run_unsteady_solver(pysu2, job: UnsteadyJob, comm=None) -> dict[str, np.ndar
         On an inverted cell, a diverged residual or pressure, an early stop or SIGTERM.
     """
     if job.restart_iter < 2:
-        raise SU2Error(f"RESTART_ITER = {job.restart_iter}: a 2nd-order dual-time restart needs "
-                       "at least 2 (two time levels)")
+        raise SU2Error(
+            f"RESTART_ITER = {job.restart_iter}: a 2nd-order dual-time restart needs "
+            "at least 2 (two time levels)"
+        )
     driver, comm = open_driver(pysu2, job.cfg, comm)
     rank, size = _rank_size(comm)
     try:
@@ -256,8 +259,9 @@ def run_unsteady_solver(pysu2, job: UnsteadyJob, comm=None) -> dict[str, np.ndar
                 term = _any_rank(comm, size, sig["term"])
                 bad_p = _any_rank(comm, size, not np.all(np.isfinite(p_wall[n])))
                 if term:
-                    raise SU2Error(f"unsteady SU2 run stopped by SIGTERM at {where}; "
-                                   "output discarded")
+                    raise SU2Error(
+                        f"unsteady SU2 run stopped by SIGTERM at {where}; output discarded"
+                    )
                 if not min_volume[n] > 0:
                     raise SU2Error(
                         f"inverted cell in the mesh deformation at {where}: DEFORM_MIN_VOLUME = "

@@ -48,7 +48,8 @@ EMPTY_WALL = False
 
 #: options SU2 8.1 accepted: those of su2-reference/steady.cfg and unsteady.cfg, plus
 #: RESTART_STEADY_STATE (CConfig.cpp: addBoolOption("RESTART_STEADY_STATE", SteadyRestart, false))
-KNOWN_OPTIONS = frozenset("""
+KNOWN_OPTIONS = frozenset(
+    """
 SOLVER MATH_PROBLEM RESTART_SOL MACH_NUMBER AOA SIDESLIP_ANGLE FREESTREAM_OPTION
 FREESTREAM_PRESSURE FREESTREAM_TEMPERATURE GAMMA_VALUE GAS_CONSTANT REF_DIMENSIONALIZATION
 REF_ORIGIN_MOMENT_X REF_ORIGIN_MOMENT_Y REF_ORIGIN_MOMENT_Z REF_LENGTH REF_AREA MARKER_EULER
@@ -60,7 +61,8 @@ RESTART_FILENAME VOLUME_FILENAME SURFACE_FILENAME OUTPUT_FILES OUTPUT_WRT_FREQ T
 TIME_MARCHING TIME_STEP MAX_TIME TIME_ITER INNER_ITER RESTART_ITER DEFORM_MESH MARKER_DEFORM_MESH
 DEFORM_STIFFNESS_TYPE DEFORM_LINEAR_SOLVER DEFORM_LINEAR_SOLVER_PREC DEFORM_LINEAR_SOLVER_ITER
 DEFORM_LINEAR_SOLVER_ERROR SOLUTION_FILENAME RESTART_STEADY_STATE
-""".split())
+""".split()
+)
 
 
 def cp0(xyz: np.ndarray) -> np.ndarray:
@@ -148,7 +150,7 @@ class CSinglezoneDriver:
         self.comm_calls = 0
         if self.unsteady:
             stem = self.c.get("SOLUTION_FILENAME", "solution.dat").removesuffix(".dat")
-            levels = (2 if self.c["TIME_MARCHING"] == "DUAL_TIME_STEPPING-2ND_ORDER" else 1)
+            levels = 2 if self.c["TIME_MARCHING"] == "DUAL_TIME_STEPPING-2ND_ORDER" else 1
             for lvl in range(self.restart_iter - levels, self.restart_iter) if restart else ():
                 if lvl < 0:
                     raise RuntimeError(f"RESTART_ITER= {self.restart_iter}: no time level {lvl}")
@@ -156,8 +158,9 @@ class CSinglezoneDriver:
                     raise RuntimeError(f"restart file {stem}_{lvl:05d}.dat not found")
             self.dt = float(self.c["TIME_STEP"])
         fs_p = float(self.c["FREESTREAM_PRESSURE"])
-        t, g, r = (float(self.c[k]) for k in ("FREESTREAM_TEMPERATURE", "GAMMA_VALUE",
-                                               "GAS_CONSTANT"))
+        t, g, r = (
+            float(self.c[k]) for k in ("FREESTREAM_TEMPERATURE", "GAMMA_VALUE", "GAS_CONSTANT")
+        )
         v = float(self.c["MACH_NUMBER"]) * np.sqrt(g * r * t)
         self.p_inf, self.q_inf = fs_p, 0.5 * fs_p / (r * t) * v**2
         self.pending = np.zeros((self.n, 3))
@@ -218,8 +221,7 @@ class CSinglezoneDriver:
     def SetMarkerCustomDisplacement(self, im, i, d):  # noqa: N802
         # SU2 stores any marker's value but moves only MARKER_DEFORM_MESH markers: the
         # stand-in makes the silent no-op an error
-        if not self._is_wall(im) or self.wall not in _names(
-                self.c.get("MARKER_DEFORM_MESH", "()")):
+        if not self._is_wall(im) or self.wall not in _names(self.c.get("MARKER_DEFORM_MESH", "()")):
             raise RuntimeError("displacement set on a marker not in MARKER_DEFORM_MESH")
         if len(d) != self.ndim:
             raise ValueError(f"SetMarkerCustomDisplacement: {len(d)} values, nDim = {self.ndim}")
@@ -231,8 +233,16 @@ class CSinglezoneDriver:
         self.comm_calls += 1
 
     def GetPrimitiveIndices(self):  # noqa: N802 - compressible, 3-D (PrimitiveNameToIndexMap)
-        return {"TEMPERATURE": 0, "VELOCITY_X": 1, "VELOCITY_Y": 2, "VELOCITY_Z": 3,
-                "PRESSURE": 4, "DENSITY": 5, "ENTHALPY": 6, "SOUND_SPEED": 7}
+        return {
+            "TEMPERATURE": 0,
+            "VELOCITY_X": 1,
+            "VELOCITY_Y": 2,
+            "VELOCITY_Z": 3,
+            "PRESSURE": 4,
+            "DENSITY": 5,
+            "ENTHALPY": 6,
+            "SOUND_SPEED": 7,
+        }
 
     def MarkerPrimitives(self, im):  # noqa: N802
         self._only_wall(im)
@@ -247,8 +257,10 @@ class CSinglezoneDriver:
     # --- the loop
     def Preprocess(self, it):  # noqa: N802
         if self.iters and it <= self.iters[-1]:
-            raise RuntimeError(f"Preprocess({it}) after Preprocess({self.iters[-1]}): "
-                               "the time iteration did not advance")
+            raise RuntimeError(
+                f"Preprocess({it}) after Preprocess({self.iters[-1]}): "
+                "the time iteration did not advance"
+            )
         if self.unsteady and not self.iters and it != self.restart_iter:
             raise RuntimeError(f"first Preprocess({it}) of a restart at {self.restart_iter}")
         self.iters.append(it)
@@ -293,9 +305,11 @@ class CSinglezoneDriver:
         if not self.unsteady:
             own = self.domain
             x = self.x0[own]
-            _csv(self.c["SURFACE_FILENAME"] + ".csv",
-                 ["PointID", "x", "y", "z", "Pressure", "Pressure_Coefficient"],
-                 np.column_stack([self.gid[own], x, self.prim[own, 4], self.cp[own]]))
+            _csv(
+                self.c["SURFACE_FILENAME"] + ".csv",
+                ["PointID", "x", "y", "z", "Pressure", "Pressure_Coefficient"],
+                np.column_stack([self.gid[own], x, self.prim[own, 4], self.cp[own]]),
+            )
             Path(self.c["RESTART_FILENAME"]).write_text("fake restart\n")
         else:
             stem = self.c.get("RESTART_FILENAME", "restart.dat").removesuffix(".dat")
@@ -318,9 +332,33 @@ class CSinglezoneDriver:
         done = np.flatnonzero(res <= minval)
         self.res = res[: done[0] + 1] if done.size else res
         m = self.res.size
-        rows = np.column_stack([np.zeros(m), np.zeros(m), np.arange(m), self.res,
-                                self.res + 3, self.res + 3, self.res + 3, self.res + 6,
-                                np.full(m, 0.01), np.full(m, 0.1)])
-        _csv(self.c["CONV_FILENAME"] + ".csv",
-             ["Time_Iter", "Outer_Iter", "Inner_Iter", "rms[Rho]", "rms[RhoU]", "rms[RhoV]",
-              "rms[RhoW]", "rms[RhoE]", "CD", "CL"], rows)
+        rows = np.column_stack(
+            [
+                np.zeros(m),
+                np.zeros(m),
+                np.arange(m),
+                self.res,
+                self.res + 3,
+                self.res + 3,
+                self.res + 3,
+                self.res + 6,
+                np.full(m, 0.01),
+                np.full(m, 0.1),
+            ]
+        )
+        _csv(
+            self.c["CONV_FILENAME"] + ".csv",
+            [
+                "Time_Iter",
+                "Outer_Iter",
+                "Inner_Iter",
+                "rms[Rho]",
+                "rms[RhoU]",
+                "rms[RhoV]",
+                "rms[RhoW]",
+                "rms[RhoE]",
+                "CD",
+                "CL",
+            ],
+            rows,
+        )

@@ -25,8 +25,9 @@ from scripts.surface_mesh import build_surface_mesh
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
-FLIGHT = FlightCondition(mach=0.855, alpha_deg=1.0, speed_m_s=287.03, density_kg_m3=0.842,
-                         reference_length_m=2.526)
+FLIGHT = FlightCondition(
+    mach=0.855, alpha_deg=1.0, speed_m_s=287.03, density_kg_m3=0.842, reference_length_m=2.526
+)
 
 
 def _load_fake():
@@ -65,8 +66,11 @@ def _mesh_file(surface, path, wall="wall", far="farfield", extra=None):
 
 @pytest.fixture
 def options(surface, tmp_path):
-    return {"mesh_file": str(_mesh_file(surface, tmp_path / "volume.su2")),
-            "work_dir": str(tmp_path / "su2"), "steady": {"max_iter": 200}}
+    return {
+        "mesh_file": str(_mesh_file(surface, tmp_path / "volume.su2")),
+        "work_dir": str(tmp_path / "su2"),
+        "steady": {"max_iter": 200},
+    }
 
 
 def _motion(surface, n=12, dt=1e-3):
@@ -140,23 +144,35 @@ def test_unsteady_restart_quirk_and_layout(fake, surface, options, tmp_path, mod
     assert drv.comm_calls == 0  # serial: no halo communication needed
     np.testing.assert_allclose(sol.cp, _expected_cp(fake, surface, motion), atol=1e-12)
     (run,) = _complete_dirs(tmp_path / "su2", "unsteady")
-    assert (run / "solution_flow_00000.dat").is_file() and (run / "solution_flow_00001.dat")\
-        .is_file()
+    assert (run / "solution_flow_00000.dat").is_file() and (
+        run / "solution_flow_00001.dat"
+    ).is_file()
     assert sorted(p.name for p in run.glob("solution_flow_*.dat")) == [
-        "solution_flow_00000.dat", "solution_flow_00001.dat"]
+        "solution_flow_00000.dat",
+        "solution_flow_00001.dat",
+    ]
 
 
 def test_unsteady_resolves_missing_steady(fake, surface, options):
-    sol = SU2Adapter(**options).unsteady(surface, FLIGHT, _motion(surface),
-                                          SteadySolution(cp=np.zeros(surface.n_panels)))
+    sol = SU2Adapter(**options).unsteady(
+        surface, FLIGHT, _motion(surface), SteadySolution(cp=np.zeros(surface.n_panels))
+    )
     assert sol.converged and len(fake.DRIVERS) == 2  # steady first, then the motion
 
 
 def test_through_the_workflow_steps(fake, surface, options):
     """scripts.cfd_steady / cfd_unsteady drive the adapter exactly as the rules do."""
     _, st = run_steady(surface, FLIGHT, "su2", options)
-    law = MotionLaw.from_params(dict(law="gaussian", amplitude=0.325, window_s=2e-3,
-                                     kappa=0.5, time_step_s=5e-5, record_s=2e-3))
+    law = MotionLaw.from_params(
+        dict(
+            law="gaussian",
+            amplitude=0.325,
+            window_s=2e-3,
+            kappa=0.5,
+            time_step_s=5e-5,
+            record_s=2e-3,
+        )
+    )
     field = _motion(surface).field_m
     _, motion, sol = run_unsteady(surface, FLIGHT, field, law, st.cp, "su2", options)
     assert sol.cp.shape == (motion.time_s.size, surface.n_panels)
@@ -175,8 +191,7 @@ def test_mpi_worker_path(fake, surface, options, tmp_path):
         "sys.argv = [args[i + 1], *args[i + 2:]]\n"
         "runpy.run_module(args[i + 1], run_name='__main__')\n"
     )
-    opts = {**options, "mpi_tasks": 2, "mpi_command": [sys.executable, str(shim), "-n",
-                                                      "{tasks}"]}
+    opts = {**options, "mpi_tasks": 2, "mpi_command": [sys.executable, str(shim), "-n", "{tasks}"]}
     adapter = SU2Adapter(**opts)
     steady = adapter.steady(surface, FLIGHT)
     np.testing.assert_allclose(steady.cp, _panel_cp0(fake, surface), atol=1e-12)
@@ -187,8 +202,12 @@ def test_mpi_worker_path(fake, surface, options, tmp_path):
 
 def test_user_mesh_with_named_markers(fake, surface, tmp_path):
     mesh = _mesh_file(surface, tmp_path / "user.su2", wall="body", far="outer")
-    sol = SU2Adapter(mesh_file=str(mesh), wall_marker="body", farfield_marker="outer",
-                     work_dir=str(tmp_path / "w")).steady(surface, FLIGHT)
+    sol = SU2Adapter(
+        mesh_file=str(mesh),
+        wall_marker="body",
+        farfield_marker="outer",
+        work_dir=str(tmp_path / "w"),
+    ).steady(surface, FLIGHT)
     assert sol.converged and sol.cp.shape == (surface.n_panels,)
 
 
@@ -254,8 +273,9 @@ def test_steady_not_converged_fails_the_step(fake, surface, options, tmp_path):
     _nothing_complete(tmp_path / "su2")
 
 
-@pytest.mark.parametrize(("fault", "words"), [("nan", "diverged"), ("grow", "diverged"),
-                                              ("invert", "inverted cell")])
+@pytest.mark.parametrize(
+    ("fault", "words"), [("nan", "diverged"), ("grow", "diverged"), ("invert", "inverted cell")]
+)
 def test_unsteady_faults(fake, surface, options, tmp_path, fault, words):
     adapter = SU2Adapter(**options)
     steady = adapter.steady(surface, FLIGHT)
@@ -273,8 +293,16 @@ def test_unsteady_not_converged_fails_the_step(fake, surface, options, tmp_path)
     adapter = SU2Adapter(**options)
     steady = adapter.steady(surface, FLIGHT)
     fake.FAULT = "stall"
-    law = MotionLaw.from_params(dict(law="gaussian", amplitude=0.325, window_s=2e-3,
-                                     kappa=0.5, time_step_s=5e-5, record_s=2e-3))
+    law = MotionLaw.from_params(
+        dict(
+            law="gaussian",
+            amplitude=0.325,
+            window_s=2e-3,
+            kappa=0.5,
+            time_step_s=5e-5,
+            record_s=2e-3,
+        )
+    )
     with pytest.raises(RuntimeError, match="did not converge; no cp.h5 written"):
         run_unsteady(surface, FLIGHT, _motion(surface).field_m, law, steady.cp, "su2", options)
     assert not _complete_dirs(tmp_path / "su2", "unsteady")

@@ -20,10 +20,21 @@ REF = ROOT.parent / "shared" / "su2-reference"
 pytestmark = pytest.mark.skipif(not REF.is_dir(), reason="su2-reference files not present")
 
 # the inputs of the reference runs (NACA0012, M 0.5, alpha 1 deg, sea-level free stream)
-FS = FreeStream(mach=0.5, alpha_deg=1.0, pressure_pa=101325.0, temperature_k=288.15,
-                gamma=1.4, gas_constant=287.058)
-COMMON = dict(wall_marker="airfoil", farfield_marker="farfield", reference_length_m=1.0,
-              reference_area_m2=1.0, moment_origin_m=(0.25, 0.0, 0.0))
+FS = FreeStream(
+    mach=0.5,
+    alpha_deg=1.0,
+    pressure_pa=101325.0,
+    temperature_k=288.15,
+    gamma=1.4,
+    gas_constant=287.058,
+)
+COMMON = dict(
+    wall_marker="airfoil",
+    farfield_marker="farfield",
+    reference_length_m=1.0,
+    reference_area_m2=1.0,
+    moment_origin_m=(0.25, 0.0, 0.0),
+)
 
 
 def _compare(ours: dict, ref: dict, extra: set[str]):
@@ -34,14 +45,19 @@ def _compare(ours: dict, ref: dict, extra: set[str]):
 
 
 def test_steady_config_matches_reference():
-    ours = steady_config(FS, **COMMON, output_files=("RESTART", "SURFACE_CSV",
-                                                     "SURFACE_PARAVIEW"))
+    ours = steady_config(FS, **COMMON, output_files=("RESTART", "SURFACE_CSV", "SURFACE_PARAVIEW"))
     _compare(ours, read_cfg(REF / "steady.cfg"), set())
 
 
 def test_unsteady_config_matches_reference():
-    ours = unsteady_config(FS, **COMMON, time_step_s=2.94e-4, n_steps=10,
-                           output_files=("RESTART", "SURFACE_CSV"), output_wrt_freq=(1, 1))
+    ours = unsteady_config(
+        FS,
+        **COMMON,
+        time_step_s=2.94e-4,
+        n_steps=10,
+        output_files=("RESTART", "SURFACE_CSV"),
+        output_wrt_freq=(1, 1),
+    )
     # documented addition (su2-reference README): no grid-velocity warning on the restart
     _compare(ours, read_cfg(REF / "unsteady.cfg"), {"RESTART_STEADY_STATE"})
     assert ours["TIME_ITER"] == "12" and ours["RESTART_ITER"] == "2"
@@ -65,8 +81,13 @@ def test_freestream_from_flight_is_consistent():
     v = fs.mach * (fs.gamma * fs.gas_constant * fs.temperature_k) ** 0.5
     assert rho == pytest.approx(f.density_kg_m3, rel=1e-12)
     assert v == pytest.approx(f.speed_m_s, rel=1e-12)
-    cfg = steady_config(fs, wall_marker="wall", farfield_marker="farfield",
-                        reference_length_m=2.526, reference_area_m2=7.07)
+    cfg = steady_config(
+        fs,
+        wall_marker="wall",
+        farfield_marker="farfield",
+        reference_length_m=2.526,
+        reference_area_m2=7.07,
+    )
     assert float(cfg["FREESTREAM_PRESSURE"]) == pytest.approx(f.pressure_pa, rel=1e-12)
 
 
@@ -85,8 +106,9 @@ def test_values_are_written_without_rounding():
     """SU2 moves the mesh with the .cfg's TIME_STEP, the motion uses its own dt: they must agree
     to the last bit (and so must the free stream the Python Cp is referenced to)."""
     dt = 1.2345678912345e-5
-    fs = FreeStream(mach=0.855, alpha_deg=1.0, pressure_pa=70123.456789012345,
-                    temperature_k=281.23456789012345)
+    fs = FreeStream(
+        mach=0.855, alpha_deg=1.0, pressure_pa=70123.456789012345, temperature_k=281.23456789012345
+    )
     cfg = unsteady_config(fs, **COMMON, time_step_s=dt, n_steps=4)
     assert float(cfg["TIME_STEP"]) == dt
     assert float(cfg["FREESTREAM_PRESSURE"]) == fs.pressure_pa

@@ -49,8 +49,9 @@ def test_unsteady_history():
 
 
 @needs_ref
-@pytest.mark.parametrize("name", ["surface_steady.csv", "surface_unst_00002.csv",
-                                  "surface_unst_00003.csv"])
+@pytest.mark.parametrize(
+    "name", ["surface_steady.csv", "surface_unst_00002.csv", "surface_unst_00003.csv"]
+)
 def test_surface_solution(name):
     s = SurfaceSolution.read(REF / name)
     assert s.xyz.shape == (200, 2)
@@ -84,14 +85,16 @@ def test_wall_map_exact(surface):
     m = WallMap(surface, surface.nodes_m[perm])
     assert m.exact
     f = surface.nodes_m @ [1.0, -2.0, 0.5] + 3.0  # linear: exact at the vertex-mean centroid
-    np.testing.assert_allclose(m.panels(f[perm]), surface.panel_geometry().centroid_m
-                               @ [1.0, -2.0, 0.5] + 3.0, atol=1e-12)
+    np.testing.assert_allclose(
+        m.panels(f[perm]), surface.panel_geometry().centroid_m @ [1.0, -2.0, 0.5] + 3.0, atol=1e-12
+    )
     steps = np.stack([f[perm], 2 * f[perm]])
     assert m.panels(steps).shape == (2, surface.n_panels)
     field = np.random.default_rng(2).random((surface.n_nodes, 3))
     np.testing.assert_allclose(m.vertices(field), field[perm])
-    np.testing.assert_allclose(field_at_points(surface.nodes_m, field, surface.nodes_m[perm]),
-                               field[perm])
+    np.testing.assert_allclose(
+        field_at_points(surface.nodes_m, field, surface.nodes_m[perm]), field[perm]
+    )
 
 
 def test_wall_map_user_mesh_and_gap(surface):

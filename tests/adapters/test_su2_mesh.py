@@ -53,10 +53,16 @@ def test_round_trip_3d_mixed_elements(tmp_path):
     pts = np.random.default_rng(0).random((12, 3))
     m = VolumeMesh(
         pts,
-        {10: np.array([[0, 1, 2, 3], [4, 5, 6, 7]]), 12: np.arange(8)[None, :] + 4,
-         13: np.array([[0, 1, 2, 3, 4, 5]]), 14: np.array([[0, 1, 2, 3, 11]])},
-        {"wall": {5: np.array([[0, 1, 2]]), 9: np.array([[0, 1, 2, 3]])},
-         "farfield": {5: np.array([[8, 9, 10]])}},
+        {
+            10: np.array([[0, 1, 2, 3], [4, 5, 6, 7]]),
+            12: np.arange(8)[None, :] + 4,
+            13: np.array([[0, 1, 2, 3, 4, 5]]),
+            14: np.array([[0, 1, 2, 3, 11]]),
+        },
+        {
+            "wall": {5: np.array([[0, 1, 2]]), 9: np.array([[0, 1, 2, 3]])},
+            "farfield": {5: np.array([[8, 9, 10]])},
+        },
     )
     write_su2(m, tmp_path / "m.su2")
     r = read_su2(tmp_path / "m.su2")
@@ -72,8 +78,9 @@ def test_round_trip_3d_mixed_elements(tmp_path):
 
 
 def test_bad_inputs_are_one_line_errors(tmp_path):
-    m = VolumeMesh(np.zeros((3, 3)), {5: np.array([[0, 1, 2]])},
-                   {"my wall": {3: np.array([[0, 1]])}})
+    m = VolumeMesh(
+        np.zeros((3, 3)), {5: np.array([[0, 1, 2]])}, {"my wall": {3: np.array([[0, 1]])}}
+    )
     with pytest.raises(ValueError, match="without spaces"):
         su2_text(m)
     bad = tmp_path / "bad.su2"
@@ -110,13 +117,20 @@ def test_generated_volume_mesh(small_surface, tmp_path):
     tris = small_surface.blocks[1][1].shape[0]
     assert m.markers["wall"][5].shape[0] == 2 * quads + tris
     tet = m.points[m.elements[10]]
-    vol = np.einsum("ij,ij->i", np.cross(tet[:, 1] - tet[:, 0], tet[:, 2] - tet[:, 0]),
-                    tet[:, 3] - tet[:, 0]) / 6
+    vol = (
+        np.einsum(
+            "ij,ij->i",
+            np.cross(tet[:, 1] - tet[:, 0], tet[:, 2] - tet[:, 0]),
+            tet[:, 3] - tet[:, 0],
+        )
+        / 6
+    )
     assert np.all(vol > 0)  # VTK orientation, no inverted cell
     far = m.points[m.marker_nodes("farfield")]
     length = np.ptp(small_surface.nodes_m[:, 0])
-    np.testing.assert_allclose(np.linalg.norm(far - [length / 2, 0, 0], axis=1), 4.0 * length,
-                               rtol=1e-9)
+    np.testing.assert_allclose(
+        np.linalg.norm(far - [length / 2, 0, 0], axis=1), 4.0 * length, rtol=1e-9
+    )
     write_su2(m, tmp_path / "v.su2")
     r = read_su2(tmp_path / "v.su2")
     assert r.n_elements == m.n_elements and set(r.markers) == {"wall", "farfield"}

@@ -21,9 +21,11 @@ def test_real_su2_steady_and_few_steps(tmp_path):
     veh = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
     surface = build_surface_mesh(veh["geometry"], 1.0, 12, 6)
     flight = FlightCondition(0.855, 1.0, 287.03, 0.842, 2.526)
-    adapter = SU2Adapter(work_dir=str(tmp_path), steady={"max_iter": 300, "residual_minval": -5},
-                         unsteady={"inner_iter": 20, "residual_minval": -5,
-                                   "residual_tolerance": 3.0})
+    adapter = SU2Adapter(
+        work_dir=str(tmp_path),
+        steady={"max_iter": 300, "residual_minval": -5},
+        unsteady={"inner_iter": 20, "residual_minval": -5, "residual_tolerance": 3.0},
+    )
     steady = adapter.steady(surface, flight)
     assert steady.converged and np.all(np.isfinite(steady.cp))
     field = np.zeros((surface.n_nodes, 3))

@@ -71,9 +71,15 @@ def run_dir(surface, tmp_path, monkeypatch):
     pts = np.vstack([surface.nodes_m, 15.0 + 100.0 * sv])
     markers = {"wall": {5: wall_triangles(surface)}, "farfield": {5: sf + n0}}
     write_su2(VolumeMesh(pts, {10: np.array([[0, 1, 2, n0]])}, markers), tmp_path / "mesh.su2")
-    cfg = unsteady_config(FS, wall_marker="wall", farfield_marker="farfield",
-                          reference_length_m=2.5, reference_area_m2=7.0, time_step_s=1e-3,
-                          n_steps=5)
+    cfg = unsteady_config(
+        FS,
+        wall_marker="wall",
+        farfield_marker="farfield",
+        reference_length_m=2.5,
+        reference_area_m2=7.0,
+        time_step_s=1e-3,
+        n_steps=5,
+    )
     write_cfg(cfg, tmp_path / "unsteady.cfg")
     (tmp_path / "solution_flow_00000.dat").write_text("restart\n")
     shutil.copyfile(tmp_path / "solution_flow_00000.dat", tmp_path / "solution_flow_00001.dat")
@@ -84,11 +90,18 @@ def run_dir(surface, tmp_path, monkeypatch):
 def _job(surface, run_dir, restart_iter=2):
     field = np.zeros((surface.n_nodes, 3))
     field[:, 2] = 0.01
-    return UnsteadyJob(cfg=str(run_dir / "unsteady.cfg"), wall_marker="wall",
-                       restart_iter=restart_iter, pressure_inf_pa=FS.pressure_pa,
-                       dynamic_pressure_pa=0.5 * 1.4 * FS.pressure_pa * FS.mach**2,
-                       divergence_orders=3.0, q=np.linspace(0.0, 1.0, 5), field_m=field,
-                       nodes_m=surface.nodes_m, blocks=surface.blocks)
+    return UnsteadyJob(
+        cfg=str(run_dir / "unsteady.cfg"),
+        wall_marker="wall",
+        restart_iter=restart_iter,
+        pressure_inf_pa=FS.pressure_pa,
+        dynamic_pressure_pa=0.5 * 1.4 * FS.pressure_pa * FS.mach**2,
+        divergence_orders=3.0,
+        q=np.linspace(0.0, 1.0, 5),
+        field_m=field,
+        nodes_m=surface.nodes_m,
+        blocks=surface.blocks,
+    )
 
 
 def test_rank_without_wall_vertices(fake, surface, run_dir):

@@ -13,8 +13,7 @@ def section_file(tmp_path):
     ts = TypicalSection()
     g = ts.gaf()
     path = tmp_path / "section.h5"
-    write_external(path, g.k, g.E, 1.0, 1.0, ts.density, M=ts.M, K=ts.K,
-                   mode_id=list(ts.mode_ids))
+    write_external(path, g.k, g.E, 1.0, 1.0, ts.density, M=ts.M, K=ts.K, mode_id=list(ts.mode_ids))
     return path
 
 
@@ -39,8 +38,10 @@ def _rewrite(path, **changes):
 @pytest.mark.parametrize(
     "change, message",
     [
-        (lambda k, E, M: {"E": np.where(np.arange(E.shape[0])[:, None, None] == 3, np.nan, E)},
-         "NaN"),
+        (
+            lambda k, E, M: {"E": np.where(np.arange(E.shape[0])[:, None, None] == 3, np.nan, E)},
+            "NaN",
+        ),
         (lambda k, E, M: {"k": k[::-1].copy()}, "strictly increasing"),
         (lambda k, E, M: {"k": k[::60].copy(), "E": E[::60].copy()}, "too coarse"),
         (lambda k, E, M: {"M": np.eye(3)}, "shape"),

@@ -73,19 +73,24 @@ def test_state_space_poles_are_roots_of_the_closed_form(lagged, modes, flight):
 
 def test_rfa_and_g_method_agree_on_the_default_case(identified, modes, flight):
     gaf, _ = identified
-    var = Variant.from_params({"density_kg_m3": flight.density_kg_m3,
-                               "speed_m_s": flight.speed_m_s})
-    sys_ = case_system(gaf, list(modes.mode_id), list(modes.plane), modes.modal_mass,
-                       modes.omega_rad_s, var)
+    var = Variant.from_params(
+        {"density_kg_m3": flight.density_kg_m3, "speed_m_s": flight.speed_m_s}
+    )
+    sys_ = case_system(
+        gaf, list(modes.mode_id), list(modes.plane), modes.modal_mass, modes.omega_rad_s, var
+    )
     poles = solve_system(sys_)
     fit = fit_roger(gaf.k, sys_.gaf.E, gaf.reference_length_m, gaf.speed_m_s, n_lags=2)
     ss = state_space(fit, sys_.M, sys_.K, sys_.q_dyn_pa, C=sys_.C)
     cmp_ = compare_with_g(ss, poles, sys_.mode_ids)
     assert len(cmp_) == len(poles)
-    shift = np.abs(cmp_["g_real_rad_s"] + 1j * cmp_["g_imag_rad_s"]
-                   - 1j * sys_.omega_rad_s[[p.start_mode for p in poles]])
+    shift = np.abs(
+        cmp_["g_real_rad_s"]
+        + 1j * cmp_["g_imag_rad_s"]
+        - 1j * sys_.omega_rad_s[[p.start_mode for p in poles]]
+    )
     gap = np.abs(cmp_["diff_real_rad_s"] + 1j * cmp_["diff_imag_rad_s"])
-    assert (gap / shift).max() < 0.05, (gap / shift)
+    assert (gap / shift).max() < 0.05, gap / shift
     assert cmp_["mac"].min() > 0.99
 
 
@@ -115,6 +120,18 @@ def test_bad_input_is_refused():
         fit_roger(k[:5], E, 1.0, 1.0)
     fit = fit_roger(k, E * 1j * k[:, None, None] ** 2, 1.0, 1.0, lags=[0.2])
     with pytest.raises(ValueError, match="singular"):
-        state_space(fit.__class__(fit.family, fit.lags, np.stack([np.zeros((2, 2))] * 2
-                                  + [np.eye(2)] + [np.zeros((2, 2))]), 1.0, 1.0, k,
-                                  fit.error_entry, fit.error_global), np.eye(2), np.eye(2), 1.0)
+        state_space(
+            fit.__class__(
+                fit.family,
+                fit.lags,
+                np.stack([np.zeros((2, 2))] * 2 + [np.eye(2)] + [np.zeros((2, 2))]),
+                1.0,
+                1.0,
+                k,
+                fit.error_entry,
+                fit.error_global,
+            ),
+            np.eye(2),
+            np.eye(2),
+            1.0,
+        )

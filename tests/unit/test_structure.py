@@ -326,7 +326,9 @@ def test_step_mains(tmp_path, vega_structure):
     with pytest.raises(RuntimeError, match="stale"):
         select_step.main(
             SimpleNamespace(
-                params=stale, input=[str(fe_path)], output=[str(tmp_path / "x.h5")],
+                params=stale,
+                input=[str(fe_path)],
+                output=[str(tmp_path / "x.h5")],
                 log=[str(tmp_path / "sel2.log")],
             )
         )

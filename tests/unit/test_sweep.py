@@ -58,9 +58,16 @@ def test_margin_over_the_sweep_follows_the_operator(identified, modes):
     law = lambda p: 1.0 + 20.0 * (p - 0.80)  # noqa: E731
     gafs = _grid(gaf, grid, law)
     fine = np.array([0.80, 0.86, 0.95])
-    m = margin_over_sweep(gafs, grid, fine, np.full(3, gaf.speed_m_s), {"density_kg_m3": 0.842},
-                          modes, "cubic", {"through": "density", "q_ratio_max": 2.0,
-                                           "n_points": 5})
+    m = margin_over_sweep(
+        gafs,
+        grid,
+        fine,
+        np.full(3, gaf.speed_m_s),
+        {"density_kg_m3": 0.842},
+        modes,
+        "cubic",
+        {"through": "density", "q_ratio_max": 2.0, "n_points": 5},
+    )
     qd = m["q_divergence_over_q_flight"].to_numpy() * law(fine)
     assert np.all(np.isfinite(qd)) and np.allclose(qd, qd[0], rtol=1e-6)
     assert not m["flutter_found"].any()  # the surrogate is stable up to twice q_flight

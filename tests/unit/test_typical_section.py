@@ -86,8 +86,13 @@ def test_divergence_past_flutter_is_a_real_root():
 def _section_system(ts, V):
     gaf = rescale_gaf_speed(ts.gaf(), V)
     return SimpleNamespace(
-        M=ts.M, K=ts.K, C=np.zeros((2, 2)), q_dyn_pa=ts.q_dyn(V), gaf=gaf,
-        tabulated=TabulatedGAF(gaf.omega_rad_s, gaf.E), mode_ids=list(ts.mode_ids),
+        M=ts.M,
+        K=ts.K,
+        C=np.zeros((2, 2)),
+        q_dyn_pa=ts.q_dyn(V),
+        gaf=gaf,
+        tabulated=TabulatedGAF(gaf.omega_rad_s, gaf.E),
+        mode_ids=list(ts.mode_ids),
     )
 
 
