@@ -314,7 +314,7 @@ def write_margin_outputs(margin: Margin, omega_ref: float, out, title: str) -> N
             xlabel,
             omega_ref,
             lab,
-            title + r"  ($\omega_1$: first natural circular frequency)",
+            title + "\n" + r"($\omega_1$: first natural circular frequency)",
             margin.crossing,
         )
 
