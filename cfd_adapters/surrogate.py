@@ -15,8 +15,12 @@ full term, the yaw plane half of it). The first term is the apparent-mass sectio
 Munk/Lighthill with the axisymmetric source field carried by the moving axis. The base is open:
 its panels carry no unsteady pressure (S keeps its base value; the x = L- boundary terms stay).
 
-Steady pressure: subsonic slender-body source distribution with beta = sqrt(1 - M^2), plus the
-incidence terms -4 alpha R' cos(theta) + alpha^2 (1 - 4 sin^2 theta), theta from +z.
+Steady pressure: a line of sources of strength V S'(x) on the axis, its Prandtl-Glauert potential
+phi = -(V / 4 pi) int S'(xi) / sqrt((x - xi)^2 + beta^2 r^2) dxi evaluated on the body (r = R, the
+Karman line-source form, which stays bounded at the slope breaks of an ogive-cone-cylinder where
+the far-field slender-body expansion blows up), Cp0 = -2 phi_x / V - R'^2, plus the incidence terms
+-4 alpha R' cos(theta) + alpha^2 (1 - 4 sin^2 theta), theta from +z; near a sharp tip the linear
+theory overshoots, so Cp is limited to the isentropic stagnation value.
 
 Limits (state them to users): lateral slender-body loads are Mach-independent at leading order.
 Against 3-D Euler (SU2 8.1, Vega-like body, the paper's flight point) the open-base form agreed
@@ -174,18 +178,15 @@ class SurrogateAdapter(CFDAdapter):
     def steady(self, surface: SurfaceMesh, flight: FlightCondition) -> SteadySolution:
         bands = _bands(surface)
         beta = np.sqrt(max(1.0 - flight.mach**2, 1e-6))
-        # rings of the lateral surface: exact S at ring stations, S' constant between rings
+        # line sources of strength V S'(xi) on the axis (S' constant between rings), their
+        # Prandtl-Glauert potential evaluated on the body, r = R: each interval integrates in
+        # closed form, int (x - xi) / ((x - xi)^2 + (beta R)^2)^(3/2) dxi = [1 / sqrt(...)]
         xr, rr = _rings(surface)
-        s_ring = np.pi * rr**2
-        ds = np.diff(s_ring) / np.diff(xr)
-        jump = np.diff(np.concatenate([[0.0], ds, [0.0]]))  # S'' as deltas at the rings
+        ds = np.diff(np.pi * rr**2) / np.diff(xr)
         xb, rb = bands.x_m, bands.radius_m
-        d = xb[:, None] - xr[None, :]
-        g = (jump[None, :] * np.sign(d) * np.log(np.abs(d))).sum(axis=1)
-        dg = np.gradient(g, xb, edge_order=2)
-        s1 = 2.0 * np.pi * rb * bands.slope
-        s2 = np.gradient(s1, xb, edge_order=2)
-        phix_over_v = s2 * np.log(beta * rb / 2.0) / (2.0 * np.pi) - dg / (4.0 * np.pi)
+        a2 = (beta * rb[:, None]) ** 2
+        inv = 1.0 / np.sqrt((xb[:, None] - xr[None, :]) ** 2 + a2)
+        phix_over_v = ((inv[:, 1:] - inv[:, :-1]) * ds[None, :]).sum(axis=1) / (4.0 * np.pi)
         cp0_band = -2.0 * phix_over_v - bands.slope**2
         cp = np.zeros(surface.n_panels)
         lat = bands.lateral
@@ -194,6 +195,10 @@ class SurrogateAdapter(CFDAdapter):
         sin_t = bands.e_r[lat, 0]
         a = flight.alpha_rad
         cp[lat] = cp0_band[b] - 4.0 * a * bands.slope[b] * cos_t + a**2 * (1.0 - 4.0 * sin_t**2)
+        # linear theory overshoots at a sharp tip: never above the isentropic stagnation value
+        m2 = flight.mach**2
+        cp_stag = 2.0 / (1.4 * m2) * ((1.0 + 0.2 * m2) ** 3.5 - 1.0)
+        np.minimum(cp, cp_stag, out=cp)
         # base pressure is outside slender-body theory: free-stream value; it cancels in the GAF
         return SteadySolution(cp=cp, history={}, converged=True)
 

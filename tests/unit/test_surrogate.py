@@ -120,3 +120,51 @@ def test_bad_mesh_and_options_are_refused(surface, flight):
             PrescribedMotion(np.zeros((3, 3)), t, t),
             SteadySolution(np.zeros(surface.n_panels)),
         )
+
+
+def _spheroid_mesh(length=10.0, tau=0.1, n=200, nc=32):
+    from cfd_adapters.contract import SurfaceMesh
+
+    a, b = length / 2, tau * length / 2
+    x = a * (1 - np.cos(np.linspace(0, np.pi, n + 1)))
+    r = b * np.sqrt(np.clip(1 - ((x - a) / a) ** 2, 0, None))
+    xr, rr = x[1:-1], r[1:-1]
+    phi = 2 * np.pi * np.arange(nc) / nc
+    ring = np.stack(
+        [
+            np.repeat(xr, nc),
+            (rr[:, None] * np.cos(phi)).ravel(),
+            (rr[:, None] * np.sin(phi)).ravel(),
+        ],
+        axis=1,
+    )
+    nodes = np.vstack([[[0.0, 0.0, 0.0]], ring, [[length, 0.0, 0.0]]])
+    rid = 1 + np.arange(xr.size * nc).reshape(xr.size, nc)
+    k, k1 = np.arange(nc), (np.arange(nc) + 1) % nc
+    quads = np.stack([rid[:-1, k], rid[:-1, k1], rid[1:, k1], rid[1:, k]], -1).reshape(-1, 4)
+    nose = np.stack([np.zeros(nc, int), rid[0, k1], rid[0, k]], -1)
+    tail = np.stack([np.full(nc, nodes.shape[0] - 1), rid[-1, k], rid[-1, k1]], -1)
+    return SurfaceMesh(nodes, (("quad", quads), ("triangle", np.vstack([nose, tail]))))
+
+
+def test_steady_cp_of_a_prolate_spheroid_against_potential_flow():
+    """Axial potential flow past a prolate spheroid of thickness ratio 0.1: the equator pressure is
+    Cp = 1 - (2 / (2 - alpha0))^2 exactly; the line-source surrogate within 5 %."""
+    tau = 0.1
+    mesh = _spheroid_mesh(tau=tau)
+    cp = SurrogateAdapter().steady(mesh, FlightCondition(0.01, 0.0, 3.4, 1.2, 1.0)).cp
+    c = mesh.panel_geometry().centroid_m
+    e = np.sqrt(1 - tau**2)
+    alpha0 = 2 * (1 - e**2) / e**3 * (0.5 * np.log((1 + e) / (1 - e)) - e)
+    exact = 1 - (2 / (2 - alpha0)) ** 2
+    assert cp[np.abs(c[:, 0] - 5.0) < 0.1].mean() == pytest.approx(exact, rel=0.05)
+
+
+def test_steady_cp_stays_bounded_at_slope_breaks(surface, flight):
+    cp = SurrogateAdapter().steady(surface, flight).cp
+    c = surface.panel_geometry().centroid_m
+    m2 = flight.mach**2
+    assert cp.max() <= 2 / (1.4 * m2) * ((1 + 0.2 * m2) ** 3.5 - 1) + 1e-12
+    # ogive-cone (x = 6 m) and cone-cylinder (x = 7 m) junctions: no 1 / distance blow-up
+    near = (c[:, 0] > 5.5) & (c[:, 0] < 7.5)
+    assert np.abs(cp[near]).max() < 0.5
