@@ -38,6 +38,10 @@ gaf:
   frequency_resolution_rad_s: 1.0
   min_pulse_floor: 1.0e-3
   max_decay: 1.0e-2
+  # target all_linearity: every forced run again at amplitude x factor, GAFs compared
+  linearity:
+    amplitude_factor: 2.0
+    max_relative_difference: 1.0e-2
 flutter:
   method: g
   tolerance: 1.0e-10

@@ -71,3 +71,18 @@ def test_margin_over_the_sweep_follows_the_operator(identified, modes):
     qd = m["q_divergence_over_q_flight"].to_numpy() * law(fine)
     assert np.all(np.isfinite(qd)) and np.allclose(qd, qd[0], rtol=1e-6)
     assert not m["flutter_found"].any()  # the surrogate is stable up to twice q_flight
+
+
+def test_linearity_comparison_measures_a_known_change(identified):
+    from scripts.linearity import compare_gafs
+
+    gaf, _ = identified
+    same = compare_gafs(gaf, gaf)
+    assert len(same) == 32 and same["relative_difference"].max() == 0.0
+    bent = replace(gaf, E=gaf.E * (1 + 0.03 * (gaf.omega_rad_s / 100.0) ** 2)[:, None, None])
+    diff = compare_gafs(gaf, bent)
+    band = gaf.omega_rad_s <= gaf.band_omega_max_rad_s
+    w = gaf.omega_rad_s[band]
+    # at most 3 % (omega_max / 100)^2 of the entry's largest value
+    assert diff["relative_difference"].max() <= 0.03 * (w[-1] / 100.0) ** 2 + 1e-12
+    assert diff["relative_difference"].min() > 0.0

@@ -30,6 +30,16 @@ def test_default_campaign_dry_run(tmp_path):
         assert any(line.split()[:2] == [rule, str(count)] for line in out.splitlines()), out
 
 
+def test_linearity_target_dry_run(tmp_path):
+    res = snakemake("all_linearity", "-n", "--directory", str(tmp_path), "--quiet", "rules")
+    out = res.stdout + res.stderr
+    # every forced run again at the second amplitude, one comparison per CFD point
+    assert any(
+        line.split()[:2] == ["cfd_unsteady_second_amplitude", "40"] for line in out.splitlines()
+    ), out
+    assert any(line.split()[:2] == ["linearity_check", "5"] for line in out.splitlines()), out
+
+
 def test_lint_is_clean():
     res = snakemake("--lint", check=False)
     assert res.returncode == 0, res.stdout + res.stderr

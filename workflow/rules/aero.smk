@@ -55,3 +55,30 @@ rule identify_gaf:
 rule all_gaf:
     input:
         expand("results/aero/{point}/gaf.h5", point=POINTS),
+
+
+rule linearity_check:
+    input:
+        cp=expand("results/cfd/{{point}}/mode_{mode}/cp_linearity.h5", mode=MODE_IDS),
+        steady="results/cfd/{point}/steady.h5",
+        surface="results/mesh/surface.vtu",
+        modes="results/mesh/modes_on_surface.h5",
+        gaf="results/aero/{point}/gaf.h5",
+    output:
+        "results/aero/{point}/linearity.csv",
+    log:
+        "results/logs/aero/{point}/linearity.log",
+    conda:
+        "../envs/lvae.yaml"
+    params:
+        gaf=config["gaf"],
+        reference_length_m=config["reference_length_m"],
+        speed_m_s=lambda wildcards: POINTS[wildcards.point]["speed_m_s"],
+        code=CODE["aero"],
+    script:
+        "../../scripts/linearity.py"
+
+
+rule all_linearity:
+    input:
+        expand("results/aero/{point}/linearity.csv", point=POINTS),

@@ -57,6 +57,26 @@ rule cfd_unsteady:
         "../../scripts/cfd_unsteady.py"
 
 
+use rule cfd_unsteady as cfd_unsteady_second_amplitude with:
+    output:
+        "results/cfd/{point}/mode_{mode}/cp_linearity.h5",
+    log:
+        "results/logs/cfd/{point}/mode_{mode}_linearity.log",
+    params:
+        flight=flight_of_point,
+        mode_id=lambda wildcards: wildcards.mode,
+        motion={
+            **config["motion"],
+            "amplitude": config["motion"]["amplitude"]
+            * config["gaf"]["linearity"]["amplitude_factor"],
+        },
+        adapter=ADAPTER,
+        adapter_options=lambda wildcards, input: workflow_adapter_options(
+            ADAPTER_OPTIONS, input
+        ),
+        code=CODE["cfd"],
+
+
 rule all_cfd:
     input:
         expand("results/cfd/{point}/mode_{mode}/cp.h5", point=POINTS, mode=MODE_IDS),

@@ -78,6 +78,7 @@ CODE = {
         "scripts/subtract_steady.py",
         "scripts/project_forces.py",
         "scripts/identify_gaf.py",
+        "scripts/linearity.py",
     ),
     "stability": source_hash(
         *_COMMON,

@@ -75,6 +75,14 @@ properties:
       frequency_resolution_rad_s: {type: number, exclusiveMinimum: 0, default: 1.0, description: omega step after zero padding}
       min_pulse_floor: {type: number, exclusiveMinimum: 0, default: 1.0e-3, description: smallest admissible |Q|/max|Q| in the band}
       max_decay: {type: number, exclusiveMinimum: 0, default: 1.0e-2, description: largest admissible |e(t_end)|/max|e|}
+      linearity:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: linearity check (target all_linearity)
+        properties:
+          amplitude_factor: {type: number, exclusiveMinimum: 0, default: 2.0, description: second amplitude over the first}
+          max_relative_difference: {type: number, exclusiveMinimum: 0, default: 1.0e-2, description: warn above this GAF change}
   flutter:
     type: object
     additionalProperties: false

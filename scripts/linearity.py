@@ -1,0 +1,100 @@
+"""Step: linearity check of the identified GAF (DESIGN.md section 7).
+
+The forced-motion runs of a point are repeated at a second amplitude (``gaf.linearity``:
+amplitude factor); the GAF identified from them is compared entry by entry with the GAF of the
+first amplitude over the band of interest. A linear flow gives the same E; the difference
+measures the nonlinearity (and, with the surrogate, the second-order effect of the deformed
+normals in Eq. 10).
+"""
+
+import logging
+
+import numpy as np
+import pandas as pd
+
+from cfd_adapters.contract import SurfaceMesh
+from scripts.artefacts import GAF, ModalForces, ModesOnSurface, SteadyCp, UnsteadyCp
+from scripts.h5io import atomic_path
+from scripts.identify_gaf import identify_gaf
+from scripts.project_forces import project_pressure_on_modes
+from scripts.subtract_steady import subtract_steady
+
+log = logging.getLogger(__name__)
+
+
+def compare_gafs(base: GAF, other: GAF, floor: float = 1e-6) -> pd.DataFrame:
+    """Per entry: max |E_other - E_base| / max |E_base| over the band (entries above a floor)."""
+    band = base.omega_rad_s <= base.band_omega_max_rad_s
+    if not np.allclose(base.omega_rad_s[band], other.omega_rad_s[: band.sum()]):
+        raise ValueError("linearity: the two GAFs are on different frequency grids")
+    a = base.E[band]
+    b = other.E[: band.sum()]
+    size = np.abs(a).max(axis=0)
+    rows = []
+    ids = list(base.mode_ids)
+    for n, row_id in enumerate(ids):
+        for m, col_id in enumerate(ids):
+            if size[n, m] <= floor * size.max():
+                continue
+            rows.append(
+                {
+                    "projection_mode": row_id,
+                    "driving_mode": col_id,
+                    "max_abs_E_m3": size[n, m],
+                    "relative_difference": float(
+                        np.abs(b[:, n, m] - a[:, n, m]).max() / size[n, m]
+                    ),
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def main(snakemake) -> None:
+    from scripts.logs import setup_logging
+
+    setup_logging(snakemake)
+    p = snakemake.params
+    surface = SurfaceMesh.read(snakemake.input.surface)
+    modes = ModesOnSurface.from_h5(snakemake.input.modes)
+    steady = SteadyCp.from_h5(snakemake.input.steady)
+    runs = []
+    for path in snakemake.input.cp:
+        run = subtract_steady(UnsteadyCp.from_h5(path), steady)
+        m = modes.index(run.mode_id)
+        f = project_pressure_on_modes(
+            surface, run.cp, run.q, modes.psi_nodes_m[m], modes.psi_centroids_m
+        )
+        runs.append(
+            ModalForces(run.mode_id, modes.mode_ids, run.time_s, run.q, f, run.adapter, run.flight)
+        )
+    g = p.gaf
+    other = identify_gaf(
+        runs,
+        p.reference_length_m,
+        p.speed_m_s,
+        g["k_max"],
+        g["frequency_resolution_rad_s"],
+        g["min_pulse_floor"],
+        g["max_decay"],
+    )
+    table = compare_gafs(GAF.from_h5(snakemake.input.gaf), other)
+    worst = table["relative_difference"].max()
+    log.info(
+        "linearity, amplitude x %g: worst relative GAF difference %.3e\n%s",
+        g["linearity"]["amplitude_factor"],
+        worst,
+        table.to_string(index=False),
+    )
+    if worst > g["linearity"]["max_relative_difference"]:
+        log.warning(
+            "the GAF changes by %.2e with the amplitude (limit %g): the flow is not "
+            "linear at this amplitude; lower motion.amplitude",
+            worst,
+            g["linearity"]["max_relative_difference"],
+        )
+    with atomic_path(snakemake.output[0]) as tmp:
+        table.to_csv(tmp, index=False, float_format="%.6g")
+
+
+if "snakemake" in globals():
+    main(snakemake)  # noqa: F821
