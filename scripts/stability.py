@@ -229,6 +229,18 @@ def main(snakemake) -> None:
     poles = solve_by_method(sys_, p.flutter)
     w_ref = float(np.min(modes.omega_rad_s))
     table = pole_table(poles, sys_.mode_ids, sys_.planes, sys_.omega_rad_s, w_ref)
+    # the paper keeps the poles whose frequency lies in the band where the GAF is trusted
+    band = sys_.gaf.band_omega_max_rad_s
+    table["within_gaf_band"] = table["s_imag_rad_s"] <= band
+    outside = list(table.loc[~table["within_gaf_band"], "dominant_mode"])
+    if outside:
+        log.warning(
+            "poles of %s lie above the band of interest (%.1f rad/s, gaf.k_max): the GAF is "
+            "tabulated there but its pulse floor and decay were not checked; raise gaf.k_max to "
+            "trust them",
+            outside,
+            band,
+        )
     log.info("case %s, q_D = %.1f Pa:\n%s", p.case, sys_.q_dyn_pa, table.to_string(index=False))
     vec = eigenvector_table(poles, sys_.mode_ids)
     out = snakemake.output

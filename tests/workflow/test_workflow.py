@@ -111,6 +111,7 @@ def test_end_to_end_small_mesh(small_run):
         assert float(r["real_imag_ratio"]) == pytest.approx(s.real / s.imag, rel=1e-6)
         assert float(r["frequency_hz"]) == pytest.approx(s.imag / (2 * np.pi), rel=1e-6)
         assert r["dominant_mode"] in ids
+        assert r["within_gaf_band"] == str(float(r["s_imag_rad_s"]) <= 1.1 * 287.03 / 2.526)
     assert (res / "stability" / "reference" / "poles.png").stat().st_size > 10_000
     assert (res / "mesh" / "modes_on_surface.vtu").exists()
     # nothing partial is left behind
