@@ -186,19 +186,3 @@ def solve_system(sys_: CaseSystem, tol: float = 1e-10) -> list[Pole]:
             f"band 0..{sys_.gaf.omega_rad_s[-1]:.1f} rad/s?); raise gaf.k_max"
         )
     return poles
-
-
-def solve_case(
-    gaf: GAF,
-    mode_ids,
-    modal_mass,
-    omega_rad_s,
-    density_kg_m3: float,
-    speed_m_s: float,
-    tol: float = 1e-10,
-) -> tuple[list[Pole], float]:
-    """Poles of the plain case (all modes, no variant) at the GAF's speed."""
-    planes = [""] * len(mode_ids)
-    variant = Variant.from_params({"density_kg_m3": density_kg_m3, "speed_m_s": speed_m_s})
-    sys_ = case_system(gaf, mode_ids, planes, modal_mass, omega_rad_s, variant)
-    return solve_system(sys_, tol), sys_.q_dyn_pa

@@ -30,6 +30,12 @@ FLIGHT = FlightCondition(
 )
 
 
+# a short, wide pulse: a few stand-in steps instead of a real record
+SHORT_PULSE = dict(
+    law="gaussian", amplitude=0.325, window_s=2e-3, kappa=0.5, time_step_s=5e-5, record_s=2e-3
+)
+
+
 def _load_fake():
     spec = importlib.util.spec_from_file_location("pysu2", HERE / "fake_pysu2.py")
     mod = importlib.util.module_from_spec(spec)
@@ -163,16 +169,7 @@ def test_unsteady_resolves_missing_steady(fake, surface, options):
 def test_through_the_workflow_steps(fake, surface, options):
     """scripts.cfd_steady / cfd_unsteady drive the adapter exactly as the rules do."""
     _, st = run_steady(surface, FLIGHT, "su2", options)
-    law = MotionLaw.from_params(
-        dict(
-            law="gaussian",
-            amplitude=0.325,
-            window_s=2e-3,
-            kappa=0.5,
-            time_step_s=5e-5,
-            record_s=2e-3,
-        )
-    )
+    law = MotionLaw.from_params(SHORT_PULSE)
     field = _motion(surface).field_m
     _, motion, sol = run_unsteady(surface, FLIGHT, field, law, st.cp, "su2", options)
     assert sol.cp.shape == (motion.time_s.size, surface.n_panels)
@@ -293,16 +290,7 @@ def test_unsteady_not_converged_fails_the_step(fake, surface, options, tmp_path)
     adapter = SU2Adapter(**options)
     steady = adapter.steady(surface, FLIGHT)
     fake.FAULT = "stall"
-    law = MotionLaw.from_params(
-        dict(
-            law="gaussian",
-            amplitude=0.325,
-            window_s=2e-3,
-            kappa=0.5,
-            time_step_s=5e-5,
-            record_s=2e-3,
-        )
-    )
+    law = MotionLaw.from_params(SHORT_PULSE)
     with pytest.raises(RuntimeError, match="did not converge; no cp.h5 written"):
         run_unsteady(surface, FLIGHT, _motion(surface).field_m, law, steady.cp, "su2", options)
     assert not _complete_dirs(tmp_path / "su2", "unsteady")

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from scripts.case_system import modal_matrices, solve_case
+from scripts.case_system import Variant, modal_matrices, solve_system, system_for
 from scripts.flutter import TabulatedGAF, exact_quadratic_poles, g_method, quadratic_eigen
 from scripts.stability import eigenvector_table, pole_table
 
@@ -56,14 +56,11 @@ def test_pipeline_poles_match_exact(identified, modes, surface, flight, psi):
     """Issue 2: identified GAF then g-method vs exact: error < 2 % of the shift."""
     gaf, adapter = identified
     M, K, (A0, A1, A2) = _exact(modes, surface, flight, psi, adapter)
-    poles, q = solve_case(
-        gaf,
-        list(modes.mode_id),
-        modes.modal_mass,
-        modes.omega_rad_s,
-        flight.density_kg_m3,
-        flight.speed_m_s,
+    variant = Variant.from_params(
+        {"density_kg_m3": flight.density_kg_m3, "speed_m_s": flight.speed_m_s}
     )
+    sys_ = system_for(gaf, modes, variant)
+    poles, q = solve_system(sys_), sys_.q_dyn_pa
     exact = exact_quadratic_poles(M, K, q, A0, A1, A2)
     err = _errors_over_shift(poles, exact, modes.omega_rad_s)
     assert err.max() < 0.02, err

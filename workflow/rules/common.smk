@@ -8,7 +8,6 @@ import pandas as pd
 import yaml
 
 from cfd_adapters import adapter_class
-from scripts import __version__ as SCRIPTS_VERSION
 from scripts.config_check import validate as _validate
 from scripts.structure import selected_mode_ids
 
@@ -49,7 +48,6 @@ MODE_IDS = selected_mode_ids(VEHICLE["structure"], config["selection"])
 ADAPTER = config["cfd"]["adapter"]
 ADAPTER_CLASS = adapter_class(ADAPTER)
 ADAPTER_OPTIONS = config["cfd"]["options"].get(ADAPTER, {})
-CODE_VERSION = f"scripts {SCRIPTS_VERSION}, {ADAPTER} {ADAPTER_CLASS.version}"
 
 
 def source_hash(*files):
@@ -63,6 +61,24 @@ def source_hash(*files):
 
 _COMMON = ("scripts/h5io.py", "scripts/artefacts.py", "cfd_adapters/contract.py")
 CODE = {
+    "structure": source_hash(
+        *_COMMON,
+        "scripts/structure.py",
+        "scripts/fe_import.py",
+        "scripts/fe_modes.py",
+        "scripts/select_modes.py",
+    ),
+    "su2_mesh": source_hash(*_COMMON, "cfd_adapters/su2_mesh.py"),
+    "flutter": source_hash(
+        *_COMMON,
+        "scripts/flutter.py",
+        "scripts/case_system.py",
+        "scripts/rfa.py",
+        "scripts/pk.py",
+        "scripts/flutter_margin.py",
+        "scripts/external_gaf.py",
+        "scripts/stability.py",
+    ),
     "mesh": source_hash(
         *_COMMON, "scripts/surface_mesh.py", "scripts/modes_on_surface.py"
     ),

@@ -1,16 +1,5 @@
 # Issue 4: rational approximation and state space, flutter margin, external GAFs.
 
-FLUTTER_CODE = source_hash(
-    *_COMMON,
-    "scripts/flutter.py",
-    "scripts/case_system.py",
-    "scripts/rfa.py",
-    "scripts/pk.py",
-    "scripts/flutter_margin.py",
-    "scripts/external_gaf.py",
-    "scripts/stability.py",
-)
-
 
 rule rfa:
     input:
@@ -28,7 +17,7 @@ rule rfa:
         case=lambda wildcards: wildcards.case,
         variant=case_variant,
         rfa=config["flutter"]["rfa"],
-        code=FLUTTER_CODE,
+        code=CODE["flutter"],
     script:
         "../../scripts/rfa.py"
 
@@ -52,7 +41,7 @@ rule flutter_margin:
         variant=case_variant,
         margin=config["flutter"]["margin"],
         tolerance=config["flutter"]["tolerance"],
-        code=FLUTTER_CODE,
+        code=CODE["flutter"],
     script:
         "../../scripts/flutter_margin.py"
 
@@ -92,7 +81,7 @@ rule external_gaf_stability:
         "../envs/lvae.yaml"
     params:
         flutter=config["flutter"],
-        code=FLUTTER_CODE,
+        code=CODE["flutter"],
     script:
         "../../scripts/external_gaf.py"
 

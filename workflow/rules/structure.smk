@@ -18,7 +18,7 @@ rule fe_modes:
     params:
         structure=VEHICLE["structure"],
         geometry=VEHICLE["geometry"],
-        code=CODE_VERSION,
+        code=CODE["structure"],
     script:
         "../../scripts/fe_modes.py"
 
@@ -35,6 +35,6 @@ rule select_modes:
     params:
         selection=config["selection"],
         expected=MODE_IDS,
-        code=CODE_VERSION,
+        code=CODE["structure"],
     script:
         "../../scripts/select_modes.py"

@@ -19,6 +19,6 @@ rule su2_volume_mesh:
         "../envs/lvae.yaml"
     params:
         options=volume_mesh_params(config["cfd"]["options"].get("su2", {})),
-        code=CODE_VERSION,
+        code=CODE["su2_mesh"],
     script:
         "../../cfd_adapters/su2_mesh.py"
