@@ -59,9 +59,9 @@ from cfd_adapters.su2_io import (
     SU2Error,
     SurfaceSolution,
     WallMap,
-    divergence,
     history_for_h5,
     read_su2_csv,
+    steady_divergence,
 )
 from cfd_adapters.su2_mesh import VolumeMeshOptions, build_volume_mesh, read_su2, write_su2
 from cfd_adapters.su2_worker import (
@@ -171,7 +171,9 @@ class SU2Adapter(CFDAdapter):
     numerics : dict
         Fields of :class:`cfd_adapters.su2_config.Numerics`.
     divergence_orders : float
-        A residual more than this many decades above its minimum is a divergence (3).
+        Divergence (3): a steady residual this many decades above its minimum; a forced-run
+        step ending this many decades above ``unsteady.residual_minval`` (see
+        :func:`cfd_adapters.su2_io.unsteady_divergence`). Non-finite values always are.
     mpi_tasks, threads : int
         MPI ranks and threads per job (1, 1).
     launcher : str
@@ -442,7 +444,7 @@ class SU2Adapter(CFDAdapter):
         if col not in history:
             raise SU2Error(f"{hist_path.name} has no {col!r} column: keep RMS_RES in history")
         res = history[col]
-        why = divergence(res, float(self.options["divergence_orders"]))
+        why = steady_divergence(res, float(self.options["divergence_orders"]))
         if why:
             raise SU2Error(f"steady SU2 run diverged: {why}; lower the CFL or check the mesh")
         surf = SurfaceSolution.read(surf_path)
@@ -524,6 +526,7 @@ class SU2Adapter(CFDAdapter):
                 pressure_inf_pa=flight.pressure_pa,
                 dynamic_pressure_pa=flight.dynamic_pressure_pa,
                 divergence_orders=float(self.options["divergence_orders"]),
+                residual_minval=float(u["residual_minval"]),
                 q=q,
                 field_m=np.asarray(motion.field_m, float),
                 nodes_m=surface.nodes_m,

@@ -54,11 +54,11 @@ def history_for_h5(history: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     return {re.sub(r"\W+", "_", k).strip("_"): np.asarray(v, float) for k, v in history.items()}
 
 
-def divergence(residual_log10: np.ndarray, orders: float) -> str | None:
-    """Why a residual history counts as diverged, or None.
+def steady_divergence(residual_log10: np.ndarray, orders: float) -> str | None:
+    """Why the residual history of a steady (pseudo-time) solve counts as diverged, or None.
 
     Diverged means a non-finite value, or the last value more than ``orders`` decades above the
-    lowest value reached so far.
+    lowest value reached so far: a steady solve is meant to bring its residual down.
     """
     r = np.asarray(residual_log10, dtype=float)
     if r.size == 0:
@@ -69,6 +69,48 @@ def divergence(residual_log10: np.ndarray, orders: float) -> str | None:
     rise = r[-1] - r.min()
     if rise > orders:
         return f"residual grew {rise:.2f} decades above its minimum {r.min():.2f}"
+    return None
+
+
+def unsteady_divergence(
+    step_residual_log10: np.ndarray,
+    target_log10: float,
+    orders: float = 3.0,
+    growth_steps: int = 10,
+) -> str | None:
+    """Why a dual-time run counts as diverged after its latest step, or None.
+
+    ``step_residual_log10`` is the final inner residual of every step so far. A forced run
+    restarted from a converged steady flow starts at the steady level and rises by decades while
+    the wall moves: that is the physics of the run, so nothing is compared with the lowest
+    value. Diverged means:
+
+    * a non-finite residual;
+    * the latest step ending more than ``orders`` decades above the inner criterion
+      ``target_log10``: its inner loop made the state worse instead of converging it (normal
+      steps end at the criterion, or within ``unsteady.residual_tolerance`` of it when the inner
+      iterations run out; the real runs kept as test data ended 0 and 8.5 decades above);
+    * growth sustained over steps: the last ``growth_steps`` steps all above the criterion, each
+      ending higher than the one before.
+    """
+    r = np.asarray(step_residual_log10, dtype=float)
+    if r.size == 0:
+        return "no residual was recorded"
+    bad = np.flatnonzero(~np.isfinite(r))
+    if bad.size:
+        return f"residual is {r[bad[0]]} at step {int(bad[0]) + 1}"
+    above = r[-1] - target_log10
+    if above > orders:
+        return (
+            f"the step ended at residual {r[-1]:.2f}, {above:.2f} decades above the inner "
+            f"criterion {target_log10:g} (limit {orders:g})"
+        )
+    tail = r[-growth_steps:]
+    if r.size >= growth_steps and np.all(tail > target_log10) and np.all(np.diff(tail) > 0):
+        return (
+            f"residual rose in each of the last {growth_steps} steps, from {tail[0]:.2f} to "
+            f"{tail[-1]:.2f}, above the inner criterion {target_log10:g}"
+        )
     return None
 
 

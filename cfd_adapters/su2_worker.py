@@ -36,7 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from cfd_adapters.contract import SurfaceMesh
-from cfd_adapters.su2_io import SU2Error, WallMap, divergence, field_at_points
+from cfd_adapters.su2_io import SU2Error, WallMap, field_at_points, unsteady_divergence
 
 SU2_MISSING = (
     "SU2 not found: 'import pysu2' failed ({err}). Install SU2 >= 8 built with the Python "
@@ -169,6 +169,7 @@ class UnsteadyJob:
     pressure_inf_pa: float
     dynamic_pressure_pa: float
     divergence_orders: float
+    residual_minval: float
     q: np.ndarray  # (n_steps,)
     field_m: np.ndarray  # (n_nodes, 3)
     nodes_m: np.ndarray  # (n_nodes, 3)
@@ -267,7 +268,9 @@ def run_unsteady_solver(pysu2, job: UnsteadyJob, comm=None) -> dict[str, np.ndar
                         f"inverted cell in the mesh deformation at {where}: DEFORM_MIN_VOLUME = "
                         f"{min_volume[n]:.3g}; lower motion.amplitude or use a finer mesh"
                     )
-                why = divergence(residual[: n + 1], job.divergence_orders)
+                why = unsteady_divergence(
+                    residual[: n + 1], job.residual_minval, job.divergence_orders
+                )
                 if why or bad_p:
                     raise SU2Error(
                         f"SU2 diverged at {where}: {why or 'non-finite wall pressure'}; lower "

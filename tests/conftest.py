@@ -1,6 +1,7 @@
 """Shared fixtures: the Vega-like vehicle, its selected modes on a test surface mesh, and the
 GAF identified through the same functions the workflow steps call."""
 
+import os
 import sys
 from pathlib import Path
 
@@ -14,6 +15,25 @@ from scripts.surface_mesh import build_surface_mesh
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
+
+
+def _find_su2() -> Path | None:
+    """The folder of a real SU2 (``SU2_CFD``, ``pysu2.py``): ``$SU2_RUN``, else the shared
+    build beside the project (``../shared/su2/bin``); None where there is neither."""
+    for cand in (os.environ.get("SU2_RUN"), ROOT.parent / "shared" / "su2" / "bin"):
+        if cand and (Path(cand) / "pysu2.py").is_file():
+            return Path(cand).resolve()
+    return None
+
+
+SU2_BIN = _find_su2()
+if SU2_BIN is not None:
+    # importable here and in every child process the tests start (Snakemake, SU2 workers)
+    os.environ["SU2_RUN"] = str(SU2_BIN)
+    os.environ["PYTHONPATH"] = os.pathsep.join(
+        p for p in (str(SU2_BIN), os.environ.get("PYTHONPATH")) if p
+    )
+    sys.path.insert(0, str(SU2_BIN))
 
 from surrogate_chain import identify_surrogate_gaf  # noqa: E402
 

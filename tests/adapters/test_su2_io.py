@@ -10,10 +10,11 @@ from cfd_adapters.su2_io import (
     SU2Error,
     SurfaceSolution,
     WallMap,
-    divergence,
     field_at_points,
     history_for_h5,
     read_su2_csv,
+    steady_divergence,
+    unsteady_divergence,
 )
 from scripts.surface_mesh import build_surface_mesh
 
@@ -36,7 +37,7 @@ def test_steady_history():
     assert h["rms[Rho]"][0] == pytest.approx(-1.565807056)
     assert h["rms[Rho]"][-1] == pytest.approx(-10.05236626)
     assert h["rms[Rho]"][-1] <= -10  # CONV_RESIDUAL_MINVAL of steady.cfg: converged
-    assert divergence(h["rms[Rho]"], 3.0) is None
+    assert steady_divergence(h["rms[Rho]"], 3.0) is None
     assert "rms_Rho" in history_for_h5(h)
 
 
@@ -66,10 +67,51 @@ def test_surface_solution(name):
         s.column("Skin_Friction")
 
 
+DATA = ROOT / "tests" / "data" / "su2"
+
+
+def _step_residuals(name):
+    h = read_su2_csv(DATA / name)
+    return h["rms[Rho]"], h["Inner_Iter"]
+
+
 def test_divergence_detection():
-    assert "nan" in divergence(np.array([-3.0, -4.0, np.nan]), 3.0)
-    assert "grew" in divergence(np.array([-3.0, -8.0, -4.0]), 3.0)
-    assert divergence(np.array([-3.0, -8.0, -6.0]), 3.0) is None
+    assert "nan" in steady_divergence(np.array([-3.0, -4.0, np.nan]), 3.0)
+    assert "grew" in steady_divergence(np.array([-3.0, -8.0, -4.0]), 3.0)
+    assert steady_divergence(np.array([-3.0, -8.0, -6.0]), 3.0) is None
+    assert "nan" in unsteady_divergence(np.array([-7.0, np.nan]), -7.0)
+    rising = -6.9 + 0.05 * np.arange(10)  # above the criterion, higher every step
+    assert "rose in each of the last 10" in unsteady_divergence(rising, -7.0)
+    assert unsteady_divergence(rising[:9], -7.0) is None
+    assert unsteady_divergence(np.array([-6.5, -6.4, -6.6]), -7.0) is None
+
+
+def test_a_normal_forced_run_is_not_a_divergence():
+    """Real SU2 8.1 history (tests/data/su2/README.md): restarted from the steady flow at
+    about -10.2, the step residual rises by three decades to the inner criterion -7 while the
+    wall moves; the old test (rise above the lowest value) called that a divergence."""
+    r, inner = _step_residuals("forced_run_normal_history.csv")
+    assert r.min() < -7.0 and np.all(r <= -7.0 + 1e-9)
+    assert "grew" in steady_divergence(r[:32], 0.0)  # even 0 decades: any rise is "growth"
+    for n in range(1, r.size + 1):
+        assert unsteady_divergence(r[:n], -7.0) is None
+
+
+def test_a_diverged_forced_run_is_one():
+    """Real SU2 8.1 history of a motion far too fast for its mesh: the inner loop loses the
+    solution at the second step (residual +1.49 against the criterion -7)."""
+    r, inner = _step_residuals("forced_run_diverged_history.csv")
+    first = next(n for n in range(1, r.size + 1) if unsteady_divergence(r[:n], -7.0))
+    assert first == 2 and inner[1] == 39  # every inner iteration used, 8.5 decades above
+    assert "decades above the inner criterion" in unsteady_divergence(r[:first], -7.0)
+
+
+def test_a_diverged_steady_solve_is_one():
+    """Real SU2 8.1 history of an explicit steady solve at CFL 50: the residual grows a decade
+    per iteration until SU2 stops itself (Residual > 10^20)."""
+    h = read_su2_csv(DATA / "steady_diverged_history.csv")
+    r = h["rms[Rho]"]
+    assert r[-1] > 10 and "grew" in steady_divergence(r, 3.0)
 
 
 def test_truncated_csv_is_an_error(tmp_path):

@@ -7,7 +7,9 @@ import numpy as np
 import pytest
 import yaml
 
-pysu2 = pytest.importorskip("pysu2", reason="real SU2 (pysu2) is not importable here")
+pysu2 = pytest.importorskip(
+    "pysu2", reason="no real SU2: neither $SU2_RUN nor ../shared/su2/bin holds an importable pysu2"
+)
 pytest.importorskip("gmsh")
 
 from cfd_adapters.contract import FlightCondition, PrescribedMotion  # noqa: E402

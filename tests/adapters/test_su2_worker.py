@@ -97,6 +97,7 @@ def _job(surface, run_dir, restart_iter=2):
         pressure_inf_pa=FS.pressure_pa,
         dynamic_pressure_pa=0.5 * 1.4 * FS.pressure_pa * FS.mach**2,
         divergence_orders=3.0,
+        residual_minval=-7.0,
         q=np.linspace(0.0, 1.0, 5),
         field_m=field,
         nodes_m=surface.nodes_m,
