@@ -23,7 +23,9 @@ with one task SU2 runs in this process. See docs/su2.md for the options and the 
 
 from __future__ import annotations
 
+import collections
 import contextlib
+import ctypes
 import hashlib
 import importlib.util
 import json
@@ -32,8 +34,10 @@ import math
 import os
 import shutil
 import signal
+import socket
 import subprocess
 import sys
+import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -250,17 +254,20 @@ class SU2Adapter(CFDAdapter):
             raise SU2Error(SU2_MISSING.format(err="no module named 'pysu2'"))
 
     def _in_process(self) -> bool:
-        return self.options["mpi_command"] is None and (
-            self.options["launcher"] == "none"
-            or (self.options["launcher"] == "auto" and self.options["mpi_tasks"] == 1)
-        )
+        """``launcher: none``: SU2 runs inside this Python process (for debugging and the
+        stand-in tests; SU2's own fatal errors then end the process without a message here)."""
+        return self.options["launcher"] == "none"
 
     def _launch_prefix(self) -> list[str]:
+        """The MPI launcher argument list; empty for one task (the worker runs as a plain
+        child process, so SU2's console and fatal errors stay in the job log)."""
         n = str(self.options["mpi_tasks"])
         if self.options["mpi_command"]:
             return [str(a).replace("{tasks}", n) for a in self.options["mpi_command"]]
         launcher = self.options["launcher"]
         if launcher == "auto":
+            if self.options["mpi_tasks"] == 1:
+                return []
             launcher = (
                 "srun" if os.environ.get("SLURM_JOB_ID") and shutil.which("srun") else "mpirun"
             )
@@ -352,16 +359,21 @@ class SU2Adapter(CFDAdapter):
 
     @contextlib.contextmanager
     def _run_dir(self, final: Path, mesh: Path) -> Iterator[Path]:
-        """A fresh ``<final>.tmp-<pid>`` with the mesh linked in; renamed to ``final`` on
-        success, to ``<final>.failed`` on any error (never left looking complete)."""
-        tmp = final.with_name(f"{final.name}.tmp-{os.getpid()}")
+        """A fresh ``<final>.tmp-<host>-<pid>`` with the mesh linked in (a relative link: a
+        results tree copied elsewhere still opens); renamed to ``final`` on success, to
+        ``<final>.failed`` on any error (never left looking complete). Working folders of this
+        run that a killed job left behind on this host are removed first."""
+        tag = f"{socket.gethostname()}-"
+        _remove_stale_tmp(final, tag)
+        tmp = final.with_name(f"{final.name}.tmp-{tag}{os.getpid()}")
         failed = final.with_name(f"{final.name}.failed")
         shutil.rmtree(tmp, ignore_errors=True)
         tmp.mkdir(parents=True)
         try:
-            (tmp / "mesh.su2").symlink_to(mesh)
+            (tmp / "mesh.su2").symlink_to(os.path.relpath(mesh, tmp))
         except OSError:
             shutil.copyfile(mesh, tmp / "mesh.su2")
+        log.info("SU2 run folder %s (working in %s)", _shown(final), tmp.name)
         try:
             yield tmp
         except BaseException:
@@ -370,40 +382,62 @@ class SU2Adapter(CFDAdapter):
             for f in failed.glob("*"):
                 if f.suffix in (".dat", ".npz") or f.name.startswith(("surface_", "flow_")):
                     f.unlink()
+            log.error("SU2 run failed: its logs and histories are kept in %s", _shown(failed))
             raise
         shutil.rmtree(final, ignore_errors=True)
         os.replace(tmp, final)
 
     def _launch(self, kind: str, run_dir: Path, file: Path) -> None:
-        """Run ``su2_worker`` under MPI in ``run_dir``; SIGTERM kills it and raises."""
+        """Run ``su2_worker`` in a child process (under MPI for several tasks) in ``run_dir``.
+
+        Its console (SU2's and the worker's progress lines) is passed on, line by line, to
+        this process's standard output, which a workflow step sends to its log; the last lines
+        are kept to explain a failure. SIGTERM, SIGINT or any error here kills the child's
+        process group (and the child dies with this process, on Linux)."""
         argv = [
             *self._launch_prefix(),
             sys.executable,
             "-m",
             "cfd_adapters.su2_worker",
             kind,
-            str(file),
+            file.name,
         ]
-        log.info("launching %s", " ".join(argv))
-        with (run_dir / "su2.log").open("w") as out:
-            proc = subprocess.Popen(
-                argv, cwd=run_dir, stdout=out, stderr=subprocess.STDOUT, start_new_session=True
-            )
+        shown = " ".join(argv)
+        log.info("launching %s (in %s)", shown, run_dir.name)
+        proc = subprocess.Popen(
+            argv,
+            cwd=run_dir,
+            env=_child_env(),
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
+            preexec_fn=_die_with_parent,
+        )
 
-            def kill(signum, frame):
-                with contextlib.suppress(ProcessLookupError):
-                    os.killpg(proc.pid, signal.SIGKILL)
-                raise SU2Error(f"{kind} SU2 run stopped by signal {signum}; output discarded")
+        def stop(signum, frame):
+            raise SU2Error(f"{kind} SU2 run stopped by signal {signum}; output discarded")
 
-            old = signal.signal(signal.SIGTERM, kill)
-            try:
-                rc = proc.wait()
-            finally:
-                signal.signal(signal.SIGTERM, old)
+        old = signal.signal(signal.SIGTERM, stop)
+        tail: collections.deque[str] = collections.deque(maxlen=60)
+        out = sys.stdout
+        try:
+            for raw in proc.stdout:
+                line = raw.decode(errors="replace")
+                tail.append(line.rstrip())
+                out.write(line)
+            out.flush()
+            rc = proc.wait()
+        except BaseException:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+            raise
+        finally:
+            signal.signal(signal.SIGTERM, old)
+            proc.stdout.close()
         if rc != 0:
-            err = run_dir / "error.txt"
-            msg = err.read_text().strip() if err.is_file() else f"see {run_dir.name}/su2.log"
-            raise SU2Error(f"{kind} SU2 run failed (exit {rc}): {msg}")
+            raise SU2Error(_failure_message(kind, shown, rc, run_dir, tail))
 
     # ------------------------------------------------------------------ steady
     def steady(self, surface: SurfaceMesh, flight: FlightCondition) -> SteadySolution:
@@ -417,12 +451,22 @@ class SU2Adapter(CFDAdapter):
         try:
             with self._run_dir(final, mesh) as run:
                 write_cfg(cfg, run / "steady.cfg", "steady Euler solve, cfd_adapters.su2")
+                t0 = time.perf_counter()
                 if self._in_process():
                     with _cwd(run):
                         run_steady_solver(import_pysu2(), run / "steady.cfg", 0)
                 else:
                     self._launch("steady", run, run / "steady.cfg")
                 sol = self._read_steady(run, surface)
+                res = sol.history["rms_Rho"]
+                log.info(
+                    "steady SU2: %d iterations, residual %.2f -> %.2f (criterion %g), %.1f s",
+                    res.size,
+                    res[0],
+                    res[-1],
+                    self.options["steady"]["residual_minval"],
+                    time.perf_counter() - t0,
+                )
                 if not sol.converged:
                     log.error(
                         "steady SU2: residual %.2f above steady.residual_minval %.2f",
@@ -520,7 +564,7 @@ class SU2Adapter(CFDAdapter):
                 shutil.copyfile(restart, run / f"solution_flow_{lvl:05d}.dat")
             write_cfg(cfg, run / "unsteady.cfg", "dual-time forced motion, cfd_adapters.su2")
             job = UnsteadyJob(
-                cfg=str(run / "unsteady.cfg"),
+                cfg="unsteady.cfg",  # in the run folder, where the worker runs
                 wall_marker=self.options["wall_marker"],
                 restart_iter=int(u["restart_iter"]),
                 pressure_inf_pa=flight.pressure_pa,
@@ -540,6 +584,7 @@ class SU2Adapter(CFDAdapter):
                 with np.load(run / "result.npz") as z:
                     out = {k: z[k] for k in z.files}
             assert out is not None
+            log.info(_unsteady_summary(out))
             limit = u["residual_minval"] + u["residual_tolerance"]
             if not np.all(out["residual"] <= limit):
                 worst = int(np.argmax(out["residual"]))
@@ -555,6 +600,72 @@ class SU2Adapter(CFDAdapter):
                 run / "cp.npz", cp=out["cp"], residual=out["residual"], min_volume=out["min_volume"]
             )
         return out
+
+
+def _unsteady_summary(out: dict) -> str:
+    """One line: steps, inner iterations, step residuals and time per step of a forced run."""
+    r, inner, sec = out["residual"], out.get("inner_iter"), out.get("seconds")
+    text = f"unsteady SU2: {r.size} steps"
+    if inner is not None and np.all(inner >= 0):
+        text += f", inner iterations {int(inner.sum())} (per step {inner.min()}-{inner.max()})"
+    text += f", step residual {r.min():.2f} to {r.max():.2f}"
+    if sec is not None:
+        text += f", {sec.mean():.3g} s per step ({sec.sum():.1f} s in all)"
+    return text
+
+
+def _shown(path: Path) -> str:
+    """A path as the log shows it: relative to the working directory where it is inside."""
+    with contextlib.suppress(ValueError):
+        return str(Path(path).resolve().relative_to(Path.cwd().resolve()))
+    return str(path)
+
+
+def _remove_stale_tmp(final: Path, tag: str) -> None:
+    """Remove ``<final>.tmp-<tag><pid>`` folders whose process is gone (a killed job's)."""
+    for tmp in final.parent.glob(f"{final.name}.tmp-{tag}*"):
+        pid = tmp.name.rsplit("-", 1)[-1]
+        if not pid.isdigit() or int(pid) == os.getpid():
+            continue
+        try:
+            os.kill(int(pid), 0)
+        except ProcessLookupError:
+            log.info("removing %s, left by a job that was killed", tmp.name)
+            shutil.rmtree(tmp, ignore_errors=True)
+        except PermissionError:  # alive, another user's
+            pass
+
+
+def _child_env() -> dict[str, str]:
+    """This environment without the MPI runtime's own variables: a process that initialised
+    MPI itself (an MPI build of pysu2 imported here) would otherwise leak them into the
+    launcher, and Open MPI's mpirun then exits at once (seen with Open MPI 4.1)."""
+    leak = ("OMPI_", "PMIX_", "PMI_", "OPAL_", "ORTE_", "HYDRA_", "MPI_LOCALRANKID")
+    keep = ("OMPI_ALLOW_RUN_AS_ROOT", "OMPI_MCA_")
+    return {k: v for k, v in os.environ.items() if not k.startswith(leak) or k.startswith(keep)}
+
+
+def _die_with_parent() -> None:
+    """In the child, before exec: SIGKILL when the parent dies (Linux prctl PR_SET_PDEATHSIG),
+    so a killed job does not leave SU2 running."""
+    with contextlib.suppress(Exception):
+        ctypes.CDLL(None).prctl(1, signal.SIGKILL)
+
+
+def _failure_message(kind: str, argv: str, rc: int, run_dir: Path, tail) -> str:
+    """One line: what was launched, how it ended, and the reason SU2 or the worker gave."""
+    err = run_dir / "error.txt"
+    if err.is_file() and err.read_text().strip():
+        return f"{kind} SU2 run failed (exit {rc}): {err.read_text().strip()}"
+    lines = [t.strip() for t in tail if t.strip()]
+    # SU2_MPI::Error prints: Error in "<function>": / ---- / <message> / ---- Error Exit ----
+    for i, t in enumerate(lines):
+        if "Error Exit" in t:
+            msg = next((m for m in reversed(lines[:i]) if not m.startswith("---")), "")
+            return f"{kind} SU2 run failed (exit {rc}): SU2 stopped with an error: {msg}"
+    how = f"killed by signal {-rc}" if rc < 0 else f"exit status {rc}"
+    last = " | ".join(lines[-3:]) if lines else "no output at all"
+    return f"{kind} SU2 run failed: `{argv}` ended with {how}; its last output: {last}"
 
 
 class _NotConverged(Exception):

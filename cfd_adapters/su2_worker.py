@@ -8,16 +8,16 @@ which the adapter launches with an argument list. Rank 0 gathers the wall values
 each rank owns (halo vertices, ``GetNodeDomain() == False``, are skipped), maps them to panels and
 writes ``result.npz`` atomically, or ``error.txt`` with a one-line message.
 
-Facts of SU2 8.x this relies on (``su2-reference/README.md``, SU2's ``CSinglezoneDriver.cpp``
-and ``CDriverBase.hpp``): per physical step the wall displacement (total, from the undeformed
-mesh) is set before ``Preprocess(it)``; then ``Run()``, ``Postprocess()``, ``Update()``,
-``Monitor(it)``, ``Output(it)``. A restart's first physical step is ``it = RESTART_ITER`` (what
-``StartSolver`` does). ``GetTimeIter()`` is no step counter: the driver's constructor sets it to
-0 and only ``Preprocess(it)`` changes it (the README saw it stay at ``RESTART_ITER``), so the loop
-counts its own steps and never reads it. Under MPI every rank sets the displacement of all the
-wall vertices it holds (halos included), then ``CommunicateMeshDisplacements()``; decisions that
-depend on rank-local data (a non-finite wall pressure, SIGTERM) are agreed over all ranks before
-anyone stops, so no rank is left waiting in a collective. SU2 does not stop on inverted cells
+Facts of SU2 8.x this relies on (``su2-reference/README.md``, SU2's ``CSinglezoneDriver.cpp`` and
+``CDriverBase.hpp``): per physical step the wall displacement (total, from the undeformed mesh) is
+set before ``Preprocess(it)``; then ``Run()``, ``Postprocess()``, ``Update()``, ``Monitor(it)``,
+``Output(it)``. A restart's first physical step is ``it = RESTART_ITER`` (what ``StartSolver``
+does). ``GetTimeIter()`` is no step counter: on SU2 8.1 it stays at ``RESTART_ITER`` whatever
+``Preprocess(it)`` is given (tests/adapters/test_su2_real.py), so the loop counts its own steps and
+only logs it for the first two. Under MPI every rank sets the displacement of all the wall vertices
+it holds (halos included), then ``CommunicateMeshDisplacements()``; decisions that depend on rank-
+local data (a non-finite wall pressure, SIGTERM) are agreed over all ranks before anyone stops, so
+no rank is left waiting in a collective. SU2 does not stop on inverted cells
 (``DEFORM_MIN_VOLUME``) and, on SIGTERM, only marks the run converged: the loop checks the first
 after every step and stops itself on the second, keeping nothing.
 """
@@ -25,11 +25,13 @@ after every step and stops itself on the second, keeping nothing.
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import importlib
 import json
 import os
 import signal
 import sys
+import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -51,6 +53,56 @@ def import_pysu2():
         return importlib.import_module("pysu2")
     except Exception as exc:  # ImportError, or a broken shared library (OSError)
         raise SU2Error(SU2_MISSING.format(err=f"{type(exc).__name__}: {exc}")) from None
+
+
+def _flush_c_streams() -> None:
+    """Flush the C stdio buffers SU2 writes through, so that its lines come before ours."""
+    with contextlib.suppress(Exception):
+        ctypes.CDLL(None).fflush(None)
+
+
+def say(text: str) -> None:
+    """One line of the worker to the console (the job log), after SU2's pending output."""
+    _flush_c_streams()
+    print(f"[su2_worker] {text}", flush=True)
+
+
+def _hms(seconds: float) -> str:
+    s = int(round(max(seconds, 0.0)))
+    return f"{s // 3600:d}:{s // 60 % 60:02d}:{s % 60:02d}"
+
+
+class Progress:
+    """Progress lines of a forced run: step n of N, inner iterations, time per step, time left
+    (about 40 lines a run, and every step after a slow one of more than 30 s)."""
+
+    def __init__(self, n_steps: int, every: int | None = None):
+        self.n_steps = n_steps
+        self.every = every or max(1, n_steps // 40)
+        self.t0 = self.last = time.perf_counter()
+
+    def step(self, n: int, inner: int, residual: float) -> None:
+        now = time.perf_counter()
+        slow = now - self.last > 30.0
+        self.last = now
+        done = n + 1
+        if not (done == 1 or done % self.every == 0 or done == self.n_steps or slow):
+            return
+        per = (now - self.t0) / done
+        say(
+            f"step {done} of {self.n_steps}: {inner} inner iterations, residual {residual:.2f}, "
+            f"{per:.2f} s/step, elapsed {_hms(now - self.t0)}, "
+            f"left {_hms(per * (self.n_steps - done))}"
+        )
+
+
+def inner_iterations(driver) -> int:
+    """Inner iterations of the step just run (SU2's history output ``INNER_ITER`` is the index
+    of the last one), or -1 when this SU2 does not report it."""
+    try:
+        return int(driver.GetOutputValue("INNER_ITER")) + 1
+    except Exception:  # an SU2 without that output field
+        return -1
 
 
 def default_comm():
@@ -209,7 +261,9 @@ def run_unsteady_solver(pysu2, job: UnsteadyJob, comm=None) -> dict[str, np.ndar
     dict or None
         On rank 0: ``cp`` (n_steps, n_panels), ``residual`` (n_steps,) log10 of the final inner
         ``RMS_DENSITY``, ``min_volume`` (n_steps,), ``time_iter`` (n_steps,) the iteration
-        numbers passed to SU2. None on the other ranks.
+        numbers passed to SU2, ``inner_iter`` (n_steps,) the inner iterations of each step (-1
+        when SU2 does not say), ``seconds`` (n_steps,) wall time of each step. None on the other
+        ranks.
 
     Raises
     ------
@@ -236,9 +290,13 @@ def run_unsteady_solver(pysu2, job: UnsteadyJob, comm=None) -> dict[str, np.ndar
         residual = np.empty(n_steps)
         min_volume = np.empty(n_steps)
         iters = np.empty(n_steps, dtype=np.int64)
+        inner = np.full(n_steps, -1, dtype=np.int64)
+        seconds = np.empty(n_steps)
+        progress = Progress(n_steps) if rank == 0 else None
         with _stop_on_sigterm() as sig:
             for n in range(n_steps):
                 it = job.restart_iter + n  # the time iteration of this step: counted here
+                t_step = time.perf_counter()
                 d = (disp * job.q[n]).tolist()
                 for i, di in enumerate(d):
                     driver.SetMarkerCustomDisplacement(im, i, di)
@@ -253,9 +311,15 @@ def run_unsteady_solver(pysu2, job: UnsteadyJob, comm=None) -> dict[str, np.ndar
                 iters[n] = it
                 min_volume[n] = driver.GetOutputValue("DEFORM_MIN_VOLUME")
                 residual[n] = driver.GetOutputValue("RMS_DENSITY")
+                inner[n] = inner_iterations(driver)
+                if n < 2 and rank == 0:  # SU2 versions differ here: say what this one does
+                    say(f"GetTimeIter() = {driver.GetTimeIter()} after Preprocess({it})")
                 if own_idx:  # a rank without wall vertices has no marker index to ask
                     prim = driver.MarkerPrimitives(im)
                     p_wall[n] = [prim.Get(i, ip) for i in own_idx]
+                seconds[n] = time.perf_counter() - t_step
+                if progress:
+                    progress.step(n, int(inner[n]), float(residual[n]))
                 where = f"step {n + 1} of {n_steps} (TIME_ITER {it})"
                 term = _any_rank(comm, size, sig["term"])
                 bad_p = _any_rank(comm, size, not np.all(np.isfinite(p_wall[n])))
@@ -299,6 +363,8 @@ def run_unsteady_solver(pysu2, job: UnsteadyJob, comm=None) -> dict[str, np.ndar
         "residual": residual,
         "min_volume": min_volume,
         "time_iter": iters,
+        "inner_iter": inner,
+        "seconds": seconds,
     }
 
 

@@ -27,7 +27,7 @@ def run_steady(surface: SurfaceMesh, flight: FlightCondition, adapter_name: str,
 def main(snakemake) -> None:
     from scripts.logs import setup_logging
 
-    setup_logging(snakemake)
+    setup_logging(snakemake, capture_console=True)
     p = snakemake.params
     flight = FlightCondition(**p.flight)
     surface = SurfaceMesh.read(snakemake.input.surface)

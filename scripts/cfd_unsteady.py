@@ -43,7 +43,7 @@ def run_unsteady(
 def main(snakemake) -> None:
     from scripts.logs import setup_logging
 
-    setup_logging(snakemake)
+    setup_logging(snakemake, capture_console=True)
     p = snakemake.params
     flight = FlightCondition(**p.flight)
     surface = SurfaceMesh.read(snakemake.input.surface)

@@ -6,6 +6,7 @@ is an analytic wall-pressure law, so the adapter's Cp per panel is checked exact
 """
 
 import importlib.util
+import json
 import sys
 from pathlib import Path
 
@@ -76,6 +77,7 @@ def options(surface, tmp_path):
         "mesh_file": str(_mesh_file(surface, tmp_path / "volume.su2")),
         "work_dir": str(tmp_path / "su2"),
         "steady": {"max_iter": 200},
+        "launcher": "none",  # in this process, where the stand-in is installed
     }
 
 
@@ -188,13 +190,42 @@ def test_mpi_worker_path(fake, surface, options, tmp_path):
         "sys.argv = [args[i + 1], *args[i + 2:]]\n"
         "runpy.run_module(args[i + 1], run_name='__main__')\n"
     )
-    opts = {**options, "mpi_tasks": 2, "mpi_command": [sys.executable, str(shim), "-n", "{tasks}"]}
+    opts = {
+        **options,
+        "launcher": "auto",
+        "mpi_tasks": 2,
+        "mpi_command": [sys.executable, str(shim), "-n", "{tasks}"],
+    }
     adapter = SU2Adapter(**opts)
     steady = adapter.steady(surface, FLIGHT)
     np.testing.assert_allclose(steady.cp, _panel_cp0(fake, surface), atol=1e-12)
     motion = _motion(surface)
     sol = adapter.unsteady(surface, FLIGHT, motion, steady)
     np.testing.assert_allclose(sol.cp, _expected_cp(fake, surface, motion), atol=1e-12)
+
+
+def test_serial_child_process_path(surface, options, tmp_path, monkeypatch, capfd):
+    """One task, launcher auto: the worker runs as a plain child process (here with the
+    stand-in as its pysu2); its console, progress lines included, reaches this process's
+    standard output, and the run folder links the mesh relatively."""
+    shim = tmp_path / "shim"
+    shim.mkdir()
+    (shim / "pysu2.py").write_text(f"exec(open({str(HERE / 'fake_pysu2.py')!r}).read())\n")
+    monkeypatch.setenv("PYTHONPATH", f"{shim}:{ROOT}")
+    fake = _load_fake()
+    adapter = SU2Adapter(**{**options, "launcher": "auto"})
+    steady = adapter.steady(surface, FLIGHT)
+    np.testing.assert_allclose(steady.cp, _panel_cp0(fake, surface), atol=1e-12)
+    motion = _motion(surface)
+    sol = adapter.unsteady(surface, FLIGHT, motion, steady)
+    np.testing.assert_allclose(sol.cp, _expected_cp(fake, surface, motion), atol=1e-12)
+    out = capfd.readouterr().out
+    n = motion.time_s.size
+    assert f"[su2_worker] step {n} of {n}:" in out and "s/step" in out and "left" in out
+    run = next((tmp_path / "su2").glob("unsteady-*"))
+    link = run / "mesh.su2"
+    assert link.is_symlink() and not Path(link.readlink()).is_absolute()
+    assert "unsteady.cfg" == json.loads((run / "job.json").read_text())["cfg"]
 
 
 def test_user_mesh_with_named_markers(fake, surface, tmp_path):
@@ -204,6 +235,7 @@ def test_user_mesh_with_named_markers(fake, surface, tmp_path):
         wall_marker="body",
         farfield_marker="outer",
         work_dir=str(tmp_path / "w"),
+        launcher="none",
     ).steady(surface, FLIGHT)
     assert sol.converged and sol.cp.shape == (surface.n_panels,)
 
