@@ -42,6 +42,11 @@ gaf:
   linearity:
     amplitude_factor: 2.0
     max_relative_difference: 1.0e-2
+  # uncertainty of E from the last part of every forced record: noise amplified by the pulse
+  # floor, and truncation (undecayed response, drift); stored in gaf.h5
+  uncertainty:
+    tail_fraction: 0.1
+    noise_coverage: 3.0
 flutter:
   method: g
   tolerance: 1.0e-10

@@ -6,11 +6,12 @@
 | cfd/<point>/mode_<id>/cp.h5 | UnsteadyCp | time, q(t), Cp per panel per step, per-step residual |
 | aero/<point>/mode_<id>/dcp.h5 | UnsteadyCp (kind "dcp") | the same with the steady part removed |
 | aero/<point>/mode_<id>/forces.h5 | ModalForces | e_n^(m)(t) / q_D for every n (Eq. 10) |
-| aero/<point>/gaf.h5 | GAF | E_nm(i omega) on the omega and k grids, quality figures |
+| aero/<point>/gaf.h5 | GAF | E_nm(i omega) on the omega and k grids, quality, uncertainty of E |
 
 Generalized quantities use modes normalised to unit modal mass (1 kg m^2), shapes in metres per
 unit modal coordinate q (dimensionless). Forces are stored per unit dynamic pressure
-(e_n / q_D, in m^3) so that they and the GAF do not depend on the density.
+(e_n / q_D, in m^3) so that they and the GAF do not depend on the density. The uncertainty of
+the GAF (``E_uncertainty/<source>``, m^3) bounds |delta E_nm(i omega)| per entry and frequency.
 """
 
 from __future__ import annotations
@@ -153,6 +154,10 @@ class GAF:
     band_omega_max_rad_s: float
     pulse_floor: np.ndarray | None = None  # (n,) min |Q|/max|Q| over the band per driving mode
     decay: np.ndarray | None = None  # (n,) max |e(t_end)| / max |e| per driving mode
+    # measured uncertainty of E: {source: (n_omega, n, n) bound on |delta E_nm(i omega)|, m^3};
+    # sources "noise" (pulse floor) and "truncation" (decay) from the identification, and
+    # "linearity" (the amplitude check) when the stability stage adds it
+    E_uncertainty: dict[str, np.ndarray] | None = None
 
     @property
     def k(self) -> np.ndarray:
@@ -169,6 +174,8 @@ class GAF:
             ds["pulse_floor"] = (self.pulse_floor, "1 (min |Q| / max |Q| over the band)")
         if self.decay is not None:
             ds["decay"] = (self.decay, "1 (max |e(t_end)| / max |e|)")
+        for source, dE in (self.E_uncertainty or {}).items():
+            ds[f"E_uncertainty/{source}"] = (dE, "m^3 (bound on |delta E| per entry, omega)")
         write_h5(
             path,
             ds,
@@ -197,7 +204,14 @@ class GAF:
             float(a["band_omega_max_rad_s"]),
             d.get("pulse_floor"),
             d.get("decay"),
+            {k.split("/", 1)[1]: v for k, v in d.items() if k.startswith("E_uncertainty/")} or None,
         )
+
+    def uncertainty_subset(self, idx) -> dict[str, np.ndarray] | None:
+        """The uncertainty components on the modes ``idx`` (rows and columns)."""
+        if not self.E_uncertainty:
+            return None
+        return {k: v[:, idx][:, :, idx] for k, v in self.E_uncertainty.items()}
 
 
 @dataclass

@@ -4,6 +4,24 @@ Both signals are zero-padded to the requested frequency resolution; this evaluat
 transforms on a finer grid and is exact once the response has decayed inside the record, which
 is checked (else leakage). The pulse spectrum must stay above a floor over the band of interest
 0 <= omega <= k_max V / L_ref, else the ratio divides by noise. dt cancels in the ratio.
+
+Measured uncertainty of E, per entry and frequency (stored with the GAF, ``E_uncertainty``):
+what is left in the last part of the record (``tail_fraction`` of it, after the pulse and the
+response it drives) is what the identification cannot explain, and it enters twice.
+
+- noise, amplified where the pulse spectrum is small (the pulse floor): the tail about its own
+  linear trend is taken as white noise of RMS sigma over the whole record, whose transform has
+  RMS sigma sqrt(N); dE_noise = c sigma sqrt(N) / |Q(omega)| with the coverage factor c
+  (``noise_coverage``, 3: a Rayleigh-distributed |FFT(noise)| exceeds it with probability
+  exp(-9) = 1.2e-4).
+- truncation, the response not decayed at the end of the record: the transform of the tail,
+  scaled from the tail's length to the record's, dE_trunc = |FFT(e on the tail)| / (phi |Q|)
+  with phi the tail's share of the record. It bounds the part of a response decaying with a time
+  constant up to the record length that the record misses beyond its end, and equals the error
+  of a level (a drift, a steady part not removed) present through the whole record.
+
+Both assume the prescribed motion has ended before the tail (the default Gaussian pulse has:
+q / C < 1e-100 there), so that everything in the tail is response, noise or drift.
 """
 
 import logging
@@ -27,6 +45,35 @@ def fft_ratio(
     return omega, ef / qf[:, None], np.abs(qf)
 
 
+def identification_uncertainty(
+    q: np.ndarray,
+    force: np.ndarray,
+    n_fft: int,
+    tail_fraction: float = 0.1,
+    noise_coverage: float = 3.0,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(noise, truncation) bounds on |delta rfft(force)/rfft(q)|, each (n_fft // 2 + 1, n).
+
+    ``force`` is (n_steps, n); the tail is its last ``tail_fraction`` (at least 8 samples).
+    """
+    n_t = q.size
+    if not 0.0 < tail_fraction < 1.0:
+        raise ValueError(f"gaf.uncertainty.tail_fraction = {tail_fraction!r}: give (0, 1)")
+    n_tail = min(n_t, max(8, int(math.ceil(tail_fraction * n_t))))
+    qabs = np.abs(np.fft.rfft(q, n_fft))
+    qabs = np.where(qabs > 0, qabs, np.finfo(float).tiny)[:, None]
+    tail = np.asarray(force, dtype=float)[-n_tail:]
+    x = np.arange(n_tail, dtype=float)
+    coef = np.polynomial.polynomial.polyfit(x, tail, 1)  # (2, n): level and slope per entry
+    resid = tail - (coef[0][None, :] + x[:, None] * coef[1][None, :])
+    sigma = np.sqrt(np.mean(resid**2, axis=0))
+    noise = noise_coverage * sigma[None, :] * math.sqrt(n_t) / qabs
+    only_tail = np.zeros((n_t, tail.shape[1]))
+    only_tail[-n_tail:] = tail
+    trunc = np.abs(np.fft.rfft(only_tail, n_fft, axis=0)) * (n_t / n_tail) / qabs
+    return noise, trunc
+
+
 def identify_gaf(
     runs: list[ModalForces],
     reference_length_m: float,
@@ -36,8 +83,11 @@ def identify_gaf(
     min_pulse_floor: float,
     max_decay: float,
     store_factor: float = 1.25,
+    tail_fraction: float = 0.1,
+    noise_coverage: float = 3.0,
 ) -> GAF:
-    """Assemble E(i omega) column by column from one run per driving mode."""
+    """Assemble E(i omega) column by column from one run per driving mode, with its measured
+    uncertainty (:func:`identification_uncertainty`)."""
     ids = list(runs[0].mode_ids)
     order = {r.driving_mode: r for r in runs}
     missing = [i for i in ids if i not in order]
@@ -56,6 +106,7 @@ def identify_gaf(
     )
     n = len(ids)
     cols, floors, decays = [], np.zeros(n), np.zeros(n)
+    noise_cols, trunc_cols = [], []
     omega = None
     for j, mid in enumerate(ids):
         r = order[mid]
@@ -77,17 +128,31 @@ def identify_gaf(
                 f"({decays[j]:.2e} of its peak > {max_decay:g}); lengthen motion.record_s"
             )
         cols.append(ratio)
+        d_noise, d_trunc = identification_uncertainty(
+            r.q, r.force_m3, n_fft, tail_fraction, noise_coverage
+        )
+        noise_cols.append(d_noise)
+        trunc_cols.append(d_trunc)
     keep = omega <= store_factor * omega_max
     E = np.stack(cols, axis=2)[keep]  # (n_omega, n, n): E[:, n, m] from the run of mode m
+    unc = {
+        "noise": np.stack(noise_cols, axis=2)[keep],
+        "truncation": np.stack(trunc_cols, axis=2)[keep],
+    }
+    band = omega[keep] <= omega_max
+    scale = np.abs(E[band]).max()
     log.info(
         "GAF: %d modes, %d frequencies up to %.1f rad/s (band %.1f rad/s), pulse floor %.3f, "
-        "decay %.1e",
+        "decay %.1e; uncertainty over the band (largest dE / largest |E|): noise %.1e, "
+        "truncation %.1e",
         n,
         keep.sum(),
         omega[keep][-1],
         omega_max,
         floors.min(),
         decays.max(),
+        unc["noise"][band].max() / scale if scale > 0 else 0.0,
+        unc["truncation"][band].max() / scale if scale > 0 else 0.0,
     )
     return GAF(
         np.asarray(ids),
@@ -100,6 +165,7 @@ def identify_gaf(
         omega_max,
         floors,
         decays,
+        unc,
     )
 
 
@@ -117,6 +183,8 @@ def main(snakemake) -> None:
         p.gaf["frequency_resolution_rad_s"],
         p.gaf["min_pulse_floor"],
         p.gaf["max_decay"],
+        tail_fraction=p.gaf["uncertainty"]["tail_fraction"],
+        noise_coverage=p.gaf["uncertainty"]["noise_coverage"],
     )
     gaf.to_h5(
         snakemake.output[0], params={"gaf": p.gaf, "reference_length_m": p.reference_length_m}

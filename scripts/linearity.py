@@ -49,6 +49,24 @@ def compare_gafs(base: GAF, other: GAF, floor: float = 1e-6) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def linearity_uncertainty(table: pd.DataFrame, mode_ids) -> np.ndarray:
+    """(n, n) bound on |delta E| per entry from a linearity table (:func:`compare_gafs`): the
+    largest change over the band between the two amplitudes, relative_difference times
+    max_abs_E_m3, for every frequency. Entries the table leaves out (below its floor) get 0."""
+    ids = [str(m) for m in mode_ids]
+    out = np.zeros((len(ids), len(ids)))
+    named = set(table.get("projection_mode", [])) | set(table.get("driving_mode", []))
+    unknown = sorted(str(m) for m in named if str(m) not in ids)
+    if unknown:
+        raise ValueError(
+            f"linearity table: modes {unknown} are not GAF modes {ids}; rerun the linearity check"
+        )
+    for r in table.itertuples(index=False):
+        n, m = ids.index(str(r.projection_mode)), ids.index(str(r.driving_mode))
+        out[n, m] = float(r.relative_difference) * float(r.max_abs_E_m3)
+    return out
+
+
 def main(snakemake) -> None:
     from scripts.logs import setup_logging
 
@@ -76,6 +94,8 @@ def main(snakemake) -> None:
         g["frequency_resolution_rad_s"],
         g["min_pulse_floor"],
         g["max_decay"],
+        tail_fraction=g["uncertainty"]["tail_fraction"],
+        noise_coverage=g["uncertainty"]["noise_coverage"],
     )
     table = compare_gafs(GAF.from_h5(snakemake.input.gaf), other)
     worst = table["relative_difference"].max()

@@ -83,6 +83,14 @@ properties:
         properties:
           amplitude_factor: {type: number, exclusiveMinimum: 0, default: 2.0, description: second amplitude over the first}
           max_relative_difference: {type: number, exclusiveMinimum: 0, default: 1.0e-2, description: warn above this GAF change}
+      uncertainty:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: "measured uncertainty of E per entry and frequency, stored in gaf.h5 (E_uncertainty/noise, E_uncertainty/truncation) from what is left in the last part of each forced record (scripts/identify_gaf.py)"
+        properties:
+          tail_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.1, description: "share of the record, at its end, taken as unexplained (noise, undecayed response, drift); the pulse and its response must be over before it"}
+          noise_coverage: {type: number, exclusiveMinimum: 0, default: 3.0, description: "coverage factor of the noise term c sigma sqrt(N) / |Q(omega)| (3: exceeded with probability 1.2e-4 per entry and frequency)"}
   flutter:
     type: object
     additionalProperties: false
