@@ -166,6 +166,26 @@ def _null_vectors(F: np.ndarray):
     return vh[-1].conj(), u_[:, -1]
 
 
+def _linearisation(sys_: CaseSystem, p: Pole):
+    """The g-method's equations linearised at a pole: (E_g, E', dE/domega, dE'/domega, u, v, A).
+
+    u, v are the right and left null vectors of G(sigma, omega) = s^2 M + s C + K - q_D E_g and
+    A the real 2 x 2 matrix taking (d sigma, d omega) to (Re, Im) of v^H dG u.
+    """
+    s = p.s
+    q = sys_.q_dyn_pa
+    E, dE, dE_dw, ddE_dw = _g_model(sys_, s)
+    F = s**2 * sys_.M + s * sys_.C + sys_.K - q * E
+    u, v = _null_vectors(F)
+    dyn = 2 * s * sys_.M + sys_.C
+    g_sigma = dyn - q * dE
+    g_omega = 1j * dyn - q * (dE_dw + s.real * ddE_dw)
+    a = v.conj() @ g_sigma @ u
+    b = v.conj() @ g_omega @ u
+    A = np.array([[a.real, b.real], [a.imag, b.imag]])
+    return E, dE, dE_dw, ddE_dw, u, v, A
+
+
 def analytic_derivatives(
     sys_: CaseSystem, poles: list[Pole], density_kg_m3: float, speed_m_s: float
 ) -> pd.DataFrame:
@@ -182,15 +202,7 @@ def analytic_derivatives(
     q = sys_.q_dyn_pa
     for p in poles:
         s = p.s
-        E, dE, dE_dw, ddE_dw = _g_model(sys_, s)
-        F = s**2 * sys_.M + s * sys_.C + sys_.K - q * E
-        u, v = _null_vectors(F)
-        dyn = 2 * s * sys_.M + sys_.C
-        g_sigma = dyn - q * dE
-        g_omega = 1j * dyn - q * (dE_dw + s.real * ddE_dw)
-        a = v.conj() @ g_sigma @ u
-        b = v.conj() @ g_omega @ u
-        A = np.array([[a.real, b.real], [a.imag, b.imag]])
+        E, dE, dE_dw, ddE_dw, u, v, A = _linearisation(sys_, p)
         w = s.imag
         derivs = {
             "density_kg_m3": -(speed_m_s**2 / 2) * E,
@@ -209,6 +221,38 @@ def analytic_derivatives(
             row[name] = complex(d_sigma, d_omega)
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def gaf_perturbation_bound(sys_: CaseSystem, poles: list[Pole], dE_abs: np.ndarray) -> np.ndarray:
+    """First-order bounds (n_poles, 2) on |delta Re s| and |delta Im s| of every pole when each
+    GAF entry may change by |delta E_ij(i omega)| <= dE_abs[:, i, j] (on the GAF's omega grid,
+    read at the pole's frequency, linearly between grid points), phases unknown.
+
+    With v, u the left and right null vectors, the change solves v^H (G_sigma d sigma + G_omega
+    d omega) u = q_D v^H delta E u (:func:`analytic_derivatives`), and |q_D v^H delta E u| <=
+    rho = q_D sum_ij |v_i| dE_ij |u_j|; over that disc the largest |d sigma| is rho times the
+    norm of the first row of A^-1. Were E analytic in s (G_omega = i G_sigma), this is
+    |delta Re s| <= q_D sum_ij |v_i| dE_ij |u_j| / |v^H (dF/ds) u|, reached for the worst phases.
+    The change of dE/domega (the g-method's sigma E' term) is not bounded: it is of second order
+    for a delta E that varies slowly in omega.
+    """
+    dE_abs = np.asarray(dE_abs, dtype=float)
+    omega = sys_.gaf.omega_rad_s
+    if dE_abs.shape != (omega.size, *sys_.M.shape):
+        raise ValueError(
+            f"GAF uncertainty has shape {dE_abs.shape}; expected {(omega.size, *sys_.M.shape)}"
+        )
+    out = np.zeros((len(poles), 2))
+    for k, p in enumerate(poles):
+        *_, u, v, A = _linearisation(sys_, p)
+        w = float(np.clip(p.s.imag, omega[0], omega[-1]))
+        j = int(np.clip(np.searchsorted(omega, w), 1, omega.size - 1))
+        t = (w - omega[j - 1]) / (omega[j] - omega[j - 1])
+        D = (1.0 - t) * dE_abs[j - 1] + t * dE_abs[j]
+        rho = sys_.q_dyn_pa * float(np.abs(v) @ D @ np.abs(u))
+        Ainv = np.linalg.inv(A)
+        out[k] = rho * np.linalg.norm(Ainv, axis=1)
+    return out
 
 
 def _perturbed(sys_: CaseSystem, name: str, value: float, density: float, speed: float):
