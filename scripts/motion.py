@@ -19,6 +19,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+#: largest q(0)/C of a Gaussian pulse: the motion must start from rest, not by a jump
+MAX_START_RATIO = 1e-3
+_KAPPA_AT_REST = 0.5 / math.sqrt(-math.log(MAX_START_RATIO))
+
 
 def gaussian_pulse(t: np.ndarray, amplitude: float, window_s: float, kappa: float) -> np.ndarray:
     """Eq. 13 of the paper: q(t) = C exp(-((t - T/2) / (kappa T))^2)."""
@@ -79,6 +83,12 @@ class MotionLaw:
         if self.law == "gaussian":
             if not 0.0 < self.kappa < 1.0:
                 raise ValueError(f"motion.kappa = {self.kappa!r}: must lie in (0, 1) (Eq. 13)")
+            q0 = math.exp(-((0.5 / self.kappa) ** 2))
+            if q0 > MAX_START_RATIO:
+                raise ValueError(
+                    f"motion.kappa = {self.kappa!r}: the pulse starts at q(0)/C = {q0:.2g}, not "
+                    f"from rest (an impulsive start); use kappa <= {_KAPPA_AT_REST:.3f}"
+                )
             if self.time_step_s > self.kappa * self.window_s / 20.0:
                 raise ValueError(
                     f"motion.time_step_s = {self.time_step_s!r}: does not resolve the pulse; "

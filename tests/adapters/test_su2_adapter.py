@@ -33,7 +33,7 @@ FLIGHT = FlightCondition(
 
 # a short, wide pulse: a few stand-in steps instead of a real record
 SHORT_PULSE = dict(
-    law="gaussian", amplitude=0.325, window_s=2e-3, kappa=0.5, time_step_s=5e-5, record_s=2e-3
+    law="gaussian", amplitude=0.325, window_s=2e-3, kappa=0.18, time_step_s=1.6e-5, record_s=2e-3
 )
 
 

@@ -115,6 +115,16 @@ def test_user_time_law_and_bad_motion():
         MotionLaw.from_params(
             dict(amplitude=1, window_s=0.05, kappa=1.5, time_step_s=1e-5, record_s=0.2)
         )
+    # kappa 0.5: q(0) = C exp(-1) = 0.37 C, an impulsive start (seen on a real SU2 run)
+    with pytest.raises(
+        ValueError, match=r"motion.kappa = 0.5: the pulse starts at q\(0\)/C = 0.37"
+    ):
+        MotionLaw.from_params(
+            dict(amplitude=1, window_s=0.05, kappa=0.5, time_step_s=1e-5, record_s=0.2)
+        )
+    MotionLaw.from_params(  # kappa 0.19: q(0)/C = 9.8e-4, from rest
+        dict(amplitude=1, window_s=0.05, kappa=0.19, time_step_s=1e-5, record_s=0.2)
+    )
     with pytest.raises(ValueError, match="motion.law"):
         MotionLaw.from_params(
             dict(

@@ -1,0 +1,107 @@
+"""The workflow on a real SU2, end to end through Snakemake (volume mesh, steady, forced runs,
+GAF, poles), on a coarse case of about 9,500 tetrahedra and 280 steps (a few minutes on two
+cores). SU2 is found by tests/conftest.py (``$SU2_RUN`` or ``../shared/su2/bin``); the test
+skips, saying so, only where there is none.
+
+This is a test of the pipeline on the real solver, not of the physics: on a mesh this coarse
+the response rings after the pulse (the decay limit is loosened to 0.1) and the damping is not
+converged (docs/su2.md has the convergence study).
+"""
+
+import csv
+import importlib.util
+import os
+
+import numpy as np
+import pytest
+import yaml
+from workflow_helpers import snakemake
+
+from scripts.h5io import read_h5
+
+pytestmark = [
+    pytest.mark.skipif(
+        importlib.util.find_spec("pysu2") is None,
+        reason="no real SU2: neither $SU2_RUN nor ../shared/su2/bin holds an importable pysu2",
+    ),
+    pytest.mark.skipif(importlib.util.find_spec("gmsh") is None, reason="gmsh is not installed"),
+]
+
+CASES = "case\tmach\talpha_deg\tspeed_m_s\tdensity_kg_m3\nreference\t0.855\t1.0\t287.03\t0.842\n"
+CONFIG = {
+    "cases": "cases.tsv",
+    "mesh": {"axial_spacing_m": 1.0, "n_circumferential": 12, "nose_cells": 4},
+    "selection": {"n_modes": 2},
+    "motion": {"window_s": 0.03, "kappa": 0.18, "time_step_s": 2.5e-4, "record_s": 0.07},
+    "gaf": {"max_decay": 0.1},
+    "sweeps": [],
+    "cfd": {
+        "adapter": "su2",
+        "options": {
+            "su2": {
+                "work_dir": "results/su2",
+                "volume_mesh": {"farfield_body_lengths": 4, "growth": 0.5},
+                "steady": {"max_iter": 400, "residual_minval": -8},
+                "unsteady": {"inner_iter": 25, "residual_minval": -6},
+                "expected_cells": 10000,
+                "expected_steps": 280,
+            }
+        },
+    },
+}
+POINT = "M0.855_a1_V287.03"
+TARGET = "results/stability/reference/poles.csv"
+
+
+@pytest.fixture(scope="module")
+def su2_run(tmp_path_factory):
+    d = tmp_path_factory.mktemp("su2_campaign")
+    (d / "cases.tsv").write_text(CASES)
+    (d / "su2_ci.yaml").write_text(yaml.safe_dump(CONFIG))
+    res = snakemake(
+        "--directory", str(d), "--configfile", str(d / "su2_ci.yaml"), "--cores", "2", "--", TARGET
+    )
+    return d, res
+
+
+def test_real_su2_campaign_ends_in_poles(su2_run):
+    d, _ = su2_run
+    rows = list(csv.DictReader((d / TARGET).open()))
+    assert [r["dominant_mode"] for r in rows] == ["m07_pitch", "m08_yaw"]
+    for r in rows:
+        s = complex(float(r["s_real_rad_s"]), float(r["s_imag_rad_s"]))
+        # the first bending pair near its natural frequency (3.99 Hz), aerodynamically shifted
+        assert np.isfinite(s) and abs(s.imag / (2 * np.pi) - 3.99) < 0.2
+    data, attrs = read_h5(d / f"results/aero/{POINT}/gaf.h5")
+    assert attrs["adapter"] == "su2"
+    E = data["E"]
+    assert E.shape[1:] == (2, 2) and np.all(np.isfinite(E))
+
+
+def test_su2_console_reaches_the_job_logs_not_the_terminal(su2_run):
+    d, res = su2_run
+    terminal = res.stdout + res.stderr
+    assert "Exit Success (SU2_CFD)" not in terminal and "su2_worker" not in terminal
+    log = (d / f"results/logs/cfd/{POINT}/mode_m07_pitch.log").read_text()
+    assert "Exit Success (SU2_CFD)" in log  # SU2's own console
+    assert "[su2_worker] step 281 of 281:" in log and "left 0:00:00" in log
+    assert "unsteady SU2: 281 steps, inner iterations" in log
+    assert "SU2 run folder results/su2/unsteady-" in log
+    steady_log = (d / f"results/logs/cfd/{POINT}/steady.log").read_text()
+    assert "steady SU2:" in steady_log and "Exit Success (SU2_CFD)" in steady_log
+
+
+def test_su2_run_folders_hold_no_absolute_links(su2_run):
+    d, _ = su2_run
+    links = [p for p in (d / "results/su2").rglob("*") if p.is_symlink()]
+    assert links and all(not os.path.isabs(os.readlink(p)) for p in links)
+    assert all(p.resolve().is_file() for p in links)
+    assert not [p for p in (d / "results/su2").iterdir() if ".tmp-" in p.name]
+
+
+def test_su2_rerun_has_nothing_to_do(su2_run):
+    d, _ = su2_run
+    res = snakemake(
+        "-n", "--directory", str(d), "--configfile", str(d / "su2_ci.yaml"), "--", TARGET
+    )
+    assert "Nothing to be done" in res.stdout + res.stderr
