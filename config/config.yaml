@@ -63,6 +63,10 @@ flutter:
     n_points: 31
   # an external GAF to analyse alone (docs/external_gaf.md): snakemake external_stability
   external_gaf: null
+# every pole is judged against the GAF's uncertainty (poles.csv, the log, poles.png);
+# use_linearity adds the linearity check's GAF change (runs every forced run again)
+stability:
+  use_linearity: false
 sensitivity:
   reference_case: reference
   # uncertainty of the stability scenario: normal density and natural frequencies (independent)

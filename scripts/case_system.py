@@ -91,6 +91,7 @@ def rescale_gaf_speed(gaf: GAF, speed_m_s: float) -> GAF:
         gaf.band_omega_max_rad_s * f,
         gaf.pulse_floor,
         gaf.decay,
+        gaf.E_uncertainty,
     )
 
 
@@ -141,6 +142,7 @@ def case_system(gaf: GAF, mode_ids, planes, modal_mass, omega_rad_s, variant: Va
         gaf.band_omega_max_rad_s,
         None,
         None,
+        gaf.uncertainty_subset(idx),
     )
     q_dyn = 0.5 * variant.density_kg_m3 * variant.speed_m_s**2
     return CaseSystem(
@@ -163,11 +165,29 @@ def system_for(gaf: GAF, modes, variant: Variant) -> CaseSystem:
     )
 
 
-def load_case(gaf_path, modes_path, variant_params: dict):
-    """(CaseSystem, GAF, modes, Variant) of a case from its gaf.h5, modes.h5 and variant."""
+def load_case(gaf_path, modes_path, variant_params: dict, linearity_path=None):
+    """(CaseSystem, GAF, modes, Variant) of a case from its gaf.h5, modes.h5 and variant.
+
+    ``linearity_path``: the point's linearity.csv, whose GAF change per entry joins the GAF's
+    uncertainty (component "linearity", :func:`scripts.linearity.linearity_uncertainty`).
+    """
     from scripts.structure import FEModes
 
     gaf = GAF.from_h5(gaf_path)
+    if linearity_path is not None:
+        import pandas as pd
+
+        from scripts.linearity import linearity_uncertainty
+
+        try:
+            table = pd.read_csv(linearity_path)
+        except pd.errors.EmptyDataError:  # every entry below the comparison's floor
+            table = pd.DataFrame()
+        dE = linearity_uncertainty(table, list(gaf.mode_ids))
+        gaf.E_uncertainty = {
+            **(gaf.E_uncertainty or {}),
+            "linearity": np.broadcast_to(dE, gaf.E.shape).copy(),
+        }
     modes = FEModes.from_h5(modes_path)
     variant = Variant.from_params(variant_params)
     return system_for(gaf, modes, variant), gaf, modes, variant

@@ -102,6 +102,8 @@ CODE = {
         "scripts/case_system.py",
         "scripts/stability.py",
         "scripts/pk.py",
+        "scripts/sensitivity.py",
+        "scripts/linearity.py",
     ),
     "sensitivity": source_hash(
         *_COMMON,
@@ -172,6 +174,14 @@ def cfd_resources(kind):
 def gaf_of_case(wildcards):
     """The GAF of the CFD point a case belongs to."""
     return f"results/aero/{CASE_ROWS[wildcards.case]['point']}/gaf.h5"
+
+
+def linearity_of_case(wildcards):
+    """The linearity check of a case's CFD point when stability.use_linearity is on (its GAF
+    change joins the GAF's uncertainty), else nothing."""
+    if not config["stability"]["use_linearity"]:
+        return []
+    return f"results/aero/{CASE_ROWS[wildcards.case]['point']}/linearity.csv"
 
 
 REFERENCE_CASE = config["sensitivity"]["reference_case"]

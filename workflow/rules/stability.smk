@@ -1,10 +1,12 @@
-# Flutter eigenanalysis per case (g-method on the GAF of the case's CFD point).
+# Flutter eigenanalysis per case (g-method on the GAF of the case's CFD point), every pole
+# judged against the GAF's uncertainty (and the linearity check's, with stability.use_linearity).
 
 
 rule stability:
     input:
         gaf=gaf_of_case,
         modes="results/structure/modes.h5",
+        linearity=linearity_of_case,
     output:
         poles="results/stability/{case}/poles.csv",
         eigenvectors="results/stability/{case}/eigenvectors.csv",
@@ -25,6 +27,7 @@ rule stability:
         flutter={
             k: config["flutter"][k] for k in ("method", "tolerance", "sweep_points")
         },
+        judgement=config["stability"],
         code=CODE["stability"],
     script:
         "../../scripts/stability.py"

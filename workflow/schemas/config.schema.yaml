@@ -127,6 +127,16 @@ properties:
         type: [string, "null"]
         default: null
         description: "HDF5 file of an external GAF (layout in docs/external_gaf.md); target external_stability analyses it alone into results/external/<file stem>/"
+  stability:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: "judgement of the poles of the stability rule (poles.csv: unstable, damping_uncertainty_rad_s, damping_sign_known) against the GAF's uncertainty"
+    properties:
+      use_linearity:
+        type: boolean
+        default: false
+        description: "add the GAF change per entry between the two amplitudes of the linearity check to the GAF uncertainty: results/aero/<point>/linearity.csv becomes an input of the stability rule (so the second-amplitude CFD runs are made); false: pulse floor (noise) and decay (truncation) only"
   sensitivity:
     type: object
     additionalProperties: false
