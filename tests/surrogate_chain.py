@@ -16,6 +16,13 @@ DEFAULT_MOTION = dict(
 
 def identify_surrogate_gaf(modes, surface, psi, flight, motion=DEFAULT_MOTION):
     """(GAF, adapter): steady run, one forced run per mode, Eq. 10 projection, FFT ratio."""
+    runs, adapter = surrogate_runs(modes, surface, psi, flight, motion)
+    gaf = identify_gaf(runs, flight.reference_length_m, flight.speed_m_s, 1.1, 1.0, 1e-3, 1e-2)
+    return gaf, adapter
+
+
+def surrogate_runs(modes, surface, psi, flight, motion=DEFAULT_MOTION):
+    """(runs, adapter): the generalized forces of one forced run per mode (ModalForces)."""
     adapter = SurrogateAdapter()
     law = MotionLaw.from_params(motion)
     steady = adapter.steady(surface, flight)
@@ -34,5 +41,4 @@ def identify_surrogate_gaf(modes, surface, psi, flight, motion=DEFAULT_MOTION):
                 flight.as_dict(),
             )
         )
-    gaf = identify_gaf(runs, flight.reference_length_m, flight.speed_m_s, 1.1, 1.0, 1e-3, 1e-2)
-    return gaf, adapter
+    return runs, adapter
