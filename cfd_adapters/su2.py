@@ -637,12 +637,17 @@ def _remove_stale_tmp(final: Path, tag: str) -> None:
 
 
 def _child_env() -> dict[str, str]:
-    """This environment without the MPI runtime's own variables: a process that initialised
-    MPI itself (an MPI build of pysu2 imported here) would otherwise leak them into the
-    launcher, and Open MPI's mpirun then exits at once (seen with Open MPI 4.1)."""
+    """The environment of the launched worker: Python's ``os.environ`` without the MPI
+    runtime's own variables. A process that initialised MPI itself (mpi4py imported, or an MPI
+    build of pysu2 used in process) has Open MPI's variables in its C environment, which
+    ``os.environ`` does not show; a child that inherits them makes ``mpirun`` exit 1 at once
+    with no output (seen with Open MPI 4.1; tests/adapters/test_su2_mpi.py). A job that itself
+    runs under a launcher has them in ``os.environ`` too: they are dropped as well."""
     leak = ("OMPI_", "PMIX_", "PMI_", "OPAL_", "ORTE_", "HYDRA_", "MPI_LOCALRANKID")
     keep = ("OMPI_ALLOW_RUN_AS_ROOT", "OMPI_MCA_")
-    return {k: v for k, v in os.environ.items() if not k.startswith(leak) or k.startswith(keep)}
+    return {
+        k: v for k, v in os.environ.items() if not k.startswith(leak) or k.startswith(keep)
+    }
 
 
 def _die_with_parent() -> None:

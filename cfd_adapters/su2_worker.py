@@ -280,6 +280,8 @@ def run_unsteady_solver(pysu2, job: UnsteadyJob, comm=None) -> dict[str, np.ndar
     try:
         im, xyz, owned, gid = wall_vertices(driver, job.wall_marker)
         total = xyz.shape[0] if size == 1 else comm.allreduce(xyz.shape[0])
+        if size > 1:
+            say(f"rank {rank} of {size}: {xyz.shape[0]} wall vertices, {int(owned.sum())} owned")
         if total == 0:
             raise missing_marker(job.wall_marker, driver.GetMarkerIndices())
         disp = field_at_points(job.nodes_m, job.field_m, xyz)

@@ -26,7 +26,16 @@ def _find_su2() -> Path | None:
     return None
 
 
+def _find_su2_mpi() -> Path | None:
+    """An MPI build of SU2: ``$SU2_MPI_RUN``, else ``../shared/su2-mpi/bin``; None without."""
+    for cand in (os.environ.get("SU2_MPI_RUN"), ROOT.parent / "shared" / "su2-mpi" / "bin"):
+        if cand and (Path(cand) / "pysu2.py").is_file():
+            return Path(cand).resolve()
+    return None
+
+
 SU2_BIN = _find_su2()
+SU2_MPI_BIN = _find_su2_mpi()
 if SU2_BIN is not None:
     # importable here and in every child process the tests start (Snakemake, SU2 workers)
     os.environ["SU2_RUN"] = str(SU2_BIN)

@@ -326,3 +326,39 @@ def test_unsteady_not_converged_fails_the_step(fake, surface, options, tmp_path)
     with pytest.raises(RuntimeError, match="did not converge; no cp.h5 written"):
         run_unsteady(surface, FLIGHT, _motion(surface).field_m, law, steady.cp, "su2", options)
     assert not _complete_dirs(tmp_path / "su2", "unsteady")
+
+
+def test_a_failed_launch_says_what_was_launched_and_what_came_back(surface, options):
+    """A launcher that exits at once with no output (as mpirun does when the job's MPI
+    environment leaks into it): the one-line error names the command and its exit status."""
+    opts = {**options, "launcher": "auto", "mpi_tasks": 2, "mpi_command": ["false", "{tasks}"]}
+    with pytest.raises(SU2Error) as err:
+        SU2Adapter(**opts).steady(surface, FLIGHT)
+    msg = str(err.value)
+    assert "`false 2 " in msg and "cfd_adapters.su2_worker steady steady.cfg`" in msg
+    assert "ended with exit status 1; its last output: no output at all" in msg
+    assert "\n" not in msg
+
+
+def test_su2_fatal_error_text_is_the_message(surface, options, tmp_path):
+    """SU2_MPI::Error prints a banner and exits 1: the message is SU2's own line (the
+    launcher here prints the banner as SU2 8.1 does)."""
+    banner = (
+        'Error in "void CSolver::SetResidual_RMS(const CGeometry*, const CConfig*)": \n'
+        + "-" * 73
+        + "\nSU2 has diverged (Residual > 10^20 detected).\n"
+        + "-" * 30
+        + " Error Exit "
+        + "-" * 31
+        + "\n"
+    )
+    fake_su2 = tmp_path / "fake_su2.py"
+    fake_su2.write_text(f"import sys\nsys.stdout.write({banner!r})\nsys.exit(1)\n")
+    opts = {
+        **options,
+        "launcher": "auto",
+        "mpi_tasks": 2,
+        "mpi_command": [sys.executable, str(fake_su2)],
+    }
+    with pytest.raises(SU2Error, match=r"SU2 stopped with an error: SU2 has diverged \(Residual"):
+        SU2Adapter(**opts).steady(surface, FLIGHT)
