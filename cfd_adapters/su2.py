@@ -645,9 +645,7 @@ def _child_env() -> dict[str, str]:
     runs under a launcher has them in ``os.environ`` too: they are dropped as well."""
     leak = ("OMPI_", "PMIX_", "PMI_", "OPAL_", "ORTE_", "HYDRA_", "MPI_LOCALRANKID")
     keep = ("OMPI_ALLOW_RUN_AS_ROOT", "OMPI_MCA_")
-    return {
-        k: v for k, v in os.environ.items() if not k.startswith(leak) or k.startswith(keep)
-    }
+    return {k: v for k, v in os.environ.items() if not k.startswith(leak) or k.startswith(keep)}
 
 
 def _die_with_parent() -> None:
