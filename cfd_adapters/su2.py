@@ -18,7 +18,8 @@ flight point, and re-runs the steady solve when that folder is missing.
 
 Parallel: ``mpi_tasks`` > 1 launches ``mpirun -n N`` (or ``srun -n N`` inside a SLURM job, or the
 argument list ``mpi_command``, ``{tasks}`` replaced) on ``python -m cfd_adapters.su2_worker``;
-with one task SU2 runs in this process. See docs/su2.md for the options and the set-up.
+with one task the worker runs as a plain child process (``launcher: none``: in this process).
+SU2's console reaches this process's standard output (a step's log). See docs/su2.md.
 """
 
 from __future__ import annotations
@@ -37,6 +38,7 @@ import signal
 import socket
 import subprocess
 import sys
+import threading
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -404,38 +406,41 @@ class SU2Adapter(CFDAdapter):
         ]
         shown = " ".join(argv)
         log.info("launching %s (in %s)", shown, run_dir.name)
-        proc = subprocess.Popen(
-            argv,
-            cwd=run_dir,
-            env=_child_env(),
-            stdin=subprocess.DEVNULL,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.STDOUT,
-            start_new_session=True,
-            preexec_fn=_die_with_parent,
-        )
 
         def stop(signum, frame):
             raise SU2Error(f"{kind} SU2 run stopped by signal {signum}; output discarded")
 
-        old = signal.signal(signal.SIGTERM, stop)
+        on_main = threading.current_thread() is threading.main_thread()
+        old = signal.signal(signal.SIGTERM, stop) if on_main else None
         tail: collections.deque[str] = collections.deque(maxlen=60)
-        out = sys.stdout
         try:
-            for raw in proc.stdout:
-                line = raw.decode(errors="replace")
-                tail.append(line.rstrip())
-                out.write(line)
-            out.flush()
-            rc = proc.wait()
-        except BaseException:
-            with contextlib.suppress(ProcessLookupError):
-                os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
-            raise
+            proc = subprocess.Popen(
+                argv,
+                cwd=run_dir,
+                env=_child_env(),
+                stdin=subprocess.DEVNULL,
+                stdout=subprocess.PIPE,
+                stderr=subprocess.STDOUT,
+                start_new_session=True,
+                preexec_fn=_die_with_parent,
+            )
+            try:
+                for raw in proc.stdout:
+                    line = raw.decode(errors="replace")
+                    tail.append(line.rstrip())
+                    sys.stdout.write(line)
+                sys.stdout.flush()
+                rc = proc.wait()
+            except BaseException:
+                with contextlib.suppress(ProcessLookupError):
+                    os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait()
+                raise
+            finally:
+                proc.stdout.close()
         finally:
-            signal.signal(signal.SIGTERM, old)
-            proc.stdout.close()
+            if on_main:
+                signal.signal(signal.SIGTERM, old)
         if rc != 0:
             raise SU2Error(_failure_message(kind, shown, rc, run_dir, tail))
 
