@@ -701,8 +701,11 @@ def workflow_extra_input(adapter: str, options: dict) -> dict:
     return {"volume": options.get("mesh_file") or "results/mesh/volume.su2"}
 
 
-def workflow_adapter_options(options: dict, input) -> dict:
-    """Adapter options of a CFD rule, with the volume mesh it received when there is one."""
-    if "volume" in input.keys():
-        return {**options, "mesh_file": input.volume}
+def workflow_adapter_options(adapter: str, options: dict) -> dict:
+    """Adapter options of a CFD rule: for su2, with ``mesh_file`` the volume mesh the rule
+    takes as input. A plain value known at parse time, so that a change of any option reruns
+    the CFD (a param computed from ``input`` does not: Snakemake issue #3895)."""
+    extra = workflow_extra_input(adapter, options)
+    if "volume" in extra:
+        return {**options, "mesh_file": extra["volume"]}
     return options

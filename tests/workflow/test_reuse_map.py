@@ -3,7 +3,8 @@ variants that leave the flow alone rerun no CFD; a new Mach number reruns only i
 
 import pandas as pd
 import pytest
-from workflow_helpers import ROOT, planned_jobs, snakemake
+import yaml
+from workflow_helpers import ROOT, SMALL, planned_jobs, snakemake
 
 CFD_RULES = ("cfd_steady", "cfd_unsteady", "subtract_steady", "project_forces", "identify_gaf")
 
@@ -58,3 +59,29 @@ def test_new_mach_reruns_only_that_point(small_run):
     assert all(j.startswith("results/cfd/M0.88_a1_V293.744/") for j in jobs["cfd_unsteady"])
     assert jobs["identify_gaf"] == ["results/aero/M0.88_a1_V293.744/gaf.h5"]
     assert jobs["stability"] == ["results/stability/mach_0.875/poles.csv"]
+
+
+def test_changed_adapter_option_reruns_the_cfd_and_nothing_before_it(small_run):
+    """A key under cfd.options.<adapter> reaches the CFD rules as a plain param: a change
+    reruns every CFD job and what depends on it, and nothing upstream (it used to be a param
+    computed from input, which Snakemake does not rerun for: issue #3895)."""
+    overlay = small_run / "eta.yaml"
+    overlay.write_text(
+        yaml.safe_dump({**SMALL, "cfd": {"options": {"surrogate": {"crossflow_eta": 0.5}}}})
+    )
+    res = snakemake("-n", "--directory", str(small_run), "--configfile", str(overlay))
+    jobs = planned_jobs(res.stdout + res.stderr)
+    done = planned_jobs(
+        snakemake(
+            "-n",
+            "--directory",
+            str(small_run),
+            "--configfile",
+            str(small_run / "small.yaml"),
+            "--forceall",
+        ).stdout
+    )
+    for rule in CFD_RULES + ("stability",):
+        assert sorted(jobs[rule]) == sorted(done[rule]), rule
+    for rule in ("surface_mesh", "fe_modes", "select_modes", "modes_on_surface"):
+        assert rule not in jobs

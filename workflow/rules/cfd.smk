@@ -19,9 +19,7 @@ rule cfd_steady:
     params:
         flight=flight_of_point,
         adapter=ADAPTER,
-        adapter_options=lambda wildcards, input: workflow_adapter_options(
-            ADAPTER_OPTIONS, input
-        ),
+        adapter_options=workflow_adapter_options(ADAPTER, ADAPTER_OPTIONS),
         code=CODE["cfd"],
     script:
         "../../scripts/cfd_steady.py"
@@ -49,9 +47,7 @@ rule cfd_unsteady:
         mode_id=lambda wildcards: wildcards.mode,
         motion=config["motion"],
         adapter=ADAPTER,
-        adapter_options=lambda wildcards, input: workflow_adapter_options(
-            ADAPTER_OPTIONS, input
-        ),
+        adapter_options=workflow_adapter_options(ADAPTER, ADAPTER_OPTIONS),
         code=CODE["cfd"],
     script:
         "../../scripts/cfd_unsteady.py"
@@ -71,9 +67,7 @@ use rule cfd_unsteady as cfd_unsteady_second_amplitude with:
             * config["gaf"]["linearity"]["amplitude_factor"],
         },
         adapter=ADAPTER,
-        adapter_options=lambda wildcards, input: workflow_adapter_options(
-            ADAPTER_OPTIONS, input
-        ),
+        adapter_options=workflow_adapter_options(ADAPTER, ADAPTER_OPTIONS),
         code=CODE["cfd"],
 
 
