@@ -97,6 +97,18 @@ def test_a_normal_forced_run_is_not_a_divergence():
         assert unsteady_divergence(r[:n], -7.0) is None
 
 
+def test_the_demonstration_forced_run_is_not_a_divergence():
+    """Real SU2 8.1 history of the demonstration's first forced run (57k cells, 601 steps):
+    the rule of the run's lowest residual stopped it at step 31, as a user saw; the rule of
+    the inner criterion lets it run to its end."""
+    r, inner = _step_residuals("forced_run_demo_history.csv")
+    assert r.size == 601 and r[0] < -10.1 and r.max() <= -7.0 + 1e-9
+    old_rule = next(n for n in range(1, r.size + 1) if steady_divergence(r[:n], 3.0))
+    assert old_rule == 31
+    assert all(unsteady_divergence(r[:n], -7.0) is None for n in range(1, r.size + 1))
+    assert inner.min() == 1 and inner.max() == 8  # Inner_Iter: index of the last inner iteration
+
+
 def test_a_diverged_forced_run_is_one():
     """Real SU2 8.1 history of a motion far too fast for its mesh: the inner loop loses the
     solution at the second step (residual +1.49 against the criterion -7)."""
