@@ -249,7 +249,7 @@ def plot_poles(
             edgecolors=st["edgecolors"],
             facecolors=st["facecolors"],
             s=st["s"],
-            label=st["label"],
+            label=st["label"] if len(t) else None,  # no legend entry for an empty set
             zorder=4,
         )
         for _, r in table[(table["plane"] == plane).to_numpy()].iterrows():
