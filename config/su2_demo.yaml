@@ -1,9 +1,11 @@
-# Coarse 3-D SU2 demonstration (overlay): snakemake --configfile config/su2_demo.yaml
+# Coarse 3-D SU2 demonstration (overlay):
+#   snakemake --cores 2 --configfile config/su2_demo.yaml -- results/stability/reference/poles.csv
 # Needs SU2 >= 8 with pysu2 importable and gmsh (pip install -e '.[su2]'); see docs/su2.md.
-# Mesh: 0.3 m axial spacing, 24 points around -> about 57,000 tetrahedra (gmsh 4.15), far field
-# at 10 body lengths. Cost measured elsewhere on a 52k-cell mesh of the same body (METHOD.md,
-# one core, SU2 8.1): steady about 30 s, about 0.75 s per physical step; this record is 600
-# steps, so about 8 min per mode serial, 2 modes, about 20 min in all on one core.
+# Mesh: 0.3 m axial spacing, 24 points around -> 57,412 tetrahedra (gmsh 4.15), far field at
+# 10 body lengths; 601 steps of 2.5e-4 s per mode, 2 modes. Measured on a shared two-core machine
+# (docs/su2.md): steady 78 s, 1.5 s per step, 22-30 min per mode, 54 min in all with --cores 1.
+# Its damping is NOT converged with the mesh: it reports the first bending pair unstable
+# (docs/su2.md, "Is the damping converged?").
 mesh:
   axial_spacing_m: 0.3
   n_circumferential: 24
