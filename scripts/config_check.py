@@ -24,9 +24,52 @@ def _fill_defaults(schema: dict, node: dict) -> None:
                     _fill_defaults(sub["items"], item)
 
 
+_YAML_TYPES = {
+    "integer": lambda v: isinstance(v, int) and not isinstance(v, bool),
+    "number": lambda v: isinstance(v, (int, float)) and not isinstance(v, bool),
+    "boolean": lambda v: isinstance(v, bool),
+    "array": lambda v: isinstance(v, list),
+    "object": lambda v: isinstance(v, dict),
+    "null": lambda v: v is None,
+}
+
+
+def _parse_strings(schema: dict, node: dict) -> None:
+    """Read as YAML the strings where the schema wants a number, boolean, list or mapping.
+
+    Snakemake hands nested ``--config key={a: 4}`` values over as strings ('4'); a string that
+    reads as a value of an admissible type becomes that value, any other stays as it is (and
+    the schema says what is wrong with it).
+    """
+    for key, sub in schema.get("properties", {}).items():
+        value = node.get(key)
+        types = sub.get("type", [])
+        types = [types] if isinstance(types, str) else list(types)
+        if isinstance(value, str) and any(t != "string" for t in types) and "string" not in types:
+            try:
+                parsed = yaml.safe_load(value)
+            except yaml.YAMLError:
+                parsed = value
+            if isinstance(parsed, str) and "number" in types:  # YAML 1.1 reads 2e-1 as text
+                try:
+                    parsed = float(value)
+                except ValueError:
+                    pass
+            if any(_YAML_TYPES.get(t, lambda v: False)(parsed) for t in types):
+                node[key] = value = parsed
+        if isinstance(value, dict) and "object" in types:
+            _parse_strings(sub, value)
+        elif isinstance(value, list) and isinstance(sub.get("items"), dict):
+            item_schema = sub["items"]
+            for item in value:
+                if isinstance(item, dict):
+                    _parse_strings(item_schema, item)
+
+
 def validate(data: dict, schema_path: str | Path, what: str = "config") -> dict:
     """Fill defaults and validate ``data`` in place; raise ValueError naming field and value."""
     schema = yaml.safe_load(Path(schema_path).read_text())
+    _parse_strings(schema, data)
     _fill_defaults(schema, data)
     validator = jsonschema.Draft202012Validator(schema)
     errors = sorted(validator.iter_errors(data), key=lambda e: list(e.absolute_path))

@@ -40,6 +40,23 @@ def test_linearity_target_dry_run(tmp_path):
     assert any(line.split()[:2] == ["linearity_check", "5"] for line in out.splitlines()), out
 
 
+def test_nested_config_values_on_the_command_line(tmp_path):
+    """`--config key={a: 4}`: Snakemake hands the nested values over as strings; they are
+    read as YAML where the schema wants a number (as the README recommends --config)."""
+    res = snakemake(
+        "-n",
+        "--directory",
+        str(tmp_path),
+        "--quiet",
+        "rules",
+        "--config",
+        "selection={n_modes: 4, include: []}",
+        "motion={amplitude: 0.5}",
+    )
+    out = res.stdout + res.stderr
+    assert any(line.split()[:2] == ["cfd_unsteady", "20"] for line in out.splitlines()), out
+
+
 def test_lint_is_clean():
     res = snakemake("--lint", check=False)
     assert res.returncode == 0, res.stdout + res.stderr

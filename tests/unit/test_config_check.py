@@ -1,0 +1,38 @@
+"""Configuration checks: nested ``--config`` values arrive as strings and are read as YAML where
+the schema wants another type; errors name the field, the value and the fix."""
+
+from pathlib import Path
+
+import pytest
+
+from scripts.config_check import validate
+
+ROOT = Path(__file__).resolve().parents[2]
+SCHEMA = ROOT / "workflow/schemas/config.schema.yaml"
+
+
+def test_nested_config_strings_are_read_as_yaml():
+    # what `snakemake --config "selection={n_modes: 4}"` and friends hand over
+    cfg = {
+        "selection": {"n_modes": "4", "include": "[m07_pitch]", "max_frequency_hz": "null"},
+        "motion": {"amplitude": "0.5", "record_s": "2e-1"},
+        "gaf": {"linearity": {"amplitude_factor": "3"}},
+    }
+    validate(cfg, SCHEMA)
+    assert cfg["selection"]["n_modes"] == 4 and cfg["selection"]["include"] == ["m07_pitch"]
+    assert cfg["selection"]["max_frequency_hz"] is None
+    assert cfg["motion"]["amplitude"] == 0.5 and cfg["motion"]["record_s"] == 0.2
+    assert cfg["gaf"]["linearity"]["amplitude_factor"] == 3
+
+
+def test_a_string_that_is_no_value_still_fails_with_one_line():
+    with pytest.raises(ValueError) as err:
+        validate({"selection": {"n_modes": "four"}}, SCHEMA)
+    msg = str(err.value)
+    assert msg.startswith("config.selection.n_modes = 'four': ") and "\n" not in msg
+
+
+def test_strings_stay_strings_where_the_schema_wants_one():
+    cfg = {"cfd": {"adapter": "123"}}
+    validate(cfg, SCHEMA)
+    assert cfg["cfd"]["adapter"] == "123"
