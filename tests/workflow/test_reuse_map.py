@@ -85,3 +85,37 @@ def test_changed_adapter_option_reruns_the_cfd_and_nothing_before_it(small_run):
         assert sorted(jobs[rule]) == sorted(done[rule]), rule
     for rule in ("surface_mesh", "fe_modes", "select_modes", "modes_on_surface"):
         assert rule not in jobs
+
+
+def _workflow_copy(dest):
+    """The workflow's own files, copied: a module can be edited there without touching the
+    project (the step code still runs from the installed project; a dry run only compares)."""
+    import shutil
+
+    for name in ("Snakefile", "workflow", "scripts", "cfd_adapters", "config", "profiles"):
+        src = ROOT / name
+        if src.is_dir():
+            shutil.copytree(src, dest / name, ignore=shutil.ignore_patterns("__pycache__"))
+        else:
+            shutil.copy2(src, dest / name)
+    return dest / "Snakefile"
+
+
+def _dry_run_with(snakefile, run_dir):
+    cmd = ["-n", "--snakefile", str(snakefile), "--directory", str(run_dir)]
+    res = snakemake(*cmd, "--configfile", str(run_dir / "small.yaml"))
+    return planned_jobs(res.stdout + res.stderr)
+
+
+def test_editing_an_imported_module_reruns_its_stage_and_dependents_only(small_run, tmp_path):
+    """The code hash of a stage follows the imports of its step scripts: scripts/pk.py is
+    imported by the stability step only through scripts/case_system.py, never named in a
+    rule; editing it reruns the stability stage and what depends on it, no CFD, no GAF."""
+    snakefile = _workflow_copy(tmp_path)
+    assert _dry_run_with(snakefile, small_run) == {}  # the copy itself changes nothing
+    pk = tmp_path / "scripts" / "pk.py"
+    pk.write_text(pk.read_text() + "\n# edited\n")
+    jobs = _dry_run_with(snakefile, small_run)
+    assert "stability" in jobs and "sensitivity_summary" in jobs
+    for rule in CFD_RULES + ("surface_mesh", "fe_modes", "modes_on_surface"):
+        assert rule not in jobs, jobs

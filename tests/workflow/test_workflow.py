@@ -139,3 +139,27 @@ def test_rerun_is_a_no_op(small_run):
     cfg = small_run / "small.yaml"
     res = snakemake("-n", "--directory", str(small_run), "--configfile", str(cfg))
     assert "Nothing to be done" in res.stdout + res.stderr
+
+
+@pytest.mark.parametrize(
+    "override,line",
+    [
+        (
+            "selection={n_modes: four}",
+            "config.selection.n_modes = 'four': 'four' is not of type 'integer'",
+        ),
+        (
+            "vehicle=config/vehicles/missing.yaml",
+            "config.vehicle = 'config/vehicles/missing.yaml': no such file; give the path of a "
+            "vehicle YAML",
+        ),
+        ("cases=missing.tsv", "config.cases = 'missing.tsv': no such file"),
+        ("cfd={adapter: nonsense}", "cfd.adapter = 'nonsense': unknown adapter"),
+    ],
+)
+def test_bad_input_stops_the_dry_run_with_one_line(tmp_path, override, line):
+    res = snakemake("-n", "--directory", str(tmp_path), "--config", override, check=False)
+    out = res.stdout + res.stderr
+    assert res.returncode == 1, out
+    assert line in out and "Traceback" not in out and 'File "' not in out, out
+    assert not (tmp_path / "results").exists()

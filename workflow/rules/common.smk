@@ -1,13 +1,14 @@
 # Parse-time setup: validated configuration, vehicle, campaign table, mode ids, CFD points.
 from pathlib import Path
 from types import SimpleNamespace
-import hashlib
 import inspect
+import sys
 
 import pandas as pd
 import yaml
 
 from cfd_adapters import adapter_class
+from scripts.code_hash import code_hash
 from scripts.config_check import validate as _validate
 from scripts.structure import selected_mode_ids
 
@@ -17,19 +18,65 @@ def _workflow_file(path):
     return p if p.is_absolute() or p.exists() else Path(workflow.basedir) / p
 
 
-_validate(config, Path(workflow.basedir) / "workflow/schemas/config.schema.yaml")
-VEHICLE = yaml.safe_load(_workflow_file(config["vehicle"]).read_text())
-_validate(
-    VEHICLE, Path(workflow.basedir) / "workflow/schemas/vehicle.schema.yaml", "vehicle"
+def _stop(message):
+    """A user's error at parse time: its one line on stderr, no traceback, exit status 1
+    (so `snakemake -n` shows it before any job runs)."""
+    sys.exit(str(message).splitlines()[0] if str(message) else "configuration error")
+
+
+def _checked(check, *args):
+    """Run a parse-time check; a ValueError (the checks' one-line messages) stops the run."""
+    try:
+        return check(*args)
+    except ValueError as exc:
+        _stop(exc)
+
+
+def _input_file(key, what):
+    """The file named by config[key], or a one-line error naming the field and the fix."""
+    path = _workflow_file(config[key])
+    if not path.is_file():
+        _stop(f"config.{key} = {config[key]!r}: no such file; give the path of {what}")
+    return path
+
+
+def _read_vehicle(path):
+    try:
+        return yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        _stop(
+            f"config.vehicle = {config['vehicle']!r}: not valid YAML ({exc.problem}); fix it"
+        )
+
+
+def _read_cases(path):
+    try:
+        return pd.read_csv(path, sep="\t", comment="#", dtype={"modes": str})
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
+        _stop(
+            f"config.cases = {config['cases']!r}: not a tab-separated table ({exc}); fix it"
+        )
+
+
+_checked(
+    _validate, config, Path(workflow.basedir) / "workflow/schemas/config.schema.yaml"
 )
-CASES = pd.read_csv(
-    _workflow_file(config["cases"]), sep="\t", comment="#", dtype={"modes": str}
+VEHICLE = _read_vehicle(_input_file("vehicle", "a vehicle YAML (see config/vehicles/)"))
+_checked(
+    _validate,
+    VEHICLE,
+    Path(workflow.basedir) / "workflow/schemas/vehicle.schema.yaml",
+    "vehicle",
+)
+CASES = _read_cases(
+    _input_file("cases", "a campaign table (see config/flight_points.tsv)")
 )
 _rows = []
 for _i, _row in enumerate(CASES.to_dict("records")):
     # empty cells are absent values: the schema fills their defaults
     _row = {k: v for k, v in _row.items() if not (isinstance(v, float) and v != v)}
-    _validate(
+    _checked(
+        _validate,
         _row,
         Path(workflow.basedir) / "workflow/schemas/cases.schema.yaml",
         f"cases[{_i}]",
@@ -38,80 +85,51 @@ for _i, _row in enumerate(CASES.to_dict("records")):
     _rows.append(_row)
 CASES = pd.DataFrame(_rows)
 if CASES["case"].duplicated().any():
-    raise ValueError(
+    _stop(
         f"cases: duplicate case names {sorted(set(CASES['case'][CASES['case'].duplicated()]))}; "
         "give every row its own name"
     )
 
 # mode ids are known at parse time (a beam eigen-solve takes milliseconds): a static DAG
-MODE_IDS = selected_mode_ids(VEHICLE["structure"], config["selection"])
+MODE_IDS = _checked(selected_mode_ids, VEHICLE["structure"], config["selection"])
 ADAPTER = config["cfd"]["adapter"]
-ADAPTER_CLASS = adapter_class(ADAPTER)
+ADAPTER_CLASS = _checked(adapter_class, ADAPTER)
 ADAPTER_OPTIONS = config["cfd"]["options"].get(ADAPTER, {})
 
 
-def source_hash(*files):
-    """Hash of the shared code a stage runs (Snakemake's code trigger sees only the script)."""
-    h = hashlib.sha256()
-    for pattern in files:
-        for f in sorted(Path(workflow.basedir).glob(pattern)):
-            h.update(f.read_bytes())
-    return h.hexdigest()[:16]
+def stage_code(*roots):
+    """Hash of the code a stage runs: its step scripts and every project module they import,
+    found from the imports themselves (scripts.code_hash), so the list cannot drift.
+    Snakemake's code trigger sees only a rule's own script; this goes in as the ``code`` param.
+    """
+    return code_hash(roots, workflow.basedir)
 
 
-_COMMON = ("scripts/h5io.py", "scripts/artefacts.py", "cfd_adapters/contract.py")
 CODE = {
-    "structure": source_hash(
-        *_COMMON,
-        "scripts/structure.py",
-        "scripts/fe_import.py",
-        "scripts/fe_modes.py",
-        "scripts/select_modes.py",
-    ),
-    "su2_mesh": source_hash(*_COMMON, "cfd_adapters/su2_mesh.py"),
-    "flutter": source_hash(
-        *_COMMON,
-        "scripts/flutter.py",
-        "scripts/case_system.py",
-        "scripts/rfa.py",
-        "scripts/pk.py",
-        "scripts/flutter_margin.py",
-        "scripts/external_gaf.py",
-        "scripts/stability.py",
-    ),
-    "mesh": source_hash(
-        *_COMMON, "scripts/surface_mesh.py", "scripts/modes_on_surface.py"
-    ),
-    "cfd": source_hash(
-        *_COMMON,
+    "structure": stage_code("scripts/fe_modes.py", "scripts/select_modes.py"),
+    "su2_mesh": stage_code("cfd_adapters/su2_mesh.py"),
+    "mesh": stage_code("scripts/surface_mesh.py", "scripts/modes_on_surface.py"),
+    # the adapter is imported by name at run time (registry): its module is a root
+    "cfd": stage_code(
+        "scripts/cfd_steady.py",
+        "scripts/cfd_unsteady.py",
         str(Path(inspect.getsourcefile(ADAPTER_CLASS)).relative_to(workflow.basedir)),
-        "scripts/cfd_*.py",
-        "scripts/motion.py",
     )
     + f" {ADAPTER} {ADAPTER_CLASS.version}",
-    "aero": source_hash(
-        *_COMMON,
+    "aero": stage_code(
         "scripts/subtract_steady.py",
         "scripts/project_forces.py",
         "scripts/identify_gaf.py",
         "scripts/linearity.py",
     ),
-    "stability": source_hash(
-        *_COMMON,
-        "scripts/flutter.py",
-        "scripts/case_system.py",
-        "scripts/stability.py",
-        "scripts/pk.py",
-        "scripts/sensitivity.py",
-        "scripts/linearity.py",
+    "stability": stage_code("scripts/stability.py"),
+    "flutter": stage_code(
+        "scripts/rfa.py", "scripts/flutter_margin.py", "scripts/external_gaf.py"
     ),
-    "sensitivity": source_hash(
-        *_COMMON,
-        "scripts/flutter.py",
-        "scripts/case_system.py",
-        "scripts/*sensitivity*.py",
+    "sensitivity": stage_code(
+        "scripts/sensitivity_summary.py",
+        "scripts/pole_sensitivity.py",
         "scripts/sweep.py",
-        "scripts/flutter_margin.py",
     ),
 }
 
@@ -132,7 +150,7 @@ POINTS = {
 }
 for _p, _g in CASES.groupby("point", sort=False):
     if len(_g[["mach", "alpha_deg", "gaf_speed_m_s"]].drop_duplicates()) > 1:
-        raise ValueError(
+        _stop(
             f"cases {list(_g['case'])}: one CFD point name {_p} for different flow values; give "
             "Mach, alpha and speed to at most 6 significant digits"
         )

@@ -1,0 +1,76 @@
+"""The code a workflow step runs, found from its imports, and a hash of it.
+
+Snakemake's ``code`` trigger sees only a rule's own script; a step that imports a library
+module must rerun when that module changes. :func:`import_closure` follows the ``import`` and
+``from ... import`` statements of the project's own packages (``scripts``, ``cfd_adapters``),
+recursively, from the step scripts of a stage, so the list cannot drift from the code; modules
+imported by name at run time (a CFD adapter from the registry) are given as roots.
+"""
+
+from __future__ import annotations
+
+import ast
+import hashlib
+from collections.abc import Iterable
+from pathlib import Path
+
+PACKAGES = ("scripts", "cfd_adapters")
+
+
+def _module_file(base: Path, name: str) -> Path | None:
+    parts = name.split(".")
+    for cand in (base.joinpath(*parts).with_suffix(".py"), base.joinpath(*parts, "__init__.py")):
+        if cand.is_file():
+            return cand
+    return None
+
+
+def _imported_names(path: Path, base: Path) -> set[str]:
+    """Dotted names imported by ``path`` (absolute, or relative resolved against its package)."""
+    tree = ast.parse(path.read_text(), filename=str(path))
+    package = list(path.relative_to(base).with_suffix("").parts[:-1])
+    names: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                stem = package[: len(package) - node.level + 1]
+                module = ".".join([*stem, node.module] if node.module else stem)
+            else:
+                module = node.module or ""
+            names.add(module)
+            names.update(f"{module}.{a.name}" for a in node.names)
+    return names
+
+
+def import_closure(roots: Iterable[str | Path], base: str | Path) -> list[Path]:
+    """Every project file the ``roots`` (paths relative to ``base``) run: the roots, the
+    modules of ``PACKAGES`` they import, recursively, and those modules' package ``__init__``."""
+    base = Path(base)
+    stack = [base / r for r in roots]
+    seen: set[Path] = set()
+    while stack:
+        f = stack.pop()
+        if f in seen:
+            continue
+        seen.add(f)
+        for name in _imported_names(f, base):
+            parts = name.split(".")
+            if parts[0] not in PACKAGES:
+                continue
+            for i in range(1, len(parts) + 1):  # the package __init__s run too
+                mod = _module_file(base, ".".join(parts[:i]))
+                if mod is not None and mod not in seen:
+                    stack.append(mod)
+    return sorted(seen)
+
+
+def code_hash(roots: Iterable[str | Path], base: str | Path) -> str:
+    """Hash of the contents (and relative names) of the import closure of ``roots``."""
+    base = Path(base)
+    h = hashlib.sha256()
+    for f in import_closure(roots, base):
+        h.update(str(f.relative_to(base)).encode())
+        h.update(f.read_bytes())
+    return h.hexdigest()[:16]
