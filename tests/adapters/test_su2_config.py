@@ -16,8 +16,7 @@ from cfd_adapters.su2_config import (
 )
 
 ROOT = Path(__file__).resolve().parents[2]
-REF = ROOT.parent / "shared" / "su2-reference"
-pytestmark = pytest.mark.skipif(not REF.is_dir(), reason="su2-reference files not present")
+REF = ROOT / "tests" / "data" / "su2-reference"  # real SU2 8.1 files (README there)
 
 # the inputs of the reference runs (NACA0012, M 0.5, alpha 1 deg, sea-level free stream)
 FS = FreeStream(

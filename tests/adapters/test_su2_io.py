@@ -19,8 +19,7 @@ from cfd_adapters.su2_io import (
 from scripts.surface_mesh import build_surface_mesh
 
 ROOT = Path(__file__).resolve().parents[2]
-REF = ROOT.parent / "shared" / "su2-reference"
-needs_ref = pytest.mark.skipif(not REF.is_dir(), reason="su2-reference files not present")
+REF = ROOT / "tests" / "data" / "su2-reference"  # real SU2 8.1 files (README there)
 
 
 @pytest.fixture(scope="module")
@@ -29,7 +28,6 @@ def surface():
     return build_surface_mesh(veh["geometry"], 1.0, 8, 4)
 
 
-@needs_ref
 def test_steady_history():
     h = read_su2_csv(REF / "history_steady.csv")
     assert list(h)[:4] == ["Time_Iter", "Outer_Iter", "Inner_Iter", "rms[Rho]"]
@@ -41,7 +39,6 @@ def test_steady_history():
     assert "rms_Rho" in history_for_h5(h)
 
 
-@needs_ref
 def test_unsteady_history():
     h = read_su2_csv(REF / "history_unst_00002.csv")
     np.testing.assert_array_equal(h["Time_Iter"], np.arange(2, 12))  # starts at RESTART_ITER
@@ -49,7 +46,6 @@ def test_unsteady_history():
     assert np.all(h["rms[Rho]"] <= -7)
 
 
-@needs_ref
 @pytest.mark.parametrize(
     "name", ["surface_steady.csv", "surface_unst_00002.csv", "surface_unst_00003.csv"]
 )

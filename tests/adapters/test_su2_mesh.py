@@ -18,8 +18,7 @@ from cfd_adapters.su2_mesh import (
 from scripts.surface_mesh import build_surface_mesh
 
 ROOT = Path(__file__).resolve().parents[2]
-REF = ROOT.parent / "shared" / "su2-reference"
-needs_ref = pytest.mark.skipif(not REF.is_dir(), reason="su2-reference files not present")
+REF = ROOT / "tests" / "data" / "su2-reference"  # real SU2 8.1 files (README there)
 
 
 @pytest.fixture(scope="module")
@@ -28,7 +27,6 @@ def small_surface():
     return build_surface_mesh(veh["geometry"], 1.0, 8, 4)
 
 
-@needs_ref
 def test_reference_mesh_structure():
     m = read_su2(REF / "mesh.su2")
     assert m.ndime == 2 and m.points.shape == (5233, 2)
@@ -39,7 +37,6 @@ def test_reference_mesh_structure():
     assert m.elements[5].min() == 0 and m.elements[5].max() == 5232
 
 
-@needs_ref
 def test_writer_reproduces_reference_file(tmp_path):
     """Read and write back: the text SU2 wrote, line for line."""
     m = read_su2(REF / "mesh.su2")
