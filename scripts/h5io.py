@@ -1,7 +1,8 @@
 """The one HDF5 layer of the workflow: atomic writes, units, provenance.
 
 Every file carries ``schema_version``, the producing ``step``, the adapter name and version
-where one was involved, and the parameters that made it (JSON). Every dataset carries a
+where one was involved, the parameters that made it (JSON) and the versions of Python and of
+the packages that computed it (``package_versions_json``). Every dataset carries a
 ``units`` attribute ("1" for dimensionless, or what it is divided by). Writes go to a file
 beside the target and are renamed into place, so an interrupted job never leaves a file that
 looks complete.
@@ -22,6 +23,21 @@ import numpy as np
 from scripts import __version__
 
 SCHEMA_VERSION = "1"
+
+#: the packages whose versions every file records (what made the numbers)
+_PACKAGES = ("numpy", "scipy", "h5py", "pandas", "meshio", "snakemake", "gmsh")
+
+
+def package_versions() -> dict[str, str]:
+    """Python and the versions of the installed packages that compute or store the results."""
+    import platform
+    from importlib import metadata
+
+    out = {"python": platform.python_version()}
+    for name in _PACKAGES:
+        with contextlib.suppress(metadata.PackageNotFoundError):
+            out[name] = metadata.version(name)
+    return out
 
 
 @contextlib.contextmanager
@@ -50,6 +66,9 @@ def _jsonable(obj: Any):
     return obj
 
 
+_VERSIONS = package_versions()
+
+
 def write_h5(
     path: str | Path,
     datasets: dict[str, tuple[Any, str]],
@@ -70,6 +89,7 @@ def write_h5(
             f.attrs["schema_version"] = SCHEMA_VERSION
             f.attrs["step"] = step
             f.attrs["package_version"] = __version__
+            f.attrs["package_versions_json"] = json.dumps(_VERSIONS, sort_keys=True)
             f.attrs["created_utc"] = _dt.datetime.now(_dt.UTC).isoformat()
             f.attrs["params_json"] = json.dumps(_jsonable(params or {}), sort_keys=True)
             if adapter is not None:
