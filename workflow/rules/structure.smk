@@ -2,7 +2,7 @@
 from scripts.fe_import import check_against_geometry, source_files
 
 # an imported model is checked against the vehicle geometry (units, length) at parse time
-check_against_geometry(VEHICLE["structure"], VEHICLE["geometry"])
+_checked(check_against_geometry, VEHICLE["structure"], VEHICLE["geometry"])
 
 
 rule fe_modes:
