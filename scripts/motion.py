@@ -101,6 +101,18 @@ class MotionLaw:
                 )
         elif ":" not in self.law:
             raise ValueError(f"motion.law = {self.law!r}: use 'gaussian' or 'module:function'")
+        else:
+            self.q(self.time_grid())  # imports the user's law and checks what it returns
+
+    def _user_law(self):
+        module, _, func = self.law.partition(":")
+        try:
+            return getattr(importlib.import_module(module), func)
+        except (ImportError, AttributeError) as exc:
+            raise ValueError(
+                f"motion.law = {self.law!r}: cannot import it ({type(exc).__name__}: {exc}); "
+                "give module:function of an importable module"
+            ) from None
 
     def time_grid(self) -> np.ndarray:
         n = int(round(self.record_s / self.time_step_s)) + 1
@@ -109,9 +121,15 @@ class MotionLaw:
     def q(self, t: np.ndarray) -> np.ndarray:
         if self.law == "gaussian":
             return gaussian_pulse(t, self.amplitude, self.window_s, self.kappa)
-        module, _, func = self.law.partition(":")
-        f = getattr(importlib.import_module(module), func)
-        q = np.asarray(f(np.asarray(t), **(self.parameters or {})), dtype=float)
+        f = self._user_law()
+        try:
+            q = np.asarray(f(np.asarray(t), **(self.parameters or {})), dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(
+                f"motion.law = {self.law!r}: calling it with the time samples and "
+                f"motion.parameters failed ({type(exc).__name__}: {exc}); fix the law or its "
+                "parameters"
+            ) from None
         if q.shape != np.shape(t) or not np.all(np.isfinite(q)):
             raise ValueError(
                 f"motion.law = {self.law!r}: returned shape {q.shape} or non-finite values; it "

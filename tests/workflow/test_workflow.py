@@ -155,6 +155,15 @@ def test_rerun_is_a_no_op(small_run):
         ),
         ("cases=missing.tsv", "config.cases = 'missing.tsv': no such file"),
         ("cfd={adapter: nonsense}", "cfd.adapter = 'nonsense': unknown adapter"),
+        (
+            "motion={time_step_s: 0.01}",
+            "motion.time_step_s = 0.01: does not resolve the pulse; use dt <= kappa T / 20",
+        ),
+        (
+            "motion={law: nosuchmodule:q}",
+            "motion.law = 'nosuchmodule:q': cannot import it (ModuleNotFoundError",
+        ),
+        ("motion={kappa: 0.5}", "motion.kappa = 0.5: the pulse starts at q(0)/C = 0.37"),
     ],
 )
 def test_bad_input_stops_the_dry_run_with_one_line(tmp_path, override, line):
@@ -163,3 +172,15 @@ def test_bad_input_stops_the_dry_run_with_one_line(tmp_path, override, line):
     assert res.returncode == 1, out
     assert line in out and "Traceback" not in out and 'File "' not in out, out
     assert not (tmp_path / "results").exists()
+
+
+def test_a_vehicle_whose_segments_run_backwards_stops_the_dry_run(tmp_path):
+    veh = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
+    seg = veh["geometry"]["segments"]
+    seg[2]["x_end_m"] = seg[1]["x_end_m"] - 1.0
+    path = tmp_path / "backwards.yaml"
+    path.write_text(yaml.safe_dump(veh))
+    res = snakemake("-n", "--directory", str(tmp_path), "--config", f"vehicle={path}", check=False)
+    out = res.stdout + res.stderr
+    assert res.returncode == 1 and "geometry.segments[2].x_end_m = " in out, out
+    assert "must exceed the previous end" in out and "Traceback" not in out

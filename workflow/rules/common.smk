@@ -10,7 +10,9 @@ import yaml
 from cfd_adapters import adapter_class
 from scripts.code_hash import code_hash
 from scripts.config_check import validate as _validate
+from scripts.motion import MotionLaw
 from scripts.structure import selected_mode_ids
+from scripts.surface_mesh import parse_geometry
 
 
 def _workflow_file(path):
@@ -89,6 +91,10 @@ if CASES["case"].duplicated().any():
         f"cases: duplicate case names {sorted(set(CASES['case'][CASES['case'].duplicated()]))}; "
         "give every row its own name"
     )
+
+# what the motion and the geometry can tell is checked before any job runs
+_checked(MotionLaw.from_params, config["motion"])
+_checked(parse_geometry, VEHICLE["geometry"])
 
 # mode ids are known at parse time (a beam eigen-solve takes milliseconds): a static DAG
 MODE_IDS = _checked(selected_mode_ids, VEHICLE["structure"], config["selection"])
