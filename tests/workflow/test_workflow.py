@@ -184,3 +184,25 @@ def test_a_vehicle_whose_segments_run_backwards_stops_the_dry_run(tmp_path):
     out = res.stdout + res.stderr
     assert res.returncode == 1 and "geometry.segments[2].x_end_m = " in out, out
     assert "must exceed the previous end" in out and "Traceback" not in out
+
+
+def test_two_runs_of_the_same_config_give_identical_datasets(small_run, tmp_path):
+    """Reproducible: the reference point's chain made again in a fresh folder (same config)
+    gives every HDF5 dataset bit for bit; only the creation time differs."""
+    cfg = tmp_path / "small.yaml"
+    cfg.write_text((small_run / "small.yaml").read_text())
+    point = "M0.855_a1_V287.03"
+    targets = [f"results/aero/{point}/gaf.h5", "results/stability/reference/poles.h5"]
+    snakemake(
+        "--directory", str(tmp_path), "--configfile", str(cfg), "--cores", "2", "--", *targets
+    )
+    files = sorted(p.relative_to(tmp_path) for p in (tmp_path / "results").rglob("*.h5"))
+    assert len(files) >= 12  # mesh, structure, steady, 4 forced runs and their chain, GAF, poles
+    for rel in files:
+        a, attrs_a = read_h5(small_run / rel)
+        b, attrs_b = read_h5(tmp_path / rel)
+        assert a.keys() == b.keys(), rel
+        for name in a:
+            np.testing.assert_array_equal(a[name], b[name], err_msg=f"{rel}:{name}")
+        attrs_a.pop("created_utc"), attrs_b.pop("created_utc")
+        assert attrs_a == attrs_b, rel
