@@ -54,6 +54,15 @@ def history_for_h5(history: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     return {re.sub(r"\W+", "_", k).strip("_"): np.asarray(v, float) for k, v in history.items()}
 
 
+def _missing_or_nonfinite(r: np.ndarray, unit: str, first: int) -> str | None:
+    if r.size == 0:
+        return "no residual was recorded"
+    bad = np.flatnonzero(~np.isfinite(r))
+    if bad.size:
+        return f"residual is {r[bad[0]]} at {unit} {int(bad[0]) + first}"
+    return None
+
+
 def steady_divergence(residual_log10: np.ndarray, orders: float) -> str | None:
     """Why the residual history of a steady (pseudo-time) solve counts as diverged, or None.
 
@@ -61,11 +70,9 @@ def steady_divergence(residual_log10: np.ndarray, orders: float) -> str | None:
     lowest value reached so far: a steady solve is meant to bring its residual down.
     """
     r = np.asarray(residual_log10, dtype=float)
-    if r.size == 0:
-        return "no residual was recorded"
-    bad = np.flatnonzero(~np.isfinite(r))
-    if bad.size:
-        return f"residual is {r[bad[0]]} at entry {int(bad[0])}"
+    why = _missing_or_nonfinite(r, "entry", 0)
+    if why:
+        return why
     rise = r[-1] - r.min()
     if rise > orders:
         return f"residual grew {rise:.2f} decades above its minimum {r.min():.2f}"
@@ -95,11 +102,9 @@ def unsteady_divergence(
       ending higher than the one before.
     """
     r = np.asarray(step_residual_log10, dtype=float)
-    if r.size == 0:
-        return "no residual was recorded"
-    bad = np.flatnonzero(~np.isfinite(r))
-    if bad.size:
-        return f"residual is {r[bad[0]]} at step {int(bad[0]) + 1}"
+    why = _missing_or_nonfinite(r, "step", 1)
+    if why:
+        return why
     above = r[-1] - target_log10
     if above > orders:
         return (

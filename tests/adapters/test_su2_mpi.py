@@ -9,14 +9,23 @@ import os
 import shutil
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 from conftest import SU2_MPI_BIN
-from test_su2_real import COARSE, FLIGHT, JOB, ROOT, STEADY, UNSTEADY, _folders, _motion
+from test_su2_real import (
+    COARSE,
+    FLIGHT,
+    ROOT,
+    STEADY,
+    UNSTEADY,
+    _folders,
+    _motion,
+    _start_job,
+    job_command,
+)
 
 from cfd_adapters.contract import FlightCondition
 from cfd_adapters.su2 import SU2Adapter
@@ -68,18 +77,9 @@ def test_two_ranks_give_the_serial_cp(tmp_path, mpi_env, capfd):
 def test_a_job_that_initialised_mpi_still_launches(tmp_path, mpi_env):
     """The job process imports mpi4py (MPI initialised, Open MPI's variables in its C
     environment) and then launches mpirun for two ranks."""
-    code = "from mpi4py import MPI; assert MPI.Is_initialized()\n" + JOB
-    opts = {"steady": STEADY, "unsteady": UNSTEADY, "mpi_tasks": 2, **COARSE}
-    cmd = [
-        sys.executable,
-        "-c",
-        code,
-        str(ROOT / "config/vehicles/vega_like.yaml"),
-        str(tmp_path),
-        repr(opts),
-        repr(FLIGHT),
-        "6",
-    ]
+    cmd = job_command(
+        tmp_path, 6, {"mpi_tasks": 2}, "from mpi4py import MPI; assert MPI.Is_initialized()\n"
+    )
     res = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert res.returncode == 0 and "JOB DONE True" in res.stdout, res.stdout[-3000:]
 
@@ -88,20 +88,7 @@ def test_sigterm_to_one_rank_stops_every_rank(tmp_path, mpi_env):
     """SIGTERM reaches one rank only: the ranks agree on the stop flag at the end of the step
     (no rank is left waiting in a collective), the job fails with one line, nothing complete
     is left."""
-    opts = {"steady": STEADY, "unsteady": UNSTEADY, "mpi_tasks": 2, **COARSE}
-    cmd = [
-        sys.executable,
-        "-c",
-        JOB,
-        str(ROOT / "config/vehicles/vega_like.yaml"),
-        str(tmp_path),
-        repr(opts),
-        repr(FLIGHT),
-        "200",
-    ]
-    proc = subprocess.Popen(
-        cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
-    )
+    proc = _start_job(tmp_path, 200, options={"mpi_tasks": 2})
     seen = []
     for line in proc.stdout:
         seen.append(line)

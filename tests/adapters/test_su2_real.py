@@ -123,19 +123,29 @@ def test_real_su2_fatal_error_is_one_line(tmp_path, surface):
     assert (failed / "history_steady.csv").is_file() and not (failed / "restart_flow.dat").exists()
 
 
-def _start_job(work, n_steps):
-    cmd = [
+def job_command(work, n_steps, options=None, preamble=""):
+    """The command of a job that runs the adapter (``options`` over the coarse ones)."""
+    opts = {"steady": STEADY, "unsteady": UNSTEADY, **COARSE, **(options or {})}
+    vehicle = str(ROOT / "config/vehicles/vega_like.yaml")
+    return [
         sys.executable,
         "-c",
-        JOB,
-        str(ROOT / "config/vehicles/vega_like.yaml"),
+        preamble + JOB,
+        vehicle,
         str(work),
-        repr({"steady": STEADY, "unsteady": UNSTEADY, **COARSE}),
+        repr(opts),
         repr(FLIGHT),
         str(n_steps),
     ]
+
+
+def _start_job(work, n_steps, **kw):
     return subprocess.Popen(
-        cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
+        job_command(work, n_steps, **kw),
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
     )
 
 
