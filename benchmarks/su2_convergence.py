@@ -279,23 +279,32 @@ def gaf_and_pole(time_s, q, e, modes):
     return gaf, e_w1, complex(gaf.E[0, 0, 0]), solve_system(system)[0].s
 
 
+def _kept_run(work_dir: Path, name: str):
+    z = np.load(work_dir / f"conv-{name}.npz")
+    t, q = z["time_s"], z["q"]
+    if "e" in z.files:
+        return t, q, z["e"]
+    dcp, g = z["dcp"].astype(float), z["g"]
+    return t, q, -(dcp @ g[0] + q * (dcp @ g[1]) + q**2 * (dcp @ g[2]))[:, None]
+
+
+def _cut(t, q, e, record_s: float):
+    n = int(round(record_s / (t[1] - t[0]))) + 1
+    return (t[:n], q[:n], e[:n]) if n <= t.size else None
+
+
 def records(names: list[str], work_dir: Path, record_s: list[float]) -> None:
     """The same runs cut to shorter records (a causal run to T is the first T of a longer one)."""
     _, modes = first_mode()
     for name in names:
-        z = np.load(work_dir / f"conv-{name}.npz")
-        t, q = z["time_s"], z["q"]
-        if "e" in z.files:
-            e = z["e"]
-        else:
-            dcp, g = z["dcp"].astype(float), z["g"]
-            e = -(dcp @ g[0] + q * (dcp @ g[1]) + q**2 * (dcp @ g[2]))[:, None]
+        t, q, e = _kept_run(work_dir, name)
         for rec in sorted(record_s):
-            n = int(round(rec / (t[1] - t[0])))
-            if n > t.size:
+            cut = _cut(t, q, e, rec)
+            if cut is None:
                 continue
+            n = cut[0].size
             try:
-                gaf, e_w1, e_0, s = gaf_and_pole(t[:n], q[:n], e[:n], modes)
+                gaf, e_w1, e_0, s = gaf_and_pole(*cut, modes)
             except ValueError as exc:
                 print(f"[{name}] record {rec:g} s: {exc}")
                 continue
@@ -304,6 +313,37 @@ def records(names: list[str], work_dir: Path, record_s: list[float]) -> None:
                 f"Re E11(w1) {e_w1.real:.4e}, E11(0) {e_0.real:.4e} m^3, "
                 f"zeta {-s.real / abs(s):.4e}, decay {gaf.decay[0]:.1e}"
             )
+
+
+def richardson(names: list[str], work_dir: Path, ratio: float, record_s: float) -> None:
+    """Richardson estimate from three nested levels (coarse, medium, fine; size ratio ``ratio``)
+    of Im E_11(i w1), Re E_11(i w1) and zeta, all on the same record.
+
+    Assumes monotone convergence in the asymptotic range, f(h) = f0 + C h^p, with one size h for
+    the whole family (see docs/su2_convergence.md for what is and is not refined)."""
+    if len(names) != 3:
+        raise SystemExit("--richardson needs three settings: coarse medium fine")
+    _, modes = first_mode()
+    vals = []
+    for name in names:
+        cut = _cut(*_kept_run(work_dir, name), record_s)
+        if cut is None:
+            raise SystemExit(f"{name}: its record is shorter than {record_s} s")
+        _, e_w1, _, s = gaf_and_pole(*cut, modes)
+        vals.append({"ImE11_w1": e_w1.imag, "ReE11_w1": e_w1.real, "zeta": -s.real / abs(s)})
+    for key in vals[0]:
+        f1, f2, f3 = (v[key] for v in vals)
+        line = f"{key:9s} levels {f1:+.4e} {f2:+.4e} {f3:+.4e}"
+        d12, d23 = f1 - f2, f2 - f3
+        if d12 * d23 <= 0 or d23 == 0:
+            print(f"{line}: not monotone, no Richardson estimate")
+            continue
+        p = math.log(d12 / d23) / math.log(ratio)
+        f0 = f3 - d23 / (ratio**p - 1.0)
+        print(
+            f"{line}: observed order p {p:.2f}, extrapolated {f0:+.4e}, "
+            f"fine-level error estimate {abs(f3 - f0):.2e} ({abs(f3 - f0) / abs(f0):.0%})"
+        )
 
 
 def append_row(path: Path, row: dict) -> None:
@@ -467,11 +507,22 @@ def main(argv=None) -> None:
         metavar="T",
         help="re-identify the kept runs of the settings cut to these records [s]",
     )
+    ap.add_argument(
+        "--richardson",
+        type=float,
+        default=None,
+        metavar="RATIO",
+        help="Richardson estimate from three kept settings (coarse medium fine) of "
+        "size ratio RATIO, on the record --records (default 0.1 s)",
+    )
     a = ap.parse_args(argv)
     if a.list or not a.settings:
         for k, (_, note) in SETTINGS.items():
             print(f"{k:18s} {note}")
         print("base:", BASE)
+        return
+    if a.richardson:
+        richardson(a.settings, a.work_dir, a.richardson, (a.records or [0.1])[0])
         return
     if a.records:
         records(a.settings, a.work_dir, a.records)
