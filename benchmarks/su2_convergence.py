@@ -413,7 +413,22 @@ def surrogate_fields(name: str) -> dict:
     )
 
 
-def analyse(names: list[str], work_dir: Path, figure: Path | None) -> None:
+def shock_position(x: np.ndarray, cp: np.ndarray, cp_star: float, lo=6.5, hi=9.5) -> float:
+    """x where Cp recrosses Cp* behind the shoulder's suction peak (linear interpolation)."""
+    o = np.argsort(x)
+    x, cp = x[o], cp[o]
+    m = (x > lo) & (x < hi)
+    xi, ci = x[m], cp[m]
+    k = int(np.argmin(ci))
+    for j in range(k, xi.size - 1):
+        if ci[j] < cp_star <= ci[j + 1]:
+            return float(xi[j] + (cp_star - ci[j]) / (ci[j + 1] - ci[j]) * (xi[j + 1] - xi[j]))
+    return float("nan")
+
+
+def analyse(
+    names: list[str], work_dir: Path, figure: Path | None, record_s: float | None = None
+) -> None:
     """Steady Cp on the top/bottom generators against Cp*, and where Im E_11(w1) comes from.
 
     A name ``surrogate@<setting>`` is the bundled surrogate on that setting's surface."""
@@ -424,7 +439,10 @@ def analyse(names: list[str], work_dir: Path, figure: Path | None) -> None:
         if name.startswith("surrogate@"):
             z = surrogate_fields(name.split("@", 1)[1])
         else:
-            z = np.load(work_dir / f"conv-{name}.npz")
+            z = dict(np.load(work_dir / f"conv-{name}.npz"))
+        if record_s:
+            n = int(round(record_s / (z["time_s"][1] - z["time_s"][0]))) + 1
+            z.update(time_s=z["time_s"][:n], q=z["q"][:n], dcp=z["dcp"][:n])
         x, y, zz = z["centroid_m"].T
         phi = np.degrees(np.arctan2(zz, y))
         c, dcp_f = e11_contributions(z, float(z["omega_1"]))
@@ -448,6 +466,18 @@ def analyse(names: list[str], work_dir: Path, figure: Path | None) -> None:
                 f"    x in [{lo:4.1f}, {hi:4.1f}) m: Im {c[m].sum().imag:+.3e}, "
                 f"Re {c[m].sum().real:+.3e} m^3"
             )
+        if sup.any():
+            dcp = z["dcp"].astype(float)
+            for side, sel in (("top", top), ("bottom", bot)):
+                x0 = shock_position(x[sel], cp[sel], cps)
+                xt = np.array([shock_position(x[sel], cp[sel] + d[sel], cps) for d in dcp])
+                k = int(np.nanargmax(np.abs(xt - x0)))
+                print(
+                    f"    shock ({side}, Cp = Cp* behind the suction peak) at x {x0:.3f} m; "
+                    f"largest excursion {xt[k] - x0:+.4f} m at t {z['time_s'][k]:.4f} s "
+                    f"(q peaks at t {z['time_s'][int(np.argmax(z['q']))]:.4f} s, "
+                    f"q_max {z['q'].max():.3f})"
+                )
         data.append((name, x, cp, top, bot, st, per_x, dcp_f))
     if figure is None:
         return
@@ -463,13 +493,13 @@ def analyse(names: list[str], work_dir: Path, figure: Path | None) -> None:
         o = np.argsort(x[bot])
         ax[0].plot(x[bot][o], cp[bot][o], "--", color=ln.get_color(), label=f"{name} bottom")
         o = np.argsort(x[top])
-        ax[1].plot(x[top][o], np.abs(dcp_f[top][o]), color=ln.get_color(), label=name)
+        ax[1].plot(x[top][o], np.abs(dcp_f[top][o]), color=ln.get_color(), label=f"{name} top")
         ax[2].step(st, np.cumsum(per_x.imag), where="post", color=ln.get_color(), label=name)
     ax[0].axhline(cps, color="k", lw=0.8, ls=":", label=f"Cp* = {cps:.3f}")
     ax[0].set_ylabel("steady Cp [-]")
     ax[0].invert_yaxis()
     ax[0].legend(fontsize=7, ncol=2)
-    ax[1].set_ylabel("|dCp(i w1)| / |q(i w1)| on top [1/unit q]")
+    ax[1].set_ylabel("|dCp(i w1) / q(i w1)| [1/unit q]")
     ax[1].legend(fontsize=7)
     ax[2].axhline(0.0, color="k", lw=0.6)
     ax[2].set_ylabel("Im E11(i w1) from the nose to x [m^3]")
@@ -524,11 +554,11 @@ def main(argv=None) -> None:
     if a.richardson:
         richardson(a.settings, a.work_dir, a.richardson, (a.records or [0.1])[0])
         return
+    if a.analyse:
+        analyse(a.settings, a.work_dir, a.figure, (a.records or [None])[0])
+        return
     if a.records:
         records(a.settings, a.work_dir, a.records)
-        return
-    if a.analyse:
-        analyse(a.settings, a.work_dir, a.figure)
         return
     a.work_dir.mkdir(parents=True, exist_ok=True)
     for name in a.settings:
