@@ -434,7 +434,7 @@ def analyse(
     A name ``surrogate@<setting>`` is the bundled surrogate on that setting's surface."""
     cps = critical_cp(FLIGHT["mach"])
     print(f"Cp* at M {FLIGHT['mach']}: {cps:.4f}")
-    data = []
+    data, shocks = [], []
     for name in names:
         if name.startswith("surrogate@"):
             z = surrogate_fields(name.split("@", 1)[1])
@@ -472,6 +472,7 @@ def analyse(
                 x0 = shock_position(x[sel], cp[sel], cps)
                 xt = np.array([shock_position(x[sel], cp[sel] + d[sel], cps) for d in dcp])
                 k = int(np.nanargmax(np.abs(xt - x0)))
+                shocks.append((f"{name} {side}", z["time_s"], xt - x0, z["q"]))
                 print(
                     f"    shock ({side}, Cp = Cp* behind the suction peak) at x {x0:.3f} m; "
                     f"largest excursion {xt[k] - x0:+.4f} m at t {z['time_s'][k]:.4f} s "
@@ -512,6 +513,24 @@ def analyse(
     figure.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(figure, dpi=130)
     print(f"wrote {figure}")
+    if not shocks:
+        return
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for label, t, dx, _ in shocks:
+        ax.plot(1e3 * t, 1e3 * dx, label=label)
+    t, q = shocks[0][1], shocks[0][3]
+    scale = np.nanmax(np.abs(shocks[0][2])) / q.max()
+    ax.plot(1e3 * t, 1e3 * q * scale, "k:", label="q(t), scaled")
+    ax.set_xlabel("t [ms]")
+    ax.set_ylabel("shock displacement [mm]")
+    ax.set_title("Cp = Cp* recrossing behind the shoulder, top and bottom generators")
+    ax.set_xlim(0, 1e3 * min(t[-1], 0.08))
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    out = figure.with_name(figure.stem + "_shock" + figure.suffix)
+    fig.savefig(out, dpi=130)
+    print(f"wrote {out}")
 
 
 def main(argv=None) -> None:
