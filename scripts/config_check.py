@@ -50,6 +50,8 @@ def _parse_strings(schema: dict, node: dict) -> None:
                 parsed = yaml.safe_load(value)
             except yaml.YAMLError:
                 parsed = value
+            if isinstance(parsed, bool) and value.strip().lower() not in ("true", "false"):
+                parsed = value  # YAML 1.1's yes/no/on/off are no booleans here
             if isinstance(parsed, str) and "number" in types:  # YAML 1.1 reads 2e-1 as text
                 try:
                     parsed = float(value)
@@ -66,10 +68,17 @@ def _parse_strings(schema: dict, node: dict) -> None:
                     _parse_strings(item_schema, item)
 
 
-def validate(data: dict, schema_path: str | Path, what: str = "config") -> dict:
-    """Fill defaults and validate ``data`` in place; raise ValueError naming field and value."""
+def validate(
+    data: dict, schema_path: str | Path, what: str = "config", parse_strings: bool = False
+) -> dict:
+    """Fill defaults and validate ``data`` in place; raise ValueError naming field and value.
+
+    ``parse_strings``: read as YAML the strings where the schema wants another type (for the
+    workflow's configuration, which nested ``--config`` values reach as strings; a file's
+    quoted string stays a string elsewhere)."""
     schema = yaml.safe_load(Path(schema_path).read_text())
-    _parse_strings(schema, data)
+    if parse_strings:
+        _parse_strings(schema, data)
     _fill_defaults(schema, data)
     validator = jsonschema.Draft202012Validator(schema)
     errors = sorted(validator.iter_errors(data), key=lambda e: list(e.absolute_path))

@@ -18,7 +18,7 @@ def test_nested_config_strings_are_read_as_yaml():
         "motion": {"amplitude": "0.5", "record_s": "2e-1"},
         "gaf": {"linearity": {"amplitude_factor": "3"}},
     }
-    validate(cfg, SCHEMA)
+    validate(cfg, SCHEMA, parse_strings=True)
     assert cfg["selection"]["n_modes"] == 4 and cfg["selection"]["include"] == ["m07_pitch"]
     assert cfg["selection"]["max_frequency_hz"] is None
     assert cfg["motion"]["amplitude"] == 0.5 and cfg["motion"]["record_s"] == 0.2
@@ -27,12 +27,22 @@ def test_nested_config_strings_are_read_as_yaml():
 
 def test_a_string_that_is_no_value_still_fails_with_one_line():
     with pytest.raises(ValueError) as err:
-        validate({"selection": {"n_modes": "four"}}, SCHEMA)
+        validate({"selection": {"n_modes": "four"}}, SCHEMA, parse_strings=True)
     msg = str(err.value)
     assert msg.startswith("config.selection.n_modes = 'four': ") and "\n" not in msg
 
 
 def test_strings_stay_strings_where_the_schema_wants_one():
     cfg = {"cfd": {"adapter": "123"}}
-    validate(cfg, SCHEMA)
+    validate(cfg, SCHEMA, parse_strings=True)
     assert cfg["cfd"]["adapter"] == "123"
+
+
+def test_only_true_and_false_are_booleans_and_files_keep_their_strings():
+    cfg = {"stability": {"use_linearity": "true"}}
+    validate(cfg, SCHEMA, parse_strings=True)
+    assert cfg["stability"]["use_linearity"] is True
+    with pytest.raises(ValueError, match="use_linearity = 'yes'"):
+        validate({"stability": {"use_linearity": "yes"}}, SCHEMA, parse_strings=True)
+    with pytest.raises(ValueError, match="n_modes = '4'"):
+        validate({"selection": {"n_modes": "4"}}, SCHEMA)  # a quoted string in a file

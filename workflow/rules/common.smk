@@ -61,7 +61,11 @@ def _read_cases(path):
 
 
 _checked(
-    _validate, config, Path(workflow.basedir) / "workflow/schemas/config.schema.yaml"
+    _validate,
+    config,
+    Path(workflow.basedir) / "workflow/schemas/config.schema.yaml",
+    "config",
+    True,  # nested --config values arrive as strings
 )
 VEHICLE = _read_vehicle(_input_file("vehicle", "a vehicle YAML (see config/vehicles/)"))
 _checked(
