@@ -144,6 +144,21 @@ def first_mode():
     return veh, modes
 
 
+def first_mode_on_surface(veh: dict, modes, p: dict):
+    """The surface mesh of setting ``p`` and the first mode on it (rigid sections): nodes and
+    panel centroids."""
+    from scripts.modes_on_surface import expand_rigid_sections
+    from scripts.surface_mesh import build_surface_mesh
+
+    surf = build_surface_mesh(
+        veh["geometry"], p["axial_spacing_m"], int(p["n_circumferential"]), int(p["nose_cells"])
+    )
+    shape = modes.shapes[:1]
+    psi_nodes = expand_rigid_sections(modes.beam_x_m, shape, surf.nodes_m)[0]
+    psi_cent = expand_rigid_sections(modes.beam_x_m, shape, surf.panel_geometry().centroid_m)
+    return surf, psi_nodes, psi_cent
+
+
 def adapter_options(p: dict, work_dir: Path) -> dict:
     return {
         "work_dir": str(work_dir),
@@ -171,22 +186,14 @@ def run_setting(name: str, p: dict, work_dir: Path) -> dict:
     from scripts.artefacts import SteadyCp, UnsteadyCp
     from scripts.cfd_steady import run_steady
     from scripts.cfd_unsteady import run_unsteady
-    from scripts.modes_on_surface import expand_rigid_sections
     from scripts.motion import MotionLaw
     from scripts.project_forces import area_vector_polynomial, project_pressure_on_modes
     from scripts.subtract_steady import subtract_steady
-    from scripts.surface_mesh import build_surface_mesh
 
     veh, modes = first_mode()
     mid = str(modes.mode_id[0])
     w1 = float(modes.omega_rad_s[0])
-    surf = build_surface_mesh(
-        veh["geometry"], p["axial_spacing_m"], int(p["n_circumferential"]), int(p["nose_cells"])
-    )
-    shape = modes.shapes[:1]
-    psi_nodes = expand_rigid_sections(modes.beam_x_m, shape, surf.nodes_m)[0]
-    cents = surf.panel_geometry().centroid_m
-    psi_cent = expand_rigid_sections(modes.beam_x_m, shape, cents)
+    surf, psi_nodes, psi_cent = first_mode_on_surface(veh, modes, p)
     flight = FlightCondition(**FLIGHT)
     opts = adapter_options(p, work_dir)
 
@@ -215,7 +222,7 @@ def run_setting(name: str, p: dict, work_dir: Path) -> dict:
         q=mot.q,
         dcp=dcp.astype(np.float32),
         steady_cp=steady.cp,
-        centroid_m=cents,
+        centroid_m=surf.panel_geometry().centroid_m,
         g=g,
         e=e,
         omega_1=w1,
@@ -380,20 +387,12 @@ def surrogate_fields(name: str) -> dict:
     from cfd_adapters.contract import FlightCondition
     from scripts.cfd_steady import run_steady
     from scripts.cfd_unsteady import run_unsteady
-    from scripts.modes_on_surface import expand_rigid_sections
     from scripts.motion import MotionLaw
     from scripts.project_forces import area_vector_polynomial
-    from scripts.surface_mesh import build_surface_mesh
 
     p = setting(name)
     veh, modes = first_mode()
-    surf = build_surface_mesh(
-        veh["geometry"], p["axial_spacing_m"], int(p["n_circumferential"]), int(p["nose_cells"])
-    )
-    shape = modes.shapes[:1]
-    psi_nodes = expand_rigid_sections(modes.beam_x_m, shape, surf.nodes_m)[0]
-    cents = surf.panel_geometry().centroid_m
-    psi_cent = expand_rigid_sections(modes.beam_x_m, shape, cents)
+    surf, psi_nodes, psi_cent = first_mode_on_surface(veh, modes, p)
     flight = FlightCondition(**FLIGHT)
     _, steady = run_steady(surf, flight, "surrogate", {})
     law = MotionLaw.from_params(
@@ -407,7 +406,7 @@ def surrogate_fields(name: str) -> dict:
         q=mot.q,
         dcp=sol.cp - steady.cp,
         steady_cp=steady.cp,
-        centroid_m=cents,
+        centroid_m=surf.panel_geometry().centroid_m,
         g=g,
         omega_1=float(modes.omega_rad_s[0]),
     )
