@@ -177,7 +177,7 @@ def test_real_su2_sigterm_leaves_nothing_complete(tmp_path, surface, when):
     f = _folders(tmp_path, kind)
     assert f["done"] == [] and f["tmp"] == [] and len(f["failed"]) == 1, f
     time.sleep(0.5)
-    assert not any("su2_worker" in _cmdline(p) for p in _children_of(proc.pid))
+    assert not _workers_running(tmp_path)  # no SU2 process of this job is left
     rerun = _start_job(tmp_path, 40)
     out = rerun.communicate(timeout=300)[0]
     assert rerun.returncode == 0 and "JOB DONE True" in out, out[-2000:]
@@ -205,21 +205,6 @@ def _cmdline(pid):
         return Path(f"/proc/{pid}/cmdline").read_bytes().decode(errors="replace")
     except OSError:
         return ""
-
-
-def _children_of(pid):
-    return [
-        int(p.name)
-        for p in Path("/proc").iterdir()
-        if p.name.isdigit() and _ppid(int(p.name)) == pid
-    ]
-
-
-def _ppid(pid):
-    try:
-        return int(Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[1])
-    except (OSError, IndexError, ValueError):
-        return -1
 
 
 def _workers_running(work):
