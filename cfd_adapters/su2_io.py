@@ -95,7 +95,7 @@ def unsteady_divergence(
     * a non-finite residual;
     * the latest step ending more than ``orders`` decades above the inner criterion
       ``target_log10``: its inner loop lost the solution instead of converging it (on SU2 8.1
-      each step's inner loop starts near -1.6 and normal steps end at the criterion, or within
+      a step's inner loop starts near -1.6 and normal steps end at the criterion, or within
       ``unsteady.residual_tolerance`` of it when the inner iterations run out; the real diverged
       run kept as test data ended its second step 8.5 decades above);
     * growth sustained over steps: the last ``growth_steps`` steps all above the criterion, each
