@@ -10,6 +10,7 @@ imported by name at run time (a CFD adapter from the registry) are given as root
 from __future__ import annotations
 
 import ast
+import functools
 import hashlib
 from collections.abc import Iterable
 from pathlib import Path
@@ -25,8 +26,10 @@ def _module_file(base: Path, name: str) -> Path | None:
     return None
 
 
-def _imported_names(path: Path, base: Path) -> set[str]:
-    """Dotted names imported by ``path`` (absolute, or relative resolved against its package)."""
+@functools.cache
+def _imported_names(path: Path, base: Path) -> frozenset[str]:
+    """Dotted names imported by ``path`` (absolute, or relative resolved against its package);
+    parsed once per process, as the stages' closures share most of their files."""
     tree = ast.parse(path.read_text(), filename=str(path))
     package = list(path.relative_to(base).with_suffix("").parts[:-1])
     names: set[str] = set()
@@ -41,7 +44,7 @@ def _imported_names(path: Path, base: Path) -> set[str]:
                 module = node.module or ""
             names.add(module)
             names.update(f"{module}.{a.name}" for a in node.names)
-    return names
+    return frozenset(names)
 
 
 def import_closure(roots: Iterable[str | Path], base: str | Path) -> list[Path]:
