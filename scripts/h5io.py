@@ -14,6 +14,7 @@ import contextlib
 import datetime as _dt
 import json
 import os
+import re
 from pathlib import Path
 from typing import Any
 
@@ -42,9 +43,24 @@ def package_versions() -> dict[str, str]:
 
 @contextlib.contextmanager
 def atomic_path(path: str | Path):
-    """Yield a temporary path beside ``path`` (same suffix); rename it onto ``path`` on success."""
+    """Yield a temporary path beside ``path`` (same suffix); rename it onto ``path`` on success.
+
+    Every output of the workflow is written through this (HDF5, CSV, PNG, VTU): the temporary
+    ``.<stem>.partial-<pid><suffix>`` never has the target's name, so a writer killed at any
+    moment leaves no file that looks complete. The suffix is kept for the writers that choose
+    the format from it (meshio; pass matplotlib's ``format=`` all the same). A failure in the
+    block removes the temporary file and leaves an existing target as it was; a writer killed
+    by a signal (SIGKILL, or SIGTERM with Python's default action) cannot, and what it left is
+    removed here by the next write of the same target (one writer per target at a time, which
+    Snakemake's directory lock ensures).
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    stale = re.compile(rf"{re.escape(f'.{path.stem}.partial-')}\d+{re.escape(path.suffix)}\Z")
+    for entry in os.scandir(path.parent):
+        if stale.match(entry.name):
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(entry.path)
     tmp = path.with_name(f".{path.stem}.partial-{os.getpid()}{path.suffix}")
     try:
         yield tmp
