@@ -43,7 +43,13 @@ def _load(path: str):
     module, _, cls = path.partition(":")
     if not cls:
         raise ValueError(f"cfd.adapter = {path!r}: give a registered name or 'module:Class'")
-    return getattr(importlib.import_module(module), cls)
+    try:
+        return getattr(importlib.import_module(module), cls)
+    except (ImportError, AttributeError) as exc:
+        raise ValueError(
+            f"cfd.adapter = {path!r}: cannot import it ({type(exc).__name__}: {exc}); give "
+            "module:Class of an importable module (on PYTHONPATH)"
+        ) from None
 
 
 def adapter_class(name: str) -> type[CFDAdapter]:

@@ -694,6 +694,57 @@ def volume_mesh_params(options: dict) -> dict:
     }
 
 
+def check_mesh_file(options: dict) -> None:
+    """Parse-time check of a user's volume mesh (``cfd.options.su2.mesh_file``): the file is
+    there, 3-D, and has the wall and far-field markers and no other. A line scan of the
+    header keywords (seconds for a large mesh); the wall is matched to the surface in the job.
+
+    Raises
+    ------
+    ValueError
+        One line naming the field, the value and the fix.
+    """
+    name = options.get("mesh_file")
+    if not name:
+        return
+    field = f"cfd.options.su2.mesh_file = {str(name)!r}"
+    path = Path(name)
+    if not path.is_file():
+        raise ValueError(
+            f"{field}: no such file; give the path of a .su2 volume mesh (relative to the "
+            "working directory), or remove the key to let the workflow mesh the surface"
+        )
+    ndime, markers = None, []
+    try:
+        with path.open("r", errors="replace") as f:
+            for line in f:
+                key = line[:11].upper()
+                if key.startswith("NDIME="):
+                    ndime = line.split("=", 1)[1].strip()
+                elif key.startswith("MARKER_TAG="):
+                    markers.append(line.split("=", 1)[1].strip())
+    except OSError as exc:
+        raise ValueError(f"{field}: cannot read it ({exc.strerror})") from None
+    if ndime is None:
+        raise ValueError(f"{field}: no NDIME= line, not an SU2 native mesh; export it as .su2")
+    if ndime.strip() != "3":
+        raise ValueError(f"{field}: NDIME = {ndime}, a {ndime}-D mesh; give a 3-D volume mesh")
+    wall = options.get("wall_marker", _DEFAULTS["wall_marker"])
+    far = options.get("farfield_marker", _DEFAULTS["farfield_marker"])
+    for key, marker in (("wall_marker", wall), ("farfield_marker", far)):
+        if marker not in markers:
+            raise ValueError(
+                f"{field}: no marker {marker!r} (markers: {markers}); set "
+                f"cfd.options.su2.{key} to the mesh's marker name"
+            )
+    stray = sorted(set(markers) - {wall, far})
+    if stray:
+        raise ValueError(
+            f"{field}: markers {stray} have no boundary condition; merge them into the wall "
+            "or far-field marker"
+        )
+
+
 def workflow_extra_input(adapter: str, options: dict) -> dict:
     """Extra input of the CFD rules: the volume mesh of the su2 adapter (none otherwise)."""
     if adapter != "su2":

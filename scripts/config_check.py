@@ -34,36 +34,84 @@ _YAML_TYPES = {
 }
 
 
+def _parsed(value, sub: dict):
+    """``value`` read as YAML when it is a string where ``sub`` wants another type, else as is."""
+    types = sub.get("type", [])
+    types = [types] if isinstance(types, str) else list(types)
+    if not isinstance(value, str) or not types or "string" in types:
+        return value
+    try:
+        parsed = yaml.safe_load(value)
+    except yaml.YAMLError:
+        return value
+    if isinstance(parsed, bool) and value.strip().lower() not in ("true", "false"):
+        return value  # YAML 1.1's yes/no/on/off are no booleans here
+    if isinstance(parsed, str) and "number" in types:  # YAML 1.1 reads 2e-1 as text
+        try:
+            parsed = float(value)
+        except ValueError:
+            return value
+    return parsed if any(_YAML_TYPES.get(t, lambda v: False)(parsed) for t in types) else value
+
+
+def _parse_free(node):
+    """Free-form mappings (adapter options, a time law's parameters): every string read as a
+    YAML scalar, list or mapping, as Snakemake reads a top-level ``--config`` value."""
+    if isinstance(node, dict):
+        for key, value in node.items():
+            node[key] = _parse_free(value)
+        return node
+    if isinstance(node, list):
+        return [_parse_free(v) for v in node]
+    if not isinstance(node, str):
+        return node
+    try:
+        parsed = yaml.safe_load(node)
+    except yaml.YAMLError:
+        return node
+    if isinstance(parsed, bool) and node.strip().lower() not in ("true", "false"):
+        return node
+    if isinstance(parsed, str):
+        try:
+            return float(node) if node.strip().lower() not in ("nan", "inf", "-inf") else node
+        except ValueError:
+            return node
+    return _parse_free(parsed) if isinstance(parsed, (dict, list)) else parsed
+
+
+def _free_form(sub: dict) -> bool:
+    types = sub.get("type", [])
+    return "object" in ([types] if isinstance(types, str) else types) and not sub.get(
+        "properties"
+    )
+
+
 def _parse_strings(schema: dict, node: dict) -> None:
     """Read as YAML the strings where the schema wants a number, boolean, list or mapping.
 
-    Snakemake hands nested ``--config key={a: 4}`` values over as strings ('4'); a string that
-    reads as a value of an admissible type becomes that value, any other stays as it is (and
-    the schema says what is wrong with it).
+    Snakemake hands nested ``--config key={a: 4}`` values over as strings ('4', and list
+    items too); a string that reads as a value of an admissible type becomes that value, any
+    other stays as it is (and the schema says what is wrong with it).
     """
     for key, sub in schema.get("properties", {}).items():
-        value = node.get(key)
+        if key not in node:
+            continue
+        node[key] = value = _parsed(node[key], sub)
         types = sub.get("type", [])
         types = [types] if isinstance(types, str) else list(types)
-        if isinstance(value, str) and any(t != "string" for t in types) and "string" not in types:
-            try:
-                parsed = yaml.safe_load(value)
-            except yaml.YAMLError:
-                parsed = value
-            if isinstance(parsed, bool) and value.strip().lower() not in ("true", "false"):
-                parsed = value  # YAML 1.1's yes/no/on/off are no booleans here
-            if isinstance(parsed, str) and "number" in types:  # YAML 1.1 reads 2e-1 as text
-                try:
-                    parsed = float(value)
-                except ValueError:
-                    pass
-            if any(_YAML_TYPES.get(t, lambda v: False)(parsed) for t in types):
-                node[key] = value = parsed
-        if isinstance(value, dict) and "object" in types:
+        if isinstance(value, dict) and _free_form(sub):
+            extra = sub.get("additionalProperties")
+            if isinstance(extra, dict) and _free_form(extra):
+                for v in value.values():  # e.g. cfd.options: a free mapping per adapter
+                    _parse_free(v)
+            elif extra is not False:
+                _parse_free(value)
+        elif isinstance(value, dict) and "object" in types:
             _parse_strings(sub, value)
         elif isinstance(value, list) and isinstance(sub.get("items"), dict):
             item_schema = sub["items"]
-            for item in value:
+            for i, item in enumerate(value):
+                value[i] = item = _parsed(item, item_schema)
                 if isinstance(item, dict):
                     _parse_strings(item_schema, item)
 

@@ -26,7 +26,7 @@ import pandas as pd
 from scripts.artefacts import GAF
 from scripts.case_system import CaseSystem
 from scripts.flutter import TabulatedGAF, g_sweep, structural_modes
-from scripts.h5io import atomic_path, write_h5
+from scripts.h5io import atomic_path, open_input, write_h5
 
 log = logging.getLogger(__name__)
 MAX_DK = 0.1
@@ -75,7 +75,7 @@ def check_external(k, E, M, K, C=None) -> None:
 
 def read_external(path) -> tuple[CaseSystem, float]:
     """Case system of an external GAF file and its density."""
-    with h5py.File(path, "r", locking=False) as f:
+    with open_input(path, "flutter.external_gaf", "an external GAF (docs/external_gaf.md)") as f:
         a = dict(f.attrs)
         missing = [x for x in ("reference_length_m", "speed_m_s", "density_kg_m3") if x not in a]
         if missing:

@@ -522,11 +522,11 @@ def read_neutral(path: str | Path) -> dict[str, Any]:
         One line naming the file, the dataset, the value and the fix: wrong format, missing
         dataset, missing or unknown units, wrong shape (missing dofs).
     """
-    import h5py
+    from scripts.h5io import open_input
 
     path = Path(path)
     name = path.name
-    with h5py.File(path, "r", locking=False) as f:
+    with open_input(path, "structure.path", "a neutral modal file (docs/fe_import.md)") as f:
         if f.attrs.get("format") != NEUTRAL_FORMAT:
             raise ValueError(
                 f"{name}: attribute format = {f.attrs.get('format')!r}, expected "

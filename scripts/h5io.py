@@ -159,3 +159,18 @@ def units_of(path: str | Path) -> dict[str, str]:
             )
         )
     return out
+
+
+def open_input(path: str | Path, field: str, what: str) -> h5py.File:
+    """Open a user's HDF5 input for reading; a missing or non-HDF5 file is a one-line
+    ValueError naming ``field``, the path and ``what`` the file should be."""
+    p = Path(path)
+    if not p.is_file():
+        raise ValueError(f"{field} = {str(path)!r}: no such file; give the path of {what}")
+    try:
+        return h5py.File(p, "r", locking=False)
+    except OSError as exc:
+        reason = str(exc).split("(", 1)[-1].rstrip(")") if "(" in str(exc) else str(exc)
+        raise ValueError(
+            f"{field} = {str(path)!r}: not a readable HDF5 file ({reason}); give {what}"
+        ) from None

@@ -28,7 +28,10 @@ def setup_logging(snakemake, capture_console: bool = False) -> None:
             os.dup2(fd, 1)
             os.dup2(fd, 2)
             os.close(fd)
-            sys.excepthook = _one_line_on(terminal, logs[0])
+        else:
+            terminal = sys.stderr
+        # a failed step: its traceback to the log, its one line on the terminal
+        sys.excepthook = _one_line_on(terminal, logs[0])
     logging.basicConfig(
         level=logging.INFO,
         format="%(asctime)s %(name)s %(levelname)s %(message)s",

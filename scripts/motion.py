@@ -13,9 +13,12 @@ A user law is ``module:function`` called as ``function(t, **parameters) -> q`` (
 
 from __future__ import annotations
 
+import hashlib
 import importlib
+import inspect
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -113,6 +116,17 @@ class MotionLaw:
                 f"motion.law = {self.law!r}: cannot import it ({type(exc).__name__}: {exc}); "
                 "give module:function of an importable module"
             ) from None
+
+    def law_source_hash(self) -> str:
+        """sha256 of the source file of a user law's module ("" for the Gaussian pulse): the
+        forced runs depend on that file's content, not only on the law's name."""
+        if self.law == "gaussian":
+            return ""
+        module = importlib.import_module(self.law.partition(":")[0])
+        path = inspect.getsourcefile(module) if hasattr(module, "__file__") else None
+        if not path:
+            return f"{module.__name__} (no source file)"
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
     def time_grid(self) -> np.ndarray:
         n = int(round(self.record_s / self.time_step_s)) + 1

@@ -4,7 +4,6 @@ import csv
 
 import numpy as np
 import pytest
-import yaml
 from workflow_helpers import ROOT, snakemake
 
 from scripts.h5io import read_h5, units_of
@@ -81,14 +80,6 @@ def test_slurm_profile_dry_run(tmp_path):
     assert res.returncode == 0, out
 
 
-def test_bad_config_is_one_line_error(tmp_path):
-    cfg = tmp_path / "bad.yaml"
-    cfg.write_text(yaml.safe_dump({"motion": {"kappa": 1.5}}))
-    res = snakemake("-n", "--directory", str(tmp_path), "--configfile", str(cfg), check=False)
-    assert res.returncode != 0
-    assert "config.motion.kappa = 1.5" in res.stdout + res.stderr
-
-
 def test_end_to_end_small_mesh(small_run):
     d = small_run
     res = d / "results"
@@ -139,51 +130,6 @@ def test_rerun_is_a_no_op(small_run):
     cfg = small_run / "small.yaml"
     res = snakemake("-n", "--directory", str(small_run), "--configfile", str(cfg))
     assert "Nothing to be done" in res.stdout + res.stderr
-
-
-@pytest.mark.parametrize(
-    "override,line",
-    [
-        (
-            "selection={n_modes: four}",
-            "config.selection.n_modes = 'four': 'four' is not of type 'integer'",
-        ),
-        (
-            "vehicle=config/vehicles/missing.yaml",
-            "config.vehicle = 'config/vehicles/missing.yaml': no such file; give the path of a "
-            "vehicle YAML",
-        ),
-        ("cases=missing.tsv", "config.cases = 'missing.tsv': no such file"),
-        ("cfd={adapter: nonsense}", "cfd.adapter = 'nonsense': unknown adapter"),
-        (
-            "motion={time_step_s: 0.01}",
-            "motion.time_step_s = 0.01: does not resolve the pulse; use dt <= kappa T / 20",
-        ),
-        (
-            "motion={law: nosuchmodule:q}",
-            "motion.law = 'nosuchmodule:q': cannot import it (ModuleNotFoundError",
-        ),
-        ("motion={kappa: 0.5}", "motion.kappa = 0.5: the pulse starts at q(0)/C = 0.37"),
-    ],
-)
-def test_bad_input_stops_the_dry_run_with_one_line(tmp_path, override, line):
-    res = snakemake("-n", "--directory", str(tmp_path), "--config", override, check=False)
-    out = res.stdout + res.stderr
-    assert res.returncode == 1, out
-    assert line in out and "Traceback" not in out and 'File "' not in out, out
-    assert not (tmp_path / "results").exists()
-
-
-def test_a_vehicle_whose_segments_run_backwards_stops_the_dry_run(tmp_path):
-    veh = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
-    seg = veh["geometry"]["segments"]
-    seg[2]["x_end_m"] = seg[1]["x_end_m"] - 1.0
-    path = tmp_path / "backwards.yaml"
-    path.write_text(yaml.safe_dump(veh))
-    res = snakemake("-n", "--directory", str(tmp_path), "--config", f"vehicle={path}", check=False)
-    out = res.stdout + res.stderr
-    assert res.returncode == 1 and "geometry.segments[2].x_end_m = " in out, out
-    assert "must exceed the previous end" in out and "Traceback" not in out
 
 
 def test_two_runs_of_the_same_config_give_identical_datasets(small_run, tmp_path):

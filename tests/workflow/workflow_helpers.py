@@ -15,8 +15,10 @@ SMALL = {
 }
 
 
-def snakemake(*args, cwd=ROOT, check=True):
-    env = {**os.environ, "HDF5_USE_FILE_LOCKING": "FALSE"}
+def snakemake(*args, cwd=ROOT, check=True, env=None):
+    """``python -m snakemake`` on the project's Snakefile; ``env`` replaces the environment
+    (default: this process's)."""
+    env = {**(os.environ if env is None else env), "HDF5_USE_FILE_LOCKING": "FALSE"}
     cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"), *args]
     res = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, env=env, timeout=1200)
     if check and res.returncode != 0:

@@ -46,6 +46,7 @@ rule cfd_unsteady:
         flight=flight_of_point,
         mode_id=lambda wildcards: wildcards.mode,
         motion=config["motion"],
+        law_code=LAW_CODE,
         adapter=ADAPTER,
         adapter_options=workflow_adapter_options(ADAPTER, ADAPTER_OPTIONS),
         code=CODE["cfd"],
@@ -66,6 +67,7 @@ use rule cfd_unsteady as cfd_unsteady_second_amplitude with:
             "amplitude": config["motion"]["amplitude"]
             * config["gaf"]["linearity"]["amplitude_factor"],
         },
+        law_code=LAW_CODE,
         adapter=ADAPTER,
         adapter_options=workflow_adapter_options(ADAPTER, ADAPTER_OPTIONS),
         code=CODE["cfd"],

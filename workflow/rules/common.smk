@@ -1,6 +1,7 @@
 # Parse-time setup: validated configuration, vehicle, campaign table, mode ids, CFD points.
 from pathlib import Path
 from types import SimpleNamespace
+import hashlib
 import inspect
 import sys
 
@@ -42,6 +43,17 @@ def _input_file(key, what):
     return path
 
 
+def _canonical(obj):
+    """Mappings with their keys sorted, recursively (lists keep their order): Snakemake compares
+    a rule's params by their text, so the same vehicle or config written with its keys in
+    another order must not rerun anything."""
+    if isinstance(obj, dict):
+        return {k: _canonical(obj[k]) for k in sorted(obj, key=str)}
+    if isinstance(obj, list):
+        return [_canonical(v) for v in obj]
+    return obj
+
+
 def _read_vehicle(path):
     try:
         return yaml.safe_load(path.read_text())
@@ -74,6 +86,9 @@ _checked(
     Path(workflow.basedir) / "workflow/schemas/vehicle.schema.yaml",
     "vehicle",
 )
+VEHICLE = _canonical(VEHICLE)
+for _key in list(config):
+    config[_key] = _canonical(config[_key])
 CASES = _read_cases(
     _input_file("cases", "a campaign table (see config/flight_points.tsv)")
 )
@@ -97,7 +112,9 @@ if CASES["case"].duplicated().any():
     )
 
 # what the motion and the geometry can tell is checked before any job runs
-_checked(MotionLaw.from_params, config["motion"])
+MOTION = _checked(MotionLaw.from_params, config["motion"])
+# a user's time law reruns the forced runs when its module's file changes
+LAW_CODE = MOTION.law_source_hash()
 _checked(parse_geometry, VEHICLE["geometry"])
 
 # mode ids are known at parse time (a beam eigen-solve takes milliseconds): a static DAG
@@ -105,6 +122,17 @@ MODE_IDS = _checked(selected_mode_ids, VEHICLE["structure"], config["selection"]
 ADAPTER = config["cfd"]["adapter"]
 ADAPTER_CLASS = _checked(adapter_class, ADAPTER)
 ADAPTER_OPTIONS = config["cfd"]["options"].get(ADAPTER, {})
+# the adapter checks its options when it is made: a bad one stops the dry run
+_checked(lambda: ADAPTER_CLASS(**ADAPTER_OPTIONS))
+
+
+_adapter_source = Path(inspect.getsourcefile(ADAPTER_CLASS)).resolve()
+if _adapter_source.is_relative_to(Path(workflow.basedir).resolve()):
+    _ADAPTER_ROOT = [str(_adapter_source.relative_to(Path(workflow.basedir).resolve()))]
+    _ADAPTER_FILE_HASH = ""
+else:
+    _ADAPTER_ROOT = []
+    _ADAPTER_FILE_HASH = " " + hashlib.sha256(_adapter_source.read_bytes()).hexdigest()[:16]
 
 
 def stage_code(*roots):
@@ -119,13 +147,10 @@ CODE = {
     "structure": stage_code("scripts/fe_modes.py", "scripts/select_modes.py"),
     "su2_mesh": stage_code("cfd_adapters/su2_mesh.py"),
     "mesh": stage_code("scripts/surface_mesh.py", "scripts/modes_on_surface.py"),
-    # the adapter is imported by name at run time (registry): its module is a root
-    "cfd": stage_code(
-        "scripts/cfd_steady.py",
-        "scripts/cfd_unsteady.py",
-        str(Path(inspect.getsourcefile(ADAPTER_CLASS)).relative_to(workflow.basedir)),
-    )
-    + f" {ADAPTER} {ADAPTER_CLASS.version}",
+    # the adapter is imported by name at run time (registry): its module is a root (a user's
+    # adapter outside the project: its file's hash)
+    "cfd": stage_code("scripts/cfd_steady.py", "scripts/cfd_unsteady.py", *_ADAPTER_ROOT)
+    + f" {ADAPTER} {ADAPTER_CLASS.version}{_ADAPTER_FILE_HASH}",
     "aero": stage_code(
         "scripts/subtract_steady.py",
         "scripts/project_forces.py",
@@ -214,7 +239,7 @@ def linearity_of_case(wildcards):
 
 REFERENCE_CASE = config["sensitivity"]["reference_case"]
 if REFERENCE_CASE not in CASE_ROWS:
-    raise ValueError(
+    _stop(
         f"config.sensitivity.reference_case = {REFERENCE_CASE!r}: not a case of "
         f"{config['cases']}; use one of {list(CASE_ROWS)}"
     )
@@ -269,7 +294,7 @@ def _sweep_points(sw):
 SWEEPS = {}
 for _sw in config["sweeps"]:
     if sorted(_sw["values"]) != list(_sw["values"]) or len(set(_sw["values"])) < 3:
-        raise ValueError(
+        _stop(
             f"config.sweeps[{_sw['name']}].values = {_sw['values']}: give at least 3 increasing "
             "values"
         )

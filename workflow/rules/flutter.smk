@@ -58,6 +58,11 @@ rule all_margin:
 
 EXTERNAL_GAF = config["flutter"]["external_gaf"]
 EXTERNAL_NAME = Path(EXTERNAL_GAF).stem if EXTERNAL_GAF else None
+if EXTERNAL_GAF:
+    # its layout and content are checked before any job runs (a small file)
+    from scripts.external_gaf import read_external
+
+    _checked(read_external, str(_workflow_file(EXTERNAL_GAF)))
 
 
 rule external_gaf_stability:

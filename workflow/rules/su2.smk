@@ -2,10 +2,14 @@
 # su2; a user's mesh, cfd.options.su2.mesh_file, replaces it). The CFD rules take it as the
 # extra input "volume" (cfd_adapters.su2.workflow_extra_input) and pass it as mesh_file.
 from cfd_adapters.su2 import (
+    check_mesh_file,
     volume_mesh_params,
     workflow_adapter_options,
     workflow_extra_input,
 )
+
+if ADAPTER == "su2":
+    _checked(check_mesh_file, ADAPTER_OPTIONS)
 
 
 rule su2_volume_mesh:
