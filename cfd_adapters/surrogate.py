@@ -42,6 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from cfd_adapters import surrogate_compressible as _compressible
 from cfd_adapters.contract import (
     CFDAdapter,
     FlightCondition,
@@ -53,6 +54,9 @@ from cfd_adapters.contract import (
 )
 
 _BASE_NORMAL_COS = np.cos(np.radians(1.0))
+
+# the theories of the lateral loads (cfd.options.surrogate.theory); steady Cp is common to both
+THEORIES = ("slender_body", _compressible.THEORY)
 
 
 @dataclass(frozen=True)
@@ -149,21 +153,38 @@ def _band_lateral_mean(bands: _Bands, field_panels: np.ndarray) -> np.ndarray:
 class SurrogateAdapter(CFDAdapter):
     """Linear slender-body surrogate (see the module docstring for its theory and limits).
 
-    Options: ``crossflow_eta`` (Allen-Perkins eta, default 0.65) and ``crossflow_cdc`` (crossflow
+    Options: ``crossflow_eta`` (Allen-Perkins eta, default 0.65), ``crossflow_cdc`` (crossflow
     drag coefficient of the circular section, default 0.35: supercritical at the paper's flight
-    point, crossflow Reynolds number about 7e5 on 3 m).
+    point, crossflow Reynolds number about 7e5 on 3 m) and ``theory`` of the lateral loads:
+    ``slender_body`` (default, this module's docstring) or ``compressible_potential`` (a line
+    of acoustic doublets with a convected wake: cfd_adapters/surrogate_compressible.py and
+    docs/surrogate.md). Steady Cp is the same in both.
     """
 
     name = "surrogate"
     version = "1.0"
 
-    def __init__(self, crossflow_eta: float = 0.65, crossflow_cdc: float = 0.35, **options):
+    def __init__(
+        self,
+        crossflow_eta: float = 0.65,
+        crossflow_cdc: float = 0.35,
+        theory: str = "slender_body",
+        **options,
+    ):
         for key, v in (("crossflow_eta", crossflow_eta), ("crossflow_cdc", crossflow_cdc)):
             if not (isinstance(v, (int, float)) and v >= 0):
                 raise ValueError(f"cfd.surrogate.{key} = {v!r}: must be a number >= 0")
+        if theory not in THEORIES:
+            raise ValueError(
+                f"cfd.options.surrogate.theory = {theory!r}: use one of {', '.join(THEORIES)}"
+            )
         super().__init__(crossflow_eta=crossflow_eta, crossflow_cdc=crossflow_cdc, **options)
         self.eta = float(crossflow_eta)
         self.cdc = float(crossflow_cdc)
+        self.theory = theory
+        if theory != "slender_body":
+            self.options["theory"] = theory
+            self.version = f"{type(self).version}+{theory}"
 
     @classmethod
     def resources(cls, kind: str, **options) -> dict:
@@ -246,6 +267,8 @@ class SurrogateAdapter(CFDAdapter):
                 f"motion.field_m has shape {motion.field_m.shape}, the surface has "
                 f"{surface.n_nodes} nodes: give one 3-D displacement per surface node"
             )
+        if self.theory != "slender_body":
+            return self._unsteady_compressible(surface, flight, motion, steady)
         # The theory is linear, so the band displacement at step n is a(x) q_n exactly; the
         # whole pressure history is one (n_steps x 3) @ (3 x n_panels) product.
         p0, p1, p2 = self.pressure_operators(surface, flight, motion.field_m)
@@ -265,6 +288,9 @@ class SurrogateAdapter(CFDAdapter):
         self, surface: SurfaceMesh, flight: FlightCondition, fields_m: np.ndarray, n_gauss: int = 5
     ):
         """Exact A0, A1, A2 of E(s) = A0 + A1 s + A2 s^2 for surface fields (n, n_nodes, 3).
+
+        These are the slender-body theory's, whatever ``theory`` is (for compressible_potential
+        they are its limit M -> 0, s -> 0, R / L -> 0).
 
         E_nm = -(1/q_m) int_S Cp'_m n . Psi_n dS with the pressure of this theory, reduced on each
         ring to a 1-D integral: with a(x) the lateral axis displacement and b(x) the first axial
@@ -322,8 +348,47 @@ class SurrogateAdapter(CFDAdapter):
         ) - np.einsum("nqk,mqk->nm", c, np.pi * rq[None, :, None] * v * w * a1 * wq_)
         return A0, A1, A2
 
+    def _doublet_line(self, surface: SurfaceMesh, flight: FlightCondition):
+        xr, rr = _rings(surface)
+        return _compressible.DoubletLine(xr, rr, flight.mach, flight.speed_m_s)
+
+    def _unsteady_compressible(self, surface, flight, motion, steady) -> UnsteadySolution:
+        """Time route of the compressible theory: band displacement of the moving panels, band
+        transfer functions on the FFT grid of the padded record (surrogate_compressible)."""
+        bands = _bands(surface)
+        geom0 = surface.panel_geometry()
+        geom1 = panel_geometry(surface.nodes_m, surface.blocks, motion.field_m)
+        a = _band_lateral_mean(bands, geom1.centroid_m - geom0.centroid_m)  # (nb, 2)
+        line = self._doublet_line(surface, flight)
+        p = _compressible.pressure_history(
+            line,
+            bands.x_m,
+            bands.radius_m,
+            a,
+            self._crossflow(flight),
+            motion.dt_s,
+            motion.q,
+        )  # (n_steps, nb, 2)
+        lat = bands.lateral
+        b = bands.band_of_panel[lat]
+        cp = np.zeros((p.shape[0], surface.n_panels))
+        cp[:, lat] = np.einsum("tpk,pk->tp", p[:, b, :], bands.e_r[lat])
+        cp += steady.cp[None, :]
+        return UnsteadySolution(time_s=np.asarray(motion.time_s), cp=cp, converged=True)
+
     def frequency_response(self, surface, flight, fields_m, s) -> np.ndarray:
-        """Exact E(s) (len(s), n, n) of this theory for the given surface fields."""
+        """Exact E(s) (len(s), n, n) of this theory for the given surface fields.
+
+        slender_body: A0 + A1 s + A2 s^2 (frequency_response_coefficients); compressible_potential:
+        the doublet-line solve at every s with ring quadrature (surrogate_compressible), a route
+        independent of the time stepping's bands and FFT.
+        """
+        if self.theory != "slender_body":
+            xr, rr, groups = _rings(surface, return_nodes=True)
+            line = _compressible.DoubletLine(xr, rr, flight.mach, flight.speed_m_s)
+            return _compressible.frequency_response(
+                line, (xr, rr, groups), fields_m, s, surface.nodes_m, self._crossflow(flight)
+            )
         A0, A1, A2 = self.frequency_response_coefficients(surface, flight, fields_m)
         s = np.atleast_1d(np.asarray(s, dtype=complex))
         return A0[None] + s[:, None, None] * A1[None] + (s**2)[:, None, None] * A2[None]

@@ -1,0 +1,329 @@
+"""The surrogate's two theories against 3-D Euler (SU2): E_22, E_12 (and E_11) of the reference
+modes, and the Mach trend.
+
+Reference data: ../shared/euler-reference/ (README.md there): SU2 8.1 Euler on the default body
+at M 0.855, V 287.03 m/s, alpha 1 deg, for the bending modes of a uniform free-free beam of 30 m
+(rigid sections, pitch plane), E_22 and E_12 at 0..125 rad/s. This script builds the default
+body's surface mesh as the workflow does (config/config.yaml ``mesh``, the vehicle's geometry),
+puts the same modes on it, and prints per entry and frequency: the new theory
+(``compressible_potential``), the present one (``slender_body``), Euler, and the error of each
+relative to |E_Euler|.
+
+    .venv/bin/python benchmarks/surrogate_vs_euler.py [--csv table.csv]
+    .venv/bin/python benchmarks/surrogate_vs_euler.py --mach-trend
+    # one real SU2 run of the README's mode 2 (su2_convergence.py's "demo" mesh setting) at
+    # Mach M, beside both theories on the same surface (slow: some 15 minutes on one core):
+    .venv/bin/python benchmarks/surrogate_vs_euler.py --su2-mach 0.80 --su2-csv out.csv
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+from cfd_adapters.contract import FlightCondition, SurfaceMesh  # noqa: E402
+from cfd_adapters.surrogate import SurrogateAdapter  # noqa: E402
+from scripts.surface_mesh import build_surface_mesh  # noqa: E402
+
+EULER_DIR = ROOT.parent / "shared" / "euler-reference"
+FLIGHT = dict(
+    mach=0.855, alpha_deg=1.0, speed_m_s=287.03, density_kg_m3=0.842, reference_length_m=2.526
+)
+BETA_L = (4.73004, 7.85320)  # free-free beam, first two bending modes
+BEAM_LENGTH_M = 30.0
+#: the README's pulse, q = C exp(-((t - T/2) / (kappa T))^2), on the demo's time grid (the README
+#: ran 5e-4 s; the workflow's motion check wants dt <= kappa T / 20)
+README_PULSE = dict(
+    law="gaussian", amplitude=0.01, window_s=0.05, kappa=0.12, time_step_s=2.5e-4, record_s=0.15
+)
+NEW = "compressible_potential"
+OLD = "slender_body"
+
+
+def beam_mode(beta_l: float, x: np.ndarray, length: float = BEAM_LENGTH_M):
+    """(w, w') of a free-free uniform-beam bending mode, max |w| = 1 with w(0) = +1."""
+    b = beta_l / length
+    sg = (np.cosh(beta_l) - np.cos(beta_l)) / (np.sinh(beta_l) - np.sin(beta_l))
+    w = np.cosh(b * x) + np.cos(b * x) - sg * (np.sinh(b * x) + np.sin(b * x))
+    dw = b * (np.sinh(b * x) - np.sin(b * x) - sg * (np.cosh(b * x) + np.cos(b * x)))
+    return w / 2.0, dw / 2.0  # w(0) = 2 is the largest |w|
+
+
+def reference_fields(points: np.ndarray) -> np.ndarray:
+    """Psi_n(x, y, z) = (-w_n'(x) z, 0, w_n(x)) for the README's two modes: (2, n_points, 3)."""
+    f = np.zeros((len(BETA_L), points.shape[0], 3))
+    for i, bl in enumerate(BETA_L):
+        w, dw = beam_mode(bl, points[:, 0])
+        f[i, :, 0] = -dw * points[:, 2]
+        f[i, :, 2] = w
+    return f
+
+
+def default_surface() -> SurfaceMesh:
+    """The default body's surface mesh with the workflow's settings (config/config.yaml)."""
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    veh = yaml.safe_load((ROOT / cfg["vehicle"]).read_text())
+    m = cfg["mesh"]
+    return build_surface_mesh(
+        veh["geometry"], m["axial_spacing_m"], m["n_circumferential"], m["nose_cells"]
+    )
+
+
+def surrogate_options() -> dict:
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    opts = dict(cfg["cfd"]["options"].get("surrogate", {}))
+    opts.pop("theory", None)
+    return opts
+
+
+def euler_reference() -> pd.DataFrame:
+    return pd.read_csv(EULER_DIR / "gaf_mode2_pitch.csv")
+
+
+def compare(surface: SurfaceMesh | None = None) -> pd.DataFrame:
+    """One row per (entry, omega): new and present theory, Euler, errors / |E_Euler|."""
+    surface = default_surface() if surface is None else surface
+    flight = FlightCondition(**FLIGHT)
+    ref = euler_reference()
+    w = ref["omega_rad_s"].to_numpy(float)
+    fields = reference_fields(surface.nodes_m)
+    opts = surrogate_options()
+    t0 = time.perf_counter()
+    e_new = SurrogateAdapter(**opts, theory=NEW).frequency_response(surface, flight, fields, 1j * w)
+    t_new = time.perf_counter() - t0
+    e_old = SurrogateAdapter(**opts, theory=OLD).frequency_response(surface, flight, fields, 1j * w)
+    rows = []
+    for name, (i, j), col in (
+        ("E_22", (1, 1), "E22"),
+        ("E_12", (0, 1), "E12"),
+        ("E_11", (0, 0), None),
+    ):
+        for a, om in enumerate(w):
+            eu = complex(ref[f"{col}_re_m"][a], ref[f"{col}_im_m"][a]) if col else np.nan
+            n, o = complex(e_new[a, i, j]), complex(e_old[a, i, j])
+            rows.append(
+                {
+                    "entry": name,
+                    "omega_rad_s": om,
+                    "k": om * FLIGHT["reference_length_m"] / FLIGHT["speed_m_s"],
+                    "new_re": n.real,
+                    "new_im": n.imag,
+                    "present_re": o.real,
+                    "present_im": o.imag,
+                    "euler_re": np.real(eu),
+                    "euler_im": np.imag(eu) if col else np.nan,
+                    "new_err": abs(n - eu) / abs(eu) if col else np.nan,
+                    "present_err": abs(o - eu) / abs(eu) if col else np.nan,
+                    "new_re_sign_ok": bool(np.sign(n.real) == np.sign(np.real(eu)))
+                    if col
+                    else None,
+                }
+            )
+    df = pd.DataFrame(rows)
+    df.attrs["seconds_new"] = t_new
+    return df
+
+
+def targets(df: pd.DataFrame) -> list[str]:
+    """The issue's targets, measured on the table."""
+    out = []
+    band = df["k"] > 0
+    d = df[(df.entry == "E_22") & band]
+    worst = d.loc[d.new_err.idxmax()]
+    ok = "met" if d.new_err.max() <= 0.10 else "NOT met"
+    out.append(
+        f"E_22 within 10 % of |E_Euler| over 0 < k <= 1.1: {ok}"
+        f" (worst {100 * worst.new_err:.1f} % at {worst.omega_rad_s:.0f} rad/s; present theory "
+        f"worst {100 * d.present_err.max():.1f} %)"
+    )
+    o = df[(df.entry == "E_12")]
+    sign_re = o.new_re_sign_ok.all()
+    ob = o[o.k > 0]
+    out.append(
+        f"E_12 with Euler's sign (Re) at every frequency: {'met' if sign_re else 'NOT met'} "
+        f"(wrong at {', '.join(f'{v:.0f}' for v in o.omega_rad_s[~o.new_re_sign_ok.astype(bool)])}"
+        " rad/s); "
+        f"within 25 %: {'met' if ob.new_err.max() <= 0.25 else 'NOT met'} (worst "
+        f"{100 * ob.new_err.max():.1f} % at {ob.loc[ob.new_err.idxmax()].omega_rad_s:.0f} rad/s, "
+        f"{100 * o.new_err.iloc[0]:.0f} % at 0; present theory worst "
+        f"{100 * ob.present_err.max():.1f} %)"
+    )
+    return out
+
+
+def mach_trend(machs=(0.80, 0.855, 0.90), omegas=(0.0, 25.0, 62.0, 96.0, 125.0)):
+    """The new theory's E_22, E_12, E_11 per Mach number at fixed V (density and V of the
+    reference; only the sound speed changes, so k and q_D stay fixed and only compressibility
+    moves E) and at the sweep's convention of config/config.yaml (fixed temperature, V = M c)."""
+    surface = default_surface()
+    fields = reference_fields(surface.nodes_m)
+    opts = surrogate_options()
+    c_ref = FLIGHT["speed_m_s"] / FLIGHT["mach"]
+    rows = []
+    w = np.asarray(omegas)
+    for m in machs:
+        for conv, v in (("fixed_V", FLIGHT["speed_m_s"]), ("fixed_T", m * c_ref)):
+            fl = FlightCondition(**{**FLIGHT, "mach": m, "speed_m_s": v})
+            for theory in (NEW, OLD):
+                e = SurrogateAdapter(**opts, theory=theory).frequency_response(
+                    surface, fl, fields, 1j * w
+                )
+                for a, om in enumerate(w):
+                    rows.append(
+                        {
+                            "convention": conv,
+                            "theory": theory,
+                            "mach": m,
+                            "speed_m_s": v,
+                            "omega_rad_s": om,
+                            "k": om * FLIGHT["reference_length_m"] / v,
+                            "E22": complex(e[a, 1, 1]),
+                            "E12": complex(e[a, 0, 1]),
+                            "E11": complex(e[a, 0, 0]),
+                        }
+                    )
+    return pd.DataFrame(rows)
+
+
+def su2_run(mach: float, work_dir: Path, setting_name: str = "demo") -> pd.DataFrame:
+    """A real SU2 forced run of the README's mode 2 (pitch plane, the README's pulse) at Mach
+    ``mach`` (temperature and density of the reference, V = M c) on the ``setting_name``
+    surface/volume setting of benchmarks/su2_convergence.py, projected with the workflow's
+    Eq. 10 (unsteady Cp on the moving panels), beside both theories on the same surface. Also
+    the term the README's F . Psi definition adds to Eq. 10: the steady pressure on the
+    deforming panels, -sum Cp0 d(n dS)/dq . Psi_n, from this run's own steady Cp."""
+    from benchmarks.su2_convergence import GAF_PARAMS, adapter_options, setting
+    from scripts.artefacts import ModalForces, SteadyCp, UnsteadyCp
+    from scripts.cfd_steady import run_steady
+    from scripts.cfd_unsteady import run_unsteady
+    from scripts.identify_gaf import identify_gaf
+    from scripts.motion import MotionLaw
+    from scripts.project_forces import area_vector_polynomial, project_pressure_on_modes
+    from scripts.subtract_steady import subtract_steady
+
+    p = setting(setting_name)
+    veh = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
+    surf = build_surface_mesh(
+        veh["geometry"], p["axial_spacing_m"], int(p["n_circumferential"]), int(p["nose_cells"])
+    )
+    psi_nodes = reference_fields(surf.nodes_m)
+    psi_cent = reference_fields(surf.panel_geometry().centroid_m)
+    c_ref = FLIGHT["speed_m_s"] / FLIGHT["mach"]
+    flight = FlightCondition(**{**FLIGHT, "mach": mach, "speed_m_s": mach * c_ref})
+    work_dir.mkdir(parents=True, exist_ok=True)
+    opts = adapter_options(p, work_dir)
+    t0 = time.perf_counter()
+    _, steady = run_steady(surf, flight, "su2", opts)
+    law = MotionLaw.from_params(README_PULSE)
+    _, mot, sol = run_unsteady(surf, flight, psi_nodes[1], law, steady.cp, "su2", opts)
+    wall = time.perf_counter() - t0
+    raw = UnsteadyCp("m2", sol.time_s, mot.q, sol.cp, flight.as_dict(), ("su2", "1.0"), None)
+    dcp = subtract_steady(raw, SteadyCp(steady.cp, flight.as_dict(), ("su2", "1.0"), {})).cp
+    e = project_pressure_on_modes(surf, dcp, mot.q, psi_nodes[1], psi_cent)  # (n_t, 2)
+    a1 = area_vector_polynomial(surf, psi_nodes[1])[1]
+    k_geo = -np.einsum("p,pk,npk->n", steady.cp, a1, psi_cent)  # per unit q, / q_D
+    np.savez_compressed(
+        work_dir / f"su2_M{mach:.3f}.npz",
+        time_s=mot.time_s,
+        q=mot.q,
+        e=e,
+        steady_cp=steady.cp,
+        centroid_m=surf.panel_geometry().centroid_m,
+        k_geo=k_geo,
+    )
+    ids = np.asarray(["m1", "m2"])
+    run = ModalForces("m2", ids, mot.time_s, mot.q, e, ("su2", "1.0"), flight.as_dict())
+    gaf = identify_gaf(
+        [run],
+        flight.reference_length_m,
+        flight.speed_m_s,
+        GAF_PARAMS["k_max"],
+        GAF_PARAMS["frequency_resolution_rad_s"],
+        GAF_PARAMS["min_pulse_floor"],
+        GAF_PARAMS["max_decay"],
+    )
+    w = np.array([0.0, 10.0, 25.0, 50.0, 75.0, 100.0, 125.0])
+    w = w[w <= gaf.omega_rad_s.max()]
+    opts_s = surrogate_options()
+    new = SurrogateAdapter(**opts_s, theory=NEW).frequency_response(surf, flight, psi_nodes, 1j * w)
+    old = SurrogateAdapter(**opts_s, theory=OLD).frequency_response(surf, flight, psi_nodes, 1j * w)
+    rows = []
+    for name, n in (("E_12", 0), ("E_22", 1)):
+        col = gaf.E[:, n, 0]  # force on mode n from the one driven mode
+        su2 = np.interp(w, gaf.omega_rad_s, col.real) + 1j * np.interp(w, gaf.omega_rad_s, col.imag)
+        for a, om in enumerate(w):
+            rows.append(
+                {
+                    "entry": name,
+                    "mach": mach,
+                    "speed_m_s": flight.speed_m_s,
+                    "omega_rad_s": om,
+                    "su2_eq10_re": su2[a].real,
+                    "su2_eq10_im": su2[a].imag,
+                    "steady_on_deformed_panels": k_geo[n],
+                    "new_re": new[a, n, 1].real,
+                    "new_im": new[a, n, 1].imag,
+                    "present_re": old[a, n, 1].real,
+                    "present_im": old[a, n, 1].imag,
+                    "su2_wall_s": wall,
+                    "su2_setting": setting_name,
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--csv", type=Path, help="write the comparison table here")
+    ap.add_argument("--mach-trend", action="store_true", help="the theories at M 0.80-0.90")
+    ap.add_argument("--trend-csv", type=Path)
+    ap.add_argument("--su2-mach", type=float, help="run real SU2 at this Mach number")
+    ap.add_argument("--su2-csv", type=Path)
+    ap.add_argument("--su2-setting", default="demo")
+    ap.add_argument(
+        "--work-dir", type=Path, default=Path(tempfile.gettempdir()) / "surrogate_vs_euler_su2"
+    )
+    args = ap.parse_args(argv)
+    fmt = dict(index=False, float_format=lambda v: f"{v:.4g}")
+    with pd.option_context("display.width", 220, "display.max_columns", 30):
+        if args.su2_mach is not None:
+            df = su2_run(args.su2_mach, args.work_dir / f"M{args.su2_mach:.3f}", args.su2_setting)
+            print(df.to_string(**fmt))
+            if args.su2_csv:
+                df.to_csv(args.su2_csv, index=False)
+            return
+        if args.mach_trend:
+            df = mach_trend()
+            print(
+                "E per Mach number (fixed_V: V 287.03 m/s, c from M; fixed_T: c 335.7 m/s, V = M c)"
+            )
+            print(df.to_string(index=False))
+            if args.trend_csv:
+                df.to_csv(args.trend_csv, index=False)
+            return
+        df = compare()
+        print(
+            f"default surface mesh, {FLIGHT}; options {surrogate_options()}; new theory "
+            f"{NEW} ({df.attrs['seconds_new']:.2f} s for 2 modes x {df.omega_rad_s.nunique()} "
+            "frequencies); errors are |E - E_Euler| / |E_Euler|"
+        )
+        print(df.to_string(**fmt))
+        for line in targets(df):
+            print(line)
+        if args.csv:
+            df.to_csv(args.csv, index=False)
+
+
+if __name__ == "__main__":
+    main()
