@@ -752,11 +752,21 @@ def workflow_extra_input(adapter: str, options: dict) -> dict:
     return {"volume": options.get("mesh_file") or "results/mesh/volume.su2"}
 
 
-def workflow_adapter_options(adapter: str, options: dict) -> dict:
+# options that size a job's resources and never change its result
+RESOURCE_ONLY = ("expected_cells", "expected_steps", "mem_mb", "runtime_min")
+
+
+def workflow_adapter_options(adapter: str, options: dict, kind: str | None = None) -> dict:
     """Adapter options of a CFD rule: for su2, with ``mesh_file`` the volume mesh the rule
     takes as input. A plain value known at parse time, so that a change of any option reruns
-    the CFD (a param computed from ``input`` does not: Snakemake issue #3895)."""
+    the CFD (a param computed from ``input`` does not: Snakemake issue #3895). For su2, what
+    cannot change a result stays out, so it reruns nothing: the resource sizes
+    (``RESOURCE_ONLY``) and, for the steady rule (``kind="steady"``), the forced runs'
+    ``unsteady`` settings."""
     extra = workflow_extra_input(adapter, options)
-    if "volume" in extra:
-        return {**options, "mesh_file": extra["volume"]}
-    return options
+    if "volume" not in extra:
+        return options
+    out = {k: v for k, v in options.items() if k not in RESOURCE_ONLY}
+    if kind == "steady":
+        out.pop("unsteady", None)
+    return {**out, "mesh_file": extra["volume"]}

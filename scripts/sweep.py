@@ -45,8 +45,8 @@ def interpolate_gaf(grid: np.ndarray, E_grid: np.ndarray, value: float, kind: st
     return interp1d(grid, E_grid, axis=0)(value)
 
 
-def poles_at(k, E_k, template: GAF, speed_m_s, variant_params, modes):
-    """g-method poles of the interpolated GAF at one sweep value."""
+def poles_at(k, E_k, template: GAF, speed_m_s, variant_params, modes, tol=1e-10):
+    """g-method poles of the interpolated GAF at one sweep value (``flutter.tolerance``)."""
     L = template.reference_length_m
     gaf = GAF(
         template.mode_ids,
@@ -60,15 +60,15 @@ def poles_at(k, E_k, template: GAF, speed_m_s, variant_params, modes):
     )
     v = Variant.from_params({**variant_params, "speed_m_s": speed_m_s})
     sys_ = system_for(gaf, modes, v)
-    return sys_, solve_system(sys_)
+    return sys_, solve_system(sys_, tol)
 
 
-def sweep_poles(gafs, grid, speeds, fine, fine_speeds, variant_params, modes, kind):
+def sweep_poles(gafs, grid, speeds, fine, fine_speeds, variant_params, modes, kind, tol=1e-10):
     k, E_grid = gafs_on_common_k(gafs)
     rows = []
     for value, speed in zip(fine, fine_speeds, strict=True):
         E_k = interpolate_gaf(grid, E_grid, value, kind)
-        sys_, poles = poles_at(k, E_k, gafs[0], speed, variant_params, modes)
+        sys_, poles = poles_at(k, E_k, gafs[0], speed, variant_params, modes, tol)
         for p in poles:
             rows.append(
                 {
@@ -84,8 +84,8 @@ def sweep_poles(gafs, grid, speeds, fine, fine_speeds, variant_params, modes, ki
     for i in range(1, grid.size - 1):
         keep = np.arange(grid.size) != i
         E_i = interpolate_gaf(grid[keep], E_grid[keep], grid[i], kind)
-        _, p_int = poles_at(k, E_i, gafs[i], speeds[i], variant_params, modes)
-        sys_, p_dir = poles_at(k, E_grid[i], gafs[i], speeds[i], variant_params, modes)
+        _, p_int = poles_at(k, E_i, gafs[i], speeds[i], variant_params, modes, tol)
+        sys_, p_dir = poles_at(k, E_grid[i], gafs[i], speeds[i], variant_params, modes, tol)
         for a, b in zip(p_int, p_dir, strict=True):
             shift = abs(b.s - 1j * sys_.omega_rad_s[b.start_mode])
             loo.append(
@@ -116,6 +116,7 @@ def monte_carlo_over_grid(
     seed,
     density_rel_std=0.0,
     frequency_rel_std=0.0,
+    tol=1e-10,
 ):
     """Poles (samples, n) with the swept parameter normal about ``center`` (clipped to the
     grid), the GAF interpolated between grid points; density and natural frequencies may vary
@@ -147,11 +148,13 @@ def monte_carlo_over_grid(
         sys_ = system_for(gaf, modes, var)
         w = sys_.omega_rad_s * fac[i]
         sys_ = replace(sys_, omega_rad_s=w, K=np.diag(w**2 * np.diag(sys_.M)))
-        out[i] = [p.s for p in solve_system(sys_)]
+        out[i] = [p.s for p in solve_system(sys_, tol)]
     return values, out
 
 
-def margin_over_sweep(gafs, grid, fine, fine_speeds, variant_params, modes, kind, margin):
+def margin_over_sweep(
+    gafs, grid, fine, fine_speeds, variant_params, modes, kind, margin, tol=1e-10
+):
     """Flutter margin (q_flutter / q_flight, divergence) at every sweep value, on the
     interpolated GAF: a continuous curve over the envelope."""
     from scripts.flutter_margin import margin_sweep
@@ -160,7 +163,7 @@ def margin_over_sweep(gafs, grid, fine, fine_speeds, variant_params, modes, kind
     rows = []
     for value, speed in zip(fine, fine_speeds, strict=True):
         E_k = interpolate_gaf(grid, E_grid, value, kind)
-        sys_, _ = poles_at(k, E_k, gafs[0], speed, variant_params, modes)
+        sys_, _ = poles_at(k, E_k, gafs[0], speed, variant_params, modes, tol)
         m = margin_sweep(
             sys_, margin["through"], float(margin["q_ratio_max"]), int(margin["n_points"])
         )
@@ -239,7 +242,15 @@ def main(snakemake) -> None:
     fine = np.linspace(grid.min(), grid.max(), int(p.sweep["n_fine"]))
     fine_speeds = np.interp(fine, grid, speeds)
     poles, loo = sweep_poles(
-        gafs, grid, speeds, fine, fine_speeds, p.variant, modes, p.sweep["interpolation"]
+        gafs,
+        grid,
+        speeds,
+        fine,
+        fine_speeds,
+        p.variant,
+        modes,
+        p.sweep["interpolation"],
+        float(p.tolerance),
     )
     log.info("leave-one-out interpolation error:\n%s", loo.to_string())
     u = p.sweep.get("uncertainty") or {}
@@ -259,6 +270,7 @@ def main(snakemake) -> None:
             int(u.get("seed", 2026)),
             float(u.get("density_rel_std", 0.0)),
             float(u.get("frequency_rel_std", 0.0)),
+            float(p.tolerance),
         )
         zeta = -mc.real / np.abs(mc)
         for j, mid in enumerate(modes.mode_id):
@@ -295,7 +307,15 @@ def main(snakemake) -> None:
     with atomic_path(snakemake.output.loo) as tmp:
         loo.to_csv(tmp, index=False, float_format="%.6g")
     margin = margin_over_sweep(
-        gafs, grid, fine, fine_speeds, p.variant, modes, p.sweep["interpolation"], p.margin
+        gafs,
+        grid,
+        fine,
+        fine_speeds,
+        p.variant,
+        modes,
+        p.sweep["interpolation"],
+        p.margin,
+        float(p.tolerance),
     )
     with atomic_path(snakemake.output.margin) as tmp:
         margin.to_csv(tmp, index=False, float_format="%.8g")

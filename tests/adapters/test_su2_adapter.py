@@ -362,3 +362,15 @@ def test_su2_fatal_error_text_is_the_message(surface, options, tmp_path):
     }
     with pytest.raises(SU2Error, match=r"SU2 stopped with an error: SU2 has diverged \(Residual"):
         SU2Adapter(**opts).steady(surface, FLIGHT)
+
+
+def test_workflow_options_leave_out_what_changes_no_result():
+    from cfd_adapters.su2 import workflow_adapter_options
+
+    opts = {"unsteady": {"inner_iter": 30}, "steady": {"max_iter": 9}, "expected_cells": 5}
+    opts["runtime_min"] = {"steady": 20}
+    steady = workflow_adapter_options("su2", opts, "steady")
+    unsteady = workflow_adapter_options("su2", opts)
+    assert steady == {"steady": {"max_iter": 9}, "mesh_file": "results/mesh/volume.su2"}
+    assert unsteady == {**steady, "unsteady": {"inner_iter": 30}}
+    assert workflow_adapter_options("surrogate", {"crossflow_eta": 0.5}) == {"crossflow_eta": 0.5}

@@ -46,3 +46,17 @@ def test_only_true_and_false_are_booleans_and_files_keep_their_strings():
         validate({"stability": {"use_linearity": "yes"}}, SCHEMA, parse_strings=True)
     with pytest.raises(ValueError, match="n_modes = '4'"):
         validate({"selection": {"n_modes": "4"}}, SCHEMA)  # a quoted string in a file
+
+
+def test_free_form_options_and_list_items_are_read_as_yaml():
+    # `--config "cfd={options: {surrogate: {crossflow_eta: 0.5}}}"`, a sweep given inline, and
+    # a user law's parameters: mappings the schema does not spell out, and list items
+    cfg = {
+        "cfd": {"options": {"su2": {"steady": {"max_iter": "400", "residual_minval": "-8"}}}},
+        "motion": {"parameters": {"omega": "2e+1", "label": "pulse", "on": "yes"}},
+        "sweeps": [{"name": "mach", "parameter": "mach", "values": ["0.8", "0.85", "0.9"]}],
+    }
+    validate(cfg, SCHEMA, parse_strings=True)
+    assert cfg["cfd"]["options"]["su2"]["steady"] == {"max_iter": 400, "residual_minval": -8}
+    assert cfg["motion"]["parameters"] == {"omega": 20.0, "label": "pulse", "on": "yes"}
+    assert cfg["sweeps"][0]["values"] == [0.8, 0.85, 0.9]

@@ -136,3 +136,25 @@ def test_user_time_law_and_bad_motion():
                 record_s=0.2,
             )
         )
+
+
+def test_a_user_law_is_known_by_its_source_file(tmp_path, monkeypatch):
+    """The forced runs depend on the content of a user's law, not its name only: the hash of
+    its module's file changes with the file (and is empty for the Gaussian pulse)."""
+    import importlib
+    import sys
+
+    from scripts.motion import MotionLaw
+
+    law_file = tmp_path / "my_law.py"
+    law_file.write_text("import numpy as np\n\ndef q(t):\n    return np.sin(t)\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    params = dict(law="my_law:q", amplitude=1.0, window_s=0.05, kappa=0.1)
+    params.update(time_step_s=2.5e-4, record_s=0.1)
+    first = MotionLaw.from_params(params).law_source_hash()
+    law_file.write_text("import numpy as np\n\ndef q(t):\n    return np.sin(2 * t)\n")
+    sys.modules.pop("my_law", None)
+    importlib.invalidate_caches()
+    second = MotionLaw.from_params(params).law_source_hash()
+    assert len(first) == 64 and first != second
+    assert MotionLaw.from_params({**params, "law": "gaussian"}).law_source_hash() == ""

@@ -1,5 +1,8 @@
 """The reuse map of DESIGN.md, read from the dry-run job table after a full small campaign:
-variants that leave the flow alone rerun no CFD; a new Mach number reruns only its point."""
+variants that leave the flow alone rerun no CFD; a new Mach number reruns only its point; a
+changed value of any stage reruns exactly that stage and what depends on it."""
+
+import copy
 
 import pandas as pd
 import pytest
@@ -119,3 +122,129 @@ def test_editing_an_imported_module_reruns_its_stage_and_dependents_only(small_r
     assert "stability" in jobs and "sensitivity_summary" in jobs
     for rule in CFD_RULES + ("surface_mesh", "fe_modes", "modes_on_surface"):
         assert rule not in jobs, jobs
+
+
+VEHICLE = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
+GAF_ON = {"identify_gaf", "stability", "rfa", "flutter_margin", "pole_sensitivity", "sweep"}
+GAF_ON |= {"sensitivity_summary"}
+FORCED_RUNS_ON = {"cfd_unsteady", "subtract_steady", "project_forces"} | GAF_ON
+MODES_ON = {"select_modes", "modes_on_surface"} | FORCED_RUNS_ON
+EVERYTHING = {"fe_modes", "surface_mesh", "cfd_steady"} | MODES_ON
+
+
+def _merged(base, over):
+    out = copy.deepcopy(base)
+    for k, v in over.items():
+        out[k] = _merged(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def _sections_mass(v):
+    v["structure"]["sections"][2]["mass_kg"] = 27000.0
+
+
+def _ogive_radius(v):
+    v["geometry"]["segments"][0]["radius_end_m"] = 1.31
+
+
+def _keys_reversed(v):
+    """The same vehicle written with its mappings' keys in another order."""
+
+    def rev(node):
+        if isinstance(node, dict):
+            return {k: rev(node[k]) for k in reversed(list(node))}
+        return [rev(x) for x in node] if isinstance(node, list) else node
+
+    reversed_v = rev(v)
+    v.clear()
+    v.update(reversed_v)
+
+
+@pytest.mark.parametrize(
+    "overlay,vehicle_edit,rerun",
+    [
+        # vehicle file content
+        ({}, _sections_mass, {"fe_modes"} | MODES_ON),  # structure: no mesh, no steady CFD
+        ({}, _ogive_radius, EVERYTHING),  # the shape: every stage
+        ({}, _keys_reversed, set()),  # same content, another key order
+        # configuration, stage by stage
+        ({"mesh": {"n_circumferential": 20}}, None, EVERYTHING - {"fe_modes", "select_modes"}),
+        ({"selection": {"strain_energy_threshold": 0.25}}, None, MODES_ON),
+        ({"motion": {"amplitude": 0.3}}, None, FORCED_RUNS_ON),
+        ({"cfd": {"density_kg_m3": 0.9}}, None, {"cfd_steady"} | FORCED_RUNS_ON),
+        ({"gaf": {"max_decay": 0.02}}, None, GAF_ON),
+        ({"gaf": {"uncertainty": {"noise_coverage": 2.0}}}, None, GAF_ON),
+        (
+            {"flutter": {"tolerance": 1e-11}},
+            None,
+            {"stability", "rfa", "flutter_margin", "pole_sensitivity", "sensitivity_summary"}
+            | {"sweep"},
+        ),
+        ({"flutter": {"rfa": {"n_lags": 3}}}, None, {"rfa", "pole_sensitivity"}),
+        (
+            {"flutter": {"margin": {"n_points": 21}}},
+            None,
+            {"flutter_margin", "sweep", "pole_sensitivity"},
+        ),
+        ({"sensitivity": {"uncertainty": {"samples": 30}}}, None, {"pole_sensitivity"}),
+        (
+            {"stability": {"use_linearity": True}},  # new forced runs at twice the amplitude
+            None,
+            {"cfd_unsteady_second_amplitude", "linearity_check", "stability", "rfa"}
+            | {"sensitivity_summary"},
+        ),
+    ],
+    ids=[
+        "vehicle_structure",
+        "vehicle_geometry",
+        "vehicle_key_order",
+        "mesh",
+        "selection",
+        "motion",
+        "cfd_density",
+        "gaf",
+        "gaf_uncertainty",
+        "flutter",
+        "rfa",
+        "margin",
+        "sensitivity",
+        "stability_linearity",
+    ],
+)
+def test_a_changed_value_reruns_its_stage_and_dependents_only(
+    small_run, tmp_path, overlay, vehicle_edit, rerun
+):
+    """After a complete run, one value changed: the dry run plans every job of the stages
+    that depend on it (all their jobs: e.g. every forced run, every case) and nothing else."""
+    cfg = _merged(SMALL, overlay)
+    if vehicle_edit is not None:
+        v = copy.deepcopy(VEHICLE)
+        vehicle_edit(v)
+        (tmp_path / "vehicle.yaml").write_text(yaml.safe_dump(v, sort_keys=False))
+        cfg["vehicle"] = str(tmp_path / "vehicle.yaml")
+    (tmp_path / "changed.yaml").write_text(yaml.safe_dump(cfg))
+    res = snakemake(
+        "-n", "--directory", str(small_run), "--configfile", str(tmp_path / "changed.yaml")
+    )
+    jobs = planned_jobs(res.stdout + res.stderr)
+    assert set(jobs) == rerun, sorted(jobs)
+    full = _full_job_table(small_run)
+    for rule in rerun - {"cfd_unsteady_second_amplitude", "linearity_check"}:
+        assert sorted(jobs[rule]) == sorted(full[rule]), rule
+
+
+_FULL = {}
+
+
+def _full_job_table(run_dir):
+    if run_dir not in _FULL:
+        res = snakemake(
+            "-n",
+            "--directory",
+            str(run_dir),
+            "--configfile",
+            str(run_dir / "small.yaml"),
+            "--forceall",
+        )
+        _FULL[run_dir] = planned_jobs(res.stdout)
+    return _FULL[run_dir]

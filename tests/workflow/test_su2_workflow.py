@@ -8,6 +8,7 @@ the response rings after the pulse (the decay limit is loosened to 0.1) and the 
 converged (docs/su2.md has the convergence study).
 """
 
+import copy
 import csv
 import importlib.util
 import os
@@ -15,7 +16,7 @@ import os
 import numpy as np
 import pytest
 import yaml
-from workflow_helpers import snakemake
+from workflow_helpers import planned_jobs, snakemake
 
 from scripts.h5io import read_h5
 
@@ -105,3 +106,41 @@ def test_su2_rerun_has_nothing_to_do(su2_run):
         "-n", "--directory", str(d), "--configfile", str(d / "su2_ci.yaml"), "--", TARGET
     )
     assert "Nothing to be done" in res.stdout + res.stderr
+
+
+def _dry_run_with_su2_options(d, tmp_path, su2_options):
+    cfg = copy.deepcopy(CONFIG)
+    for key, value in su2_options.items():
+        opts = cfg["cfd"]["options"]["su2"]
+        opts[key] = {**opts.get(key, {}), **value} if isinstance(value, dict) else value
+    (tmp_path / "changed.yaml").write_text(yaml.safe_dump(cfg))
+    res = snakemake(
+        "-n", "--directory", str(d), "--configfile", str(tmp_path / "changed.yaml"), "--", TARGET
+    )
+    return planned_jobs(res.stdout + res.stderr)
+
+
+AFTER_CFD = {"subtract_steady", "project_forces", "identify_gaf", "stability"}
+
+
+@pytest.mark.parametrize(
+    "options,rerun",
+    [
+        # the volume mesh: the mesh and every CFD job, never the surface or the structure
+        (
+            {"volume_mesh": {"growth": 0.45}},
+            {"su2_volume_mesh", "cfd_steady", "cfd_unsteady"} | AFTER_CFD,
+        ),
+        # a forced-run setting: the forced runs, not the steady solve they restart from
+        ({"unsteady": {"inner_iter": 30}}, {"cfd_unsteady"} | AFTER_CFD),
+        # a steady setting: both (the forced runs restart from the steady solution)
+        ({"steady": {"max_iter": 450}}, {"cfd_steady", "cfd_unsteady"} | AFTER_CFD),
+        # resource sizes change no result: nothing reruns
+        ({"expected_cells": 20000, "runtime_min": 90}, set()),
+    ],
+    ids=["volume_mesh", "unsteady", "steady", "resources"],
+)
+def test_a_changed_su2_option_reruns_what_depends_on_it(su2_run, tmp_path, options, rerun):
+    d, _ = su2_run
+    jobs = _dry_run_with_su2_options(d, tmp_path, options)
+    assert set(jobs) == rerun, sorted(jobs)

@@ -19,7 +19,7 @@ rule cfd_steady:
     params:
         flight=flight_of_point,
         adapter=ADAPTER,
-        adapter_options=workflow_adapter_options(ADAPTER, ADAPTER_OPTIONS),
+        adapter_options=workflow_adapter_options(ADAPTER, ADAPTER_OPTIONS, "steady"),
         code=CODE["cfd"],
     script:
         "../../scripts/cfd_steady.py"

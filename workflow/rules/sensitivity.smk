@@ -79,6 +79,8 @@ rule sweep:
         ),
         variant=lambda wildcards: case_variant(SimpleNamespace(case=REFERENCE_CASE)),
         margin=config["flutter"]["margin"],
+        # the g-method's convergence tolerance, as in the stability rule
+        tolerance=config["flutter"]["tolerance"],
         code=CODE["sensitivity"],
     script:
         "../../scripts/sweep.py"
