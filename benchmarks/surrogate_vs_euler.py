@@ -11,6 +11,8 @@ relative to |E_Euler|.
 
     .venv/bin/python benchmarks/surrogate_vs_euler.py [--csv table.csv]
     .venv/bin/python benchmarks/surrogate_vs_euler.py --mach-trend
+    .venv/bin/python benchmarks/surrogate_vs_euler.py --poles   # the vehicle's poles, both theories
+    .venv/bin/python benchmarks/surrogate_vs_euler.py --numerics   # convergence, conditioning
     # one real SU2 run of the README's mode 2 (su2_convergence.py's "demo" mesh setting) at
     # Mach M, beside both theories on the same surface (slow: some 15 minutes on one core):
     .venv/bin/python benchmarks/surrogate_vs_euler.py --su2-mach 0.80 --su2-csv out.csv
@@ -162,6 +164,118 @@ def targets(df: pd.DataFrame) -> list[str]:
     return out
 
 
+def diagnostics(surface: SurfaceMesh | None = None) -> list[str]:
+    """Timings and side numbers quoted in docs/surrogate.md: the new theory's time route (one
+    forced run of mode 2 with the workflow's pulse, identified by the FFT ratio) against its
+    frequency route, the crossflow term's share, and the steady pressure acting on the deforming
+    panels (in the README's F . Psi definition, not in Eq. 10) with the surrogate's steady Cp."""
+    from cfd_adapters.contract import PrescribedMotion
+    from scripts.motion import MotionLaw
+    from scripts.project_forces import area_vector_polynomial, project_pressure_on_modes
+
+    surface = default_surface() if surface is None else surface
+    flight = FlightCondition(**FLIGHT)
+    fields = reference_fields(surface.nodes_m)
+    cents = reference_fields(surface.panel_geometry().centroid_m)
+    opts = surrogate_options()
+    ad = SurrogateAdapter(**opts, theory=NEW)
+    steady = ad.steady(surface, flight)
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    law = MotionLaw.from_params(cfg["motion"])
+    t = law.time_grid()
+    q = law.q(t)
+    t0 = time.perf_counter()
+    sol = ad.unsteady(surface, flight, PrescribedMotion(fields[1], t, q), steady)
+    t_time = time.perf_counter() - t0
+    e = project_pressure_on_modes(surface, sol.cp - steady.cp, q, fields[1], cents)
+    n_pad = 1 << 16
+    w_all = 2 * np.pi * np.fft.rfftfreq(n_pad, t[1] - t[0])
+    w = np.array([10.0, 50.0, 125.0])
+    idx = np.searchsorted(w_all, w)
+    e_id = np.fft.rfft(e, n_pad, axis=0)[idx] / np.fft.rfft(q, n_pad)[idx, None]
+    exact = ad.frequency_response(surface, flight, fields, 1j * w_all[idx])[:, :, 1]
+    rel = np.abs(e_id - exact).max() / np.abs(exact).max()
+    no_cf = SurrogateAdapter(**{**opts, "crossflow_cdc": 0.0}, theory=NEW).frequency_response(
+        surface, flight, fields, [10j]
+    )[0, 1, 1]
+    with_cf = ad.frequency_response(surface, flight, fields, [10j])[0, 1, 1]
+    a1 = area_vector_polynomial(surface, fields[1])[1]
+    g1 = np.einsum("pk,npk->np", a1, cents)
+    base = surface.panel_geometry().normal[:, 0] > np.cos(np.radians(1.0))
+    k_geo = -(steady.cp[None, :] * g1).sum(axis=1)
+    return [
+        f"time route: {t_time:.2f} s for one forced run of {t.size} steps; identified (Eq. 10, "
+        f"FFT ratio) against frequency_response at 10, 50, 125 rad/s: {rel:.1e} of max |E|",
+        f"crossflow term in Im E_22(10 rad/s): {with_cf.imag - no_cf.imag:.4f} of "
+        f"{with_cf.imag:.4f} m",
+        f"steady pressure on the deforming panels (mode 2 driving, surrogate steady Cp): E_12 "
+        f"{k_geo[0]:.4f}, E_22 {k_geo[1]:.4f} m; per unit base Cp: E_12 "
+        f"{-g1[0, base].sum():.3f}, E_22 {-g1[1, base].sum():.3f} m",
+    ]
+
+
+def numerics() -> list[str]:
+    """The new theory's numerical checks quoted in docs/surrogate.md: resolved frequency,
+    conditioning per frequency, convergence of E in the discretisation parameters, causality of
+    the time route."""
+    from cfd_adapters import surrogate_compressible as C
+    from cfd_adapters.surrogate import _bands, _rings
+
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    veh = yaml.safe_load((ROOT / cfg["vehicle"]).read_text())
+    flight = FlightCondition(**FLIGHT)
+    cf = SurrogateAdapter(**surrogate_options())._crossflow(flight)
+    s = 1j * np.array([0.0, 50.0, 125.0])
+
+    def run(dx=0.15, nc=32, spacing=0.5, n_gauss=6, far=300.0):
+        far0, C._WAKE_FAR = C._WAKE_FAR, far
+        try:
+            mesh = build_surface_mesh(veh["geometry"], dx, nc, 12)
+            xr, rr, groups = _rings(mesh, return_nodes=True)
+            line = C.DoubletLine(xr, rr, flight.mach, flight.speed_m_s, spacing, n_gauss)
+            f = reference_fields(mesh.nodes_m)
+            return C.frequency_response(line, (xr, rr, groups), f, s, mesh.nodes_m, cf), line
+        finally:
+            C._WAKE_FAR = far0
+
+    ref, line = run()
+    out = [f"omega_resolved {line.omega_resolved:.0f} rad/s, {line.x_coll.size} doublet nodes"]
+    for om in (0.0, 125.0, 400.0, 800.0, 1000.0, 1700.0):
+        kr = line._coll.matrices(1j * om)["phi_r"]
+        out.append(
+            f"  condition number of the collocation matrix at {om:.0f} rad/s: "
+            f"{np.linalg.cond(kr):.1e}"
+        )
+    for label, kw in (
+        ("node spacing 0.35 beta R", dict(spacing=0.35)),
+        ("node spacing 0.7 beta R", dict(spacing=0.7)),
+        ("10 Gauss points per element", dict(n_gauss=10)),
+        ("wake 1000 base radii", dict(far=1000.0)),
+        ("surface 0.075 m axial", dict(dx=0.075)),
+        ("surface 0.3 m axial", dict(dx=0.3)),
+        ("64 points around", dict(nc=64)),
+    ):
+        e, _ = run(**kw)
+        rel = (np.abs(e - ref).max(axis=(1, 2)) / np.abs(ref).max(axis=(1, 2))).max()
+        out.append(f"  {label}: E at 0, 50, 125 rad/s changes by {rel:.1e} of max |E|")
+    mesh = default_surface()
+    b = _bands(mesh)
+    a = np.stack([np.zeros_like(b.x_m), beam_mode(BETA_L[1], b.x_m)[0]], axis=1)
+    xr, rr = _rings(mesh)
+    line = C.DoubletLine(xr, rr, flight.mach, flight.speed_m_s)
+    from scripts.motion import MotionLaw
+
+    law = MotionLaw.from_params(cfg["motion"])
+    t = law.time_grid()
+    p = C.pressure_history(line, b.x_m, b.radius_m, a, cf, t[1] - t[0], law.q(t))
+    out.append(
+        f"time route, mode 2 with the workflow's pulse: |P(t = 0)| / max |P| = "
+        f"{np.abs(p[0]).max() / np.abs(p).max():.1e}, at the record's end "
+        f"{np.abs(p[-1]).max() / np.abs(p).max():.1e}"
+    )
+    return out
+
+
 def mach_trend(machs=(0.80, 0.855, 0.90), omegas=(0.0, 25.0, 62.0, 96.0, 125.0)):
     """The new theory's E_22, E_12, E_11 per Mach number at fixed V (density and V of the
     reference; only the sound speed changes, so k and q_D stay fixed and only compressibility
@@ -283,11 +397,107 @@ def su2_run(mach: float, work_dir: Path, setting_name: str = "demo") -> pd.DataF
     return pd.DataFrame(rows)
 
 
+def vehicle_poles(theory: str, cases=None) -> pd.DataFrame:
+    """g-method poles of the default vehicle (8 modes) with ``theory``: the workflow's chain
+    (forced run per mode through run_unsteady, Eq. 10, FFT ratio, case system) at the paper's
+    reference point and its perturbations (Mach 0.875 at the reference temperature, alpha 0,
+    density +-15 %)."""
+    from scripts.artefacts import ModalForces
+    from scripts.case_system import Variant, case_system, solve_system
+    from scripts.cfd_unsteady import run_unsteady
+    from scripts.identify_gaf import identify_gaf
+    from scripts.modes_on_surface import expand_rigid_sections
+    from scripts.motion import MotionLaw
+    from scripts.project_forces import project_pressure_on_modes
+    from scripts.structure import compute_fe_modes, select_modes
+
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    veh = yaml.safe_load((ROOT / cfg["vehicle"]).read_text())
+    sel = cfg["selection"]
+    modes = select_modes(
+        compute_fe_modes(veh["structure"], geometry=veh["geometry"]),
+        n_modes=sel["n_modes"],
+        strain_energy_threshold=sel["strain_energy_threshold"],
+    )
+    surface = default_surface()
+    nodes = expand_rigid_sections(modes.beam_x_m, modes.shapes, surface.nodes_m)
+    cents = expand_rigid_sections(modes.beam_x_m, modes.shapes, surface.panel_geometry().centroid_m)
+    law = MotionLaw.from_params(cfg["motion"])
+    opts = {**surrogate_options(), "theory": theory}
+    c_ref = FLIGHT["speed_m_s"] / FLIGHT["mach"]
+    cases = cases or {
+        "reference": ({}, 1.0),
+        "mach_0.875": ({"mach": 0.875, "speed_m_s": 0.875 * c_ref}, 1.0),
+        "alpha_0": ({"alpha_deg": 0.0}, 1.0),
+        "density_+15%": ({}, 1.15),
+        "density_-15%": ({}, 0.85),
+    }
+    gafs, rows = {}, []
+    for case, (change, rho_factor) in cases.items():
+        flight = FlightCondition(**{**FLIGHT, **change})
+        key = tuple(sorted(change.items()))
+        if key not in gafs:
+            steady = SurrogateAdapter(**opts).steady(surface, flight)
+            runs = []
+            for j, mid in enumerate(modes.mode_id):
+                _, mot, sol = run_unsteady(
+                    surface, flight, nodes[j], law, steady.cp, "surrogate", opts
+                )
+                e = project_pressure_on_modes(surface, sol.cp - steady.cp, mot.q, nodes[j], cents)
+                runs.append(
+                    ModalForces(
+                        mid,
+                        np.asarray(modes.mode_id),
+                        mot.time_s,
+                        mot.q,
+                        e,
+                        ("surrogate", "1.0"),
+                        flight.as_dict(),
+                    )
+                )
+            g = cfg["gaf"]
+            gafs[key] = identify_gaf(
+                runs,
+                flight.reference_length_m,
+                flight.speed_m_s,
+                g["k_max"],
+                g["frequency_resolution_rad_s"],
+                g["min_pulse_floor"],
+                g["max_decay"],
+            )
+        variant = Variant.from_params(
+            {"density_kg_m3": FLIGHT["density_kg_m3"] * rho_factor, "speed_m_s": flight.speed_m_s}
+        )
+        system = case_system(
+            gafs[key], modes.mode_id, modes.plane, modes.modal_mass, modes.omega_rad_s, variant
+        )
+        for mid, plane, w_n, pole in zip(
+            modes.mode_id, modes.plane, modes.omega_rad_s, solve_system(system), strict=True
+        ):
+            rows.append(
+                {
+                    "theory": theory,
+                    "case": case,
+                    "mode_id": mid,
+                    "plane": plane,
+                    "omega_n_rad_s": w_n,
+                    "re_s": pole.s.real,
+                    "im_s": pole.s.imag,
+                    "zeta": -pole.s.real / abs(pole.s),
+                    "re_over_im": pole.s.real / pole.s.imag,
+                }
+            )
+    return pd.DataFrame(rows)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--csv", type=Path, help="write the comparison table here")
     ap.add_argument("--mach-trend", action="store_true", help="the theories at M 0.80-0.90")
     ap.add_argument("--trend-csv", type=Path)
+    ap.add_argument("--numerics", action="store_true", help="the new theory's numerical checks")
+    ap.add_argument("--poles", action="store_true", help="vehicle poles with both theories")
+    ap.add_argument("--poles-csv", type=Path)
     ap.add_argument("--su2-mach", type=float, help="run real SU2 at this Mach number")
     ap.add_argument("--su2-csv", type=Path)
     ap.add_argument("--su2-setting", default="demo")
@@ -302,6 +512,15 @@ def main(argv=None):
             print(df.to_string(**fmt))
             if args.su2_csv:
                 df.to_csv(args.su2_csv, index=False)
+            return
+        if args.numerics:
+            print("\n".join(numerics()))
+            return
+        if args.poles:
+            df = pd.concat([vehicle_poles(NEW), vehicle_poles(OLD)], ignore_index=True)
+            print(df.to_string(index=False, float_format=lambda v: f"{v:.5g}"))
+            if args.poles_csv:
+                df.to_csv(args.poles_csv, index=False)
             return
         if args.mach_trend:
             df = mach_trend()
@@ -319,7 +538,7 @@ def main(argv=None):
             "frequencies); errors are |E - E_Euler| / |E_Euler|"
         )
         print(df.to_string(**fmt))
-        for line in targets(df):
+        for line in targets(df) + diagnostics():
             print(line)
         if args.csv:
             df.to_csv(args.csv, index=False)

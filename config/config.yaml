@@ -21,6 +21,9 @@ cfd:
   density_kg_m3: 0.842
   options:
     surrogate:
+      # theory of the lateral loads (docs/surrogate.md): slender_body (the default) or
+      # compressible_potential (acoustic doublet line, Mach-dependent; not yet within the
+      # issue-15 targets against Euler, so not the default)
       crossflow_eta: 0.65
       crossflow_cdc: 0.35
 motion:
