@@ -317,11 +317,10 @@ def su2_run(mach: float, work_dir: Path, setting_name: str = "demo") -> pd.DataF
     Eq. 10 (unsteady Cp on the moving panels), beside both theories on the same surface. Also
     the term the README's F . Psi definition adds to Eq. 10: the steady pressure on the
     deforming panels, -sum Cp0 d(n dS)/dq . Psi_n, from this run's own steady Cp."""
-    from benchmarks.su2_convergence import GAF_PARAMS, adapter_options, setting
-    from scripts.artefacts import ModalForces, SteadyCp, UnsteadyCp
+    from benchmarks.su2_convergence import adapter_options, setting
+    from scripts.artefacts import SteadyCp, UnsteadyCp
     from scripts.cfd_steady import run_steady
     from scripts.cfd_unsteady import run_unsteady
-    from scripts.identify_gaf import identify_gaf
     from scripts.motion import MotionLaw
     from scripts.project_forces import area_vector_polynomial, project_pressure_on_modes
     from scripts.subtract_steady import subtract_steady
@@ -352,30 +351,38 @@ def su2_run(mach: float, work_dir: Path, setting_name: str = "demo") -> pd.DataF
         time_s=mot.time_s,
         q=mot.q,
         e=e,
+        dcp=dcp.astype(np.float32),  # to see where along the body E comes from
         steady_cp=steady.cp,
         centroid_m=surf.panel_geometry().centroid_m,
         k_geo=k_geo,
     )
-    ids = np.asarray(["m1", "m2"])
-    run = ModalForces("m2", ids, mot.time_s, mot.q, e, ("su2", "1.0"), flight.as_dict())
-    gaf = identify_gaf(
-        [run],
-        flight.reference_length_m,
-        flight.speed_m_s,
-        GAF_PARAMS["k_max"],
-        GAF_PARAMS["frequency_resolution_rad_s"],
-        GAF_PARAMS["min_pulse_floor"],
-        GAF_PARAMS["max_decay"],
+    return su2_table(work_dir / f"su2_M{mach:.3f}.npz", mach, setting_name, wall)
+
+
+def su2_table(npz: Path, mach: float, setting_name: str = "demo", wall=np.nan) -> pd.DataFrame:
+    """E_12 and E_22 of a kept SU2 run (``su2_run``'s .npz) by the DFT ratio of the force and
+    motion records (the workflow's identification, without its every-mode-drives check), beside
+    both theories on the same surface."""
+    from benchmarks.su2_convergence import setting
+
+    z = np.load(npz)
+    p = setting(setting_name)
+    veh = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
+    surf = build_surface_mesh(
+        veh["geometry"], p["axial_spacing_m"], int(p["n_circumferential"]), int(p["nose_cells"])
     )
+    psi_nodes = reference_fields(surf.nodes_m)
+    c_ref = FLIGHT["speed_m_s"] / FLIGHT["mach"]
+    flight = FlightCondition(**{**FLIGHT, "mach": mach, "speed_m_s": mach * c_ref})
+    t, q, e, k_geo = z["time_s"], z["q"], z["e"], z["k_geo"]
     w = np.array([0.0, 10.0, 25.0, 50.0, 75.0, 100.0, 125.0])
-    w = w[w <= gaf.omega_rad_s.max()]
+    ph = np.exp(-1j * np.outer(w, t))
+    su2 = (ph @ (e - e[0])) / (ph @ q)[:, None]  # (n_w, 2): force on mode n / q_D per unit q
     opts_s = surrogate_options()
     new = SurrogateAdapter(**opts_s, theory=NEW).frequency_response(surf, flight, psi_nodes, 1j * w)
     old = SurrogateAdapter(**opts_s, theory=OLD).frequency_response(surf, flight, psi_nodes, 1j * w)
     rows = []
     for name, n in (("E_12", 0), ("E_22", 1)):
-        col = gaf.E[:, n, 0]  # force on mode n from the one driven mode
-        su2 = np.interp(w, gaf.omega_rad_s, col.real) + 1j * np.interp(w, gaf.omega_rad_s, col.imag)
         for a, om in enumerate(w):
             rows.append(
                 {
@@ -383,8 +390,8 @@ def su2_run(mach: float, work_dir: Path, setting_name: str = "demo") -> pd.DataF
                     "mach": mach,
                     "speed_m_s": flight.speed_m_s,
                     "omega_rad_s": om,
-                    "su2_eq10_re": su2[a].real,
-                    "su2_eq10_im": su2[a].imag,
+                    "su2_eq10_re": su2[a, n].real,
+                    "su2_eq10_im": su2[a, n].imag,
                     "steady_on_deformed_panels": k_geo[n],
                     "new_re": new[a, n, 1].real,
                     "new_im": new[a, n, 1].imag,
@@ -392,6 +399,7 @@ def su2_run(mach: float, work_dir: Path, setting_name: str = "demo") -> pd.DataF
                     "present_im": old[a, n, 1].imag,
                     "su2_wall_s": wall,
                     "su2_setting": setting_name,
+                    "tail_over_peak": float(np.abs(e[-1] - e[0]).max() / np.abs(e - e[0]).max()),
                 }
             )
     return pd.DataFrame(rows)
@@ -500,6 +508,7 @@ def main(argv=None):
     ap.add_argument("--poles-csv", type=Path)
     ap.add_argument("--su2-mach", type=float, help="run real SU2 at this Mach number")
     ap.add_argument("--su2-csv", type=Path)
+    ap.add_argument("--su2-npz", type=Path, help="tabulate a kept SU2 run (with --su2-mach)")
     ap.add_argument("--su2-setting", default="demo")
     ap.add_argument(
         "--work-dir", type=Path, default=Path(tempfile.gettempdir()) / "surrogate_vs_euler_su2"
@@ -507,6 +516,12 @@ def main(argv=None):
     args = ap.parse_args(argv)
     fmt = dict(index=False, float_format=lambda v: f"{v:.4g}")
     with pd.option_context("display.width", 220, "display.max_columns", 30):
+        if args.su2_mach is not None and args.su2_npz is not None:
+            df = su2_table(args.su2_npz, args.su2_mach, args.su2_setting)
+            print(df.to_string(**fmt))
+            if args.su2_csv:
+                df.to_csv(args.su2_csv, index=False)
+            return
         if args.su2_mach is not None:
             df = su2_run(args.su2_mach, args.work_dir / f"M{args.su2_mach:.3f}", args.su2_setting)
             print(df.to_string(**fmt))
