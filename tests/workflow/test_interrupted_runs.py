@@ -20,6 +20,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -45,10 +46,52 @@ def _args(d):
     return ["--directory", str(d), "--configfile", str(d / "small.yaml"), "--cores", "1"]
 
 
+# Loaded by every Python process of the runs the test starts (Snakemake and each step): every
+# file a step opens for writing, by Python's audit hook (pandas, matplotlib, meshio, open();
+# HDF5 is written in C, all of it through h5io.write_h5). Test-only, made in the test's folder.
+_AUDIT = """
+import os, sys
+
+def _hook(event, args, _log=os.environ.get("LVAE_WRITE_AUDIT")):
+    if event != "open" or isinstance(args[0], int) or args[0] is None:
+        return
+    path, mode, flags = os.path.abspath(os.fsdecode(args[0])), args[1], args[2]
+    if path == _log:
+        return
+    if isinstance(mode, str) and any(c in mode for c in "wax+") or (
+        mode is None and flags & (os.O_WRONLY | os.O_RDWR)
+    ):
+        fd = os.open(_log, os.O_WRONLY | os.O_APPEND | os.O_CREAT)
+        os.write(fd, (path + "\\n").encode())
+        os.close(fd)
+
+if "LVAE_WRITE_AUDIT" in os.environ:
+    sys.addaudithook(_hook)
+"""
+
+
+def _written_in_place(d):
+    """The files under results/ (logs aside) that a step opened for writing by their own name."""
+    audit = d / "audit" / "writes.txt"
+    paths = {Path(p) for p in audit.read_text().splitlines()} if audit.exists() else set()
+    results = d.resolve() / "results"
+    outputs = {p for p in paths if p.is_relative_to(results) and "logs" not in p.parts}
+    assert any(".partial-" in p.name for p in outputs), "the audit saw no write"
+    return sorted(p.relative_to(results) for p in outputs if ".partial-" not in p.name)
+
+
 def _start(d, name, flags=()):
     """The command on the targets, in its own process group (signalled as a whole)."""
     cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile")]
-    env = {**os.environ, "HDF5_USE_FILE_LOCKING": "FALSE"}
+    site = d / "audit"
+    site.mkdir(exist_ok=True)
+    (site / "sitecustomize.py").write_text(_AUDIT)
+    env = {
+        **os.environ,
+        "HDF5_USE_FILE_LOCKING": "FALSE",
+        "LVAE_WRITE_AUDIT": str((site / "writes.txt").resolve()),
+        "PYTHONPATH": os.pathsep.join(filter(None, [str(site), os.environ.get("PYTHONPATH")])),
+    }
     out = open(d / f"{name}.out", "w")  # noqa: SIM115 (closed by _kill_when)
     proc = subprocess.Popen(
         [*cmd, *_args(d), *flags, "--", *TARGETS],
@@ -194,6 +237,9 @@ def test_a_run_killed_in_its_cfd_and_while_writing_reruns_to_identical_results(
         proc, out, lambda: png.exists() or list(png.parent.glob(".poles.partial-*.png")), sig
     )
     assert rc == killed_rc, _text(d, "run2")[-3000:]
+    # every output of every step of both runs (structure, mesh, CFD, aero, stability) was
+    # written under another name and renamed into place
+    assert _written_in_place(d) == []
     _every_output_complete(d)
     left = [f"{STABILITY}/{n}" for n in STABILITY_OUTPUTS if (d / STABILITY / n).exists()]
     assert _partials(d), "the killed writer left no temporary file: it was not writing"
