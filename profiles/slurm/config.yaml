@@ -1,5 +1,6 @@
-# SLURM: jobs submitted through the executor plugin (pip install snakemake-executor-plugin-slurm).
-# Resources come from each rule (the CFD adapters declare theirs); set your account and partition.
+# SLURM: jobs submitted through the executor plugin (pip install -e '.[slurm]').
+# Resources come from each rule (the CFD adapters declare theirs); set your account and
+# partition: `--slurm-account` / `default-resources: {slurm_account: .., slurm_partition: ..}`.
 executor: slurm
 jobs: 100
 latency-wait: 60
@@ -7,3 +8,22 @@ rerun-triggers: [mtime, params, input, code]
 default-resources:
   runtime: 30
   mem_mb: 2000
+# Short steps travel with the step they follow, so that they do not each wait in the queue: one
+# SLURM job for the structure and the surface mesh, one per forced run with its post-processing
+# (steady subtraction, projection), one for the whole analysis (GAF, poles, sensitivities).
+groups:
+  fe_modes: structure_and_mesh
+  select_modes: structure_and_mesh
+  surface_mesh: structure_and_mesh
+  modes_on_surface: structure_and_mesh
+  cfd_unsteady: forced_run
+  subtract_steady: forced_run
+  project_forces: forced_run
+  identify_gaf: analysis
+  stability: analysis
+  rfa: analysis
+  flutter_margin: analysis
+  pole_sensitivity: analysis
+  sweep: analysis
+  sensitivity_summary: analysis
+  linearity_check: analysis

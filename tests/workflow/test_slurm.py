@@ -1,0 +1,108 @@
+"""The campaign through a real SLURM (``--workflow-profile profiles/slurm`` and
+snakemake-executor-plugin-slurm): a small campaign (one point, two modes) ends with the same
+poles.csv and GAF as a local run, bit for bit, in five grouped SLURM jobs.
+
+The cluster is a real one-node SLURM: ``bash .ci/slurm.sh start`` (``.ci/run`` starts it when it
+runs as root, and stops what it started). Without a running SLURM the test skips, saying so.
+Without accounting storage ``sacct`` cannot answer; the plugin asks ``squeue`` (the cluster keeps
+finished jobs visible to it for 10 minutes, MinJobAge).
+"""
+
+import filecmp
+import re
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+import yaml
+from workflow_helpers import ROOT, snakemake
+
+from scripts.h5io import read_h5
+
+
+def _slurm_node_state() -> str | None:
+    if shutil.which("sinfo") is None:
+        return None
+    try:
+        res = subprocess.run(
+            ["sinfo", "-h", "-o", "%t"], capture_output=True, text=True, timeout=20
+        )
+    except (OSError, subprocess.TimeoutExpired):
+        return None
+    return res.stdout.strip() if res.returncode == 0 else None
+
+
+STATE = _slurm_node_state()
+pytestmark = pytest.mark.skipif(
+    not STATE or not re.match(r"(idle|mix|alloc)", STATE),
+    reason=f"no SLURM running here (sinfo: {STATE!r}); start one with `bash .ci/slurm.sh start`",
+)
+
+CASES = "case\tmach\talpha_deg\tspeed_m_s\tdensity_kg_m3\nreference\t0.855\t1.0\t287.03\t0.842\n"
+CONFIG = {
+    "mesh": {"axial_spacing_m": 0.5, "n_circumferential": 16, "nose_cells": 6},
+    "selection": {"n_modes": 2},
+    "sweeps": [],
+}
+TARGET = "results/stability/reference/poles.csv"
+GAF = "results/aero/M0.855_a1_V287.03/gaf.h5"
+# the plugin's status query: squeue (no accounting storage), first look after 1 s
+SLURM_ARGS = [
+    "--workflow-profile",
+    str(ROOT / "profiles/slurm"),
+    "--slurm-status-command",
+    "squeue",
+    "--slurm-init-seconds-before-status-checks",
+    "1",
+    "--latency-wait",
+    "5",
+]
+
+
+def _campaign_args(d):
+    return ["--directory", str(d), "--configfile", str(d / "small.yaml")]
+
+
+def _campaign(d):
+    d.mkdir()
+    (d / "cases.tsv").write_text(CASES)
+    (d / "small.yaml").write_text(yaml.safe_dump({**CONFIG, "cases": str(d / "cases.tsv")}))
+    return _campaign_args(d)
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    base = tmp_path_factory.mktemp("slurm")
+    local = base / "local"
+    snakemake(*_campaign(local), "--cores", "2", "--", TARGET)
+    cluster = base / "cluster"
+    res = snakemake(*_campaign(cluster), *SLURM_ARGS, "--", TARGET)
+    return local, cluster, res.stdout + res.stderr
+
+
+def test_the_campaign_through_slurm_gives_the_local_poles_bit_for_bit(runs):
+    local, cluster, _ = runs
+    assert filecmp.cmp(local / TARGET, cluster / TARGET, shallow=False)
+    a, _ = read_h5(local / GAF)
+    b, _ = read_h5(cluster / GAF)
+    assert a.keys() == b.keys()
+    for key in a:
+        np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+
+
+def test_short_steps_travel_in_groups(runs):
+    """Five SLURM jobs, not thirteen: structure and mesh, steady, one per forced run with its
+    post-processing, the analysis."""
+    _, _, out = runs
+    submitted = re.findall(r"has been submitted with SLURM jobid (\d+)", out)
+    assert len(submitted) == 5, out[-3000:]
+    assert "13 of 13 steps (100%) done" in out
+    for group in ("structure_and_mesh", "forced_run", "analysis"):
+        assert f"Group job {group}" in out
+
+
+def test_a_rerun_through_slurm_has_nothing_to_do(runs):
+    _, cluster, _ = runs
+    res = snakemake(*_campaign_args(cluster), *SLURM_ARGS, "-n", "--", TARGET)
+    assert "Nothing to be done" in res.stdout + res.stderr
