@@ -75,9 +75,10 @@ def _written_in_place(d):
     audit = d / "audit" / "writes.txt"
     paths = {Path(p) for p in audit.read_text().splitlines()} if audit.exists() else set()
     results = d.resolve() / "results"
-    outputs = {p for p in paths if p.is_relative_to(results) and "logs" not in p.parts}
+    outputs = {p.relative_to(results) for p in paths if p.is_relative_to(results)}
+    outputs = {p for p in outputs if p.parts[0] != "logs"}
     assert any(".partial-" in p.name for p in outputs), "the audit saw no write"
-    return sorted(p.relative_to(results) for p in outputs if ".partial-" not in p.name)
+    return sorted(p for p in outputs if ".partial-" not in p.name)
 
 
 def _start(d, name, flags=()):
@@ -138,7 +139,8 @@ def _every_output_complete(d):
     import pandas as pd
 
     for path in sorted((d / "results").rglob("*")):
-        if not path.is_file() or ".partial-" in path.name or "logs" in path.parts:
+        rel = path.relative_to(d / "results")
+        if not path.is_file() or ".partial-" in path.name or rel.parts[0] == "logs":
             continue
         if path.suffix == ".h5":
             data, attrs = read_h5(path)  # raises on a truncated file
@@ -289,7 +291,7 @@ def _killed_after_its_last_write_is_not_accepted(d, small_run):
         text = res.stdout + res.stderr
         if res.returncode != 0:
             assert "IncompleteFilesException" in text and "--rerun-incomplete" in text, text[-3000:]
-            assert f"{STABILITY}/poles.h5" in text
+            assert all(f"{STABILITY}/{n}" in text for n in STABILITY_OUTPUTS), text[-3000:]
         else:
             assert "stability" in planned_jobs(res.stdout), text[-3000:]
     finally:
