@@ -5,6 +5,8 @@ executor: slurm
 jobs: 100
 latency-wait: 60
 rerun-triggers: [mtime, params, input, code]
+# a job that was killed (scancel -s KILL, a lost node) is redone, never reused
+rerun-incomplete: true
 default-resources:
   runtime: 30
   mem_mb: 2000

@@ -333,12 +333,28 @@ def test_the_matrix_has_at_least_30_inputs():
     assert len(CASES) >= 30 and len({c[0] for c in CASES}) == len(CASES)
 
 
-@pytest.mark.parametrize("build,line", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
-def test_bad_input_stops_the_dry_run_with_one_line(tmp_path, build, line):
-    inputs = tmp_path / "inputs"
-    inputs.mkdir()
-    run = tmp_path / "run"
-    res = snakemake("-n", "--directory", str(run), "--config", *build(inputs), check=False)
+@pytest.fixture(scope="module")
+def dry_runs(tmp_path_factory):
+    """Every case's dry run, three at a time (each is a Snakemake start-up and parse, a few
+    seconds of one core): {case id: (completed process, its working folder)}."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    def one(case):
+        name, build, _ = case
+        d = tmp_path_factory.mktemp(name)
+        inputs = d / "inputs"
+        inputs.mkdir()
+        run = d / "run"
+        res = snakemake("-n", "--directory", str(run), "--config", *build(inputs), check=False)
+        return name, (res, run)
+
+    with ThreadPoolExecutor(max_workers=3) as pool:
+        return dict(pool.map(one, CASES))
+
+
+@pytest.mark.parametrize("name,line", [(c[0], c[2]) for c in CASES], ids=[c[0] for c in CASES])
+def test_bad_input_stops_the_dry_run_with_one_line(dry_runs, name, line):
+    res, run = dry_runs[name]
     _one_line(res, line)
     assert not (run / "results").exists()
 
