@@ -77,3 +77,9 @@ def code_hash(roots: Iterable[str | Path], base: str | Path) -> str:
         h.update(str(f.relative_to(base)).encode())
         h.update(f.read_bytes())
     return h.hexdigest()[:16]
+
+
+def file_hash(path: str | Path) -> str:
+    """sha256 of one file's content: code outside the project that a stage runs (a user's
+    adapter or time law), which :func:`code_hash` cannot follow."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()

@@ -34,23 +34,32 @@ _YAML_TYPES = {
 }
 
 
+def _read_text(text: str):
+    """A string read as YAML, as a user means it: only true/false are booleans (not YAML 1.1's
+    yes/no/on/off), a number YAML 1.1 reads as text (2e-1) is a number; ``text`` itself where it
+    reads as nothing else."""
+    try:
+        parsed = yaml.safe_load(text)
+    except yaml.YAMLError:
+        return text
+    if isinstance(parsed, bool) and text.strip().lower() not in ("true", "false"):
+        return text
+    if isinstance(parsed, str) and text.strip().lower() not in ("nan", "inf", "-inf"):
+        try:
+            return float(text)
+        except ValueError:
+            return text
+    return parsed
+
+
 def _parsed(value, sub: dict):
-    """``value`` read as YAML when it is a string where ``sub`` wants another type, else as is."""
+    """``value`` read as YAML when it is a string where ``sub`` wants another type and reads as
+    a value of an admissible type, else as is (the schema then says what is wrong with it)."""
     types = sub.get("type", [])
     types = [types] if isinstance(types, str) else list(types)
     if not isinstance(value, str) or not types or "string" in types:
         return value
-    try:
-        parsed = yaml.safe_load(value)
-    except yaml.YAMLError:
-        return value
-    if isinstance(parsed, bool) and value.strip().lower() not in ("true", "false"):
-        return value  # YAML 1.1's yes/no/on/off are no booleans here
-    if isinstance(parsed, str) and "number" in types:  # YAML 1.1 reads 2e-1 as text
-        try:
-            parsed = float(value)
-        except ValueError:
-            return value
+    parsed = _read_text(value)
     return parsed if any(_YAML_TYPES.get(t, lambda v: False)(parsed) for t in types) else value
 
 
@@ -65,25 +74,13 @@ def _parse_free(node):
         return [_parse_free(v) for v in node]
     if not isinstance(node, str):
         return node
-    try:
-        parsed = yaml.safe_load(node)
-    except yaml.YAMLError:
-        return node
-    if isinstance(parsed, bool) and node.strip().lower() not in ("true", "false"):
-        return node
-    if isinstance(parsed, str):
-        try:
-            return float(node) if node.strip().lower() not in ("nan", "inf", "-inf") else node
-        except ValueError:
-            return node
+    parsed = _read_text(node)
     return _parse_free(parsed) if isinstance(parsed, (dict, list)) else parsed
 
 
 def _free_form(sub: dict) -> bool:
     types = sub.get("type", [])
-    return "object" in ([types] if isinstance(types, str) else types) and not sub.get(
-        "properties"
-    )
+    return "object" in ([types] if isinstance(types, str) else types) and not sub.get("properties")
 
 
 def _parse_strings(schema: dict, node: dict) -> None:

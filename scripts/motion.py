@@ -13,14 +13,14 @@ A user law is ``module:function`` called as ``function(t, **parameters) -> q`` (
 
 from __future__ import annotations
 
-import hashlib
 import importlib
 import inspect
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
+
+from scripts.code_hash import file_hash
 
 #: largest q(0)/C of a Gaussian pulse: the motion must start from rest, not by a jump
 MAX_START_RATIO = 1e-3
@@ -126,7 +126,7 @@ class MotionLaw:
         path = inspect.getsourcefile(module) if hasattr(module, "__file__") else None
         if not path:
             return f"{module.__name__} (no source file)"
-        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+        return file_hash(path)
 
     def time_grid(self) -> np.ndarray:
         n = int(round(self.record_s / self.time_step_s)) + 1

@@ -104,8 +104,8 @@ def _workflow_copy(dest):
     return dest / "Snakefile"
 
 
-def _dry_run_with(snakefile, run_dir):
-    cmd = ["-n", "--snakefile", str(snakefile), "--directory", str(run_dir)]
+def _dry_run_with(snakefile, run_dir, *extra):
+    cmd = ["-n", "--snakefile", str(snakefile), "--directory", str(run_dir), *extra]
     res = snakemake(*cmd, "--configfile", str(run_dir / "small.yaml"))
     return planned_jobs(res.stdout + res.stderr)
 
@@ -237,14 +237,7 @@ _FULL = {}
 
 
 def _full_job_table(run_dir):
+    """Every job of the complete campaign (a forced dry run), computed once per run folder."""
     if run_dir not in _FULL:
-        res = snakemake(
-            "-n",
-            "--directory",
-            str(run_dir),
-            "--configfile",
-            str(run_dir / "small.yaml"),
-            "--forceall",
-        )
-        _FULL[run_dir] = planned_jobs(res.stdout)
+        _FULL[run_dir] = _dry_run_with(ROOT / "Snakefile", run_dir, "--forceall")
     return _FULL[run_dir]

@@ -1,7 +1,6 @@
 # Parse-time setup: validated configuration, vehicle, campaign table, mode ids, CFD points.
 from pathlib import Path
 from types import SimpleNamespace
-import hashlib
 import inspect
 import sys
 
@@ -9,7 +8,7 @@ import pandas as pd
 import yaml
 
 from cfd_adapters import adapter_class
-from scripts.code_hash import code_hash
+from scripts.code_hash import code_hash, file_hash
 from scripts.config_check import validate as _validate
 from scripts.motion import MotionLaw
 from scripts.structure import selected_mode_ids
@@ -132,7 +131,7 @@ if _adapter_source.is_relative_to(Path(workflow.basedir).resolve()):
     _ADAPTER_FILE_HASH = ""
 else:
     _ADAPTER_ROOT = []
-    _ADAPTER_FILE_HASH = " " + hashlib.sha256(_adapter_source.read_bytes()).hexdigest()[:16]
+    _ADAPTER_FILE_HASH = " " + file_hash(_adapter_source)[:16]
 
 
 def stage_code(*roots):
