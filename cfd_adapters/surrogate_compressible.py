@@ -115,9 +115,12 @@ class _Influence:
         self.weights = line.weights_q  # (n_q, n_unknowns)
         self.sound_beta2 = line.sound * b2
 
-    def matrices(self, s: complex):
+    def matrices(self, s: complex, e=None):
+        """Influence matrices at s; ``e`` = exp(-s delay) when the caller has it (a frequency
+        grid advances it by one complex product per bin instead of an exponential)."""
         kappa = s / self.sound_beta2
-        e = np.exp(-s * self.delay)
+        if e is None:
+            e = np.exp(-s * self.delay)
         out = {}
         for name, (p0, p1, p2) in self.poly.items():
             k = p0 + kappa * p1 if p2 is None else p0 + kappa * p1 + kappa**2 * p2
@@ -197,13 +200,15 @@ class DoubletLine:
         """Precomputed influence on the points where the pressure is wanted."""
         return _Influence(self, x_eval, r_eval, ("phi", "phi_x"))
 
-    def pressure(self, s: complex, dh_coll, ev: _Influence):
+    def pressure(self, s: complex, dh_coll, ev: _Influence, phases=None):
         """Phi-part of the section pressure at the evaluator's points for the normal wash D a
         given at the collocation points: P = -(2 / V^2) (s Phi + V Phi_x), shape
-        (n_points,) + dh_coll.shape[1:]. dh_coll: (n_coll, ...) complex."""
-        kr = self._coll.matrices(s)["phi_r"]
+        (n_points,) + dh_coll.shape[1:]. dh_coll: (n_coll, ...) complex. ``phases``: the pair
+        exp(-s delay) of the collocation and evaluation points, if known."""
+        e_c, e_e = (None, None) if phases is None else phases
+        kr = self._coll.matrices(s, e_c)["phi_r"]
         mu = np.linalg.solve(kr, dh_coll.reshape(self.x_coll.size, -1))
-        k = ev.matrices(s)
+        k = ev.matrices(s, e_e)
         p = -(2.0 / self.speed**2) * (s * (k["phi"] @ mu) + self.speed * (k["phi_x"] @ mu))
         return p.reshape((k["phi"].shape[0],) + dh_coll.shape[1:])
 
@@ -291,9 +296,13 @@ def pressure_history(line, x_band, r_band, a_band, crossflow, dt, q, tol=1e-12):
     w = np.asarray(crossflow)[None, :]
     ev = line.evaluator(x_band, r_band)
     spec = np.zeros((n_pad // 2 + 1, x_band.size, 2), dtype=complex)
+    # exp(-i omega_k delay) on the uniform grid omega_k = k d_omega: one product per bin
+    step = [np.exp(-1j * omega[1] * inf.delay) for inf in (line._coll, ev)]
+    phase = [np.ones_like(st) for st in step]
     for k in range(n_solve):  # one solve per frequency bin, vectorised over the bands
         s = 1j * omega[k]
-        spec[k] = line.pressure(s, s * a_c + v * a1_c, ev)
+        spec[k] = line.pressure(s, s * a_c + v * a1_c, ev, phase)
+        phase = [ph * st for ph, st in zip(phase, step, strict=True)]
     if n_bins > n_solve:
         slope = (spec[n_solve - 1] - spec[n_solve - 2]) / (omega[n_solve - 1] - omega[n_solve - 2])
         spec[n_solve:n_bins] = (
