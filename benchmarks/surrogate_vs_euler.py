@@ -14,7 +14,9 @@ relative to |E_Euler|.
     .venv/bin/python benchmarks/surrogate_vs_euler.py --poles   # the vehicle's poles, both theories
     .venv/bin/python benchmarks/surrogate_vs_euler.py --numerics   # convergence, conditioning
     # one real SU2 run of the README's mode 2 (su2_convergence.py's "demo" mesh setting) at
-    # Mach M, beside both theories on the same surface (slow: some 15 minutes on one core):
+    # Mach M, beside both theories on the same surface (slow: 15-25 min on a shared machine);
+    # a kept run again, and where along the body its E_12, E_22 come from:
+    #   ... --su2-mach 0.855 --su2-npz DIR/M0.855/su2_M0.855.npz [--su2-regions]
     .venv/bin/python benchmarks/surrogate_vs_euler.py --su2-mach 0.80 --su2-csv out.csv
 """
 
@@ -498,6 +500,61 @@ def vehicle_poles(theory: str, cases=None) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+REGIONS = ((0.0, 6.0), (6.0, 7.0), (7.0, 9.5), (9.5, 15.0), (15.0, 26.0), (26.0, 30.0))
+
+
+def su2_regions(npz: Path, mach: float, setting_name: str = "demo", omegas=(0.0, 50.0, 125.0)):
+    """Where along the body E_12 and E_22 of mode 2 come from: panel contributions of a kept SU2
+    run (with its Cp history) and of the new theory's time route on the same surface and
+    motion, summed per axial region (Eq. 10 with undeformed areas, the DFT ratio per panel)."""
+    from benchmarks.su2_convergence import setting
+    from cfd_adapters.contract import PrescribedMotion
+    from scripts.project_forces import area_vector_polynomial
+
+    z = np.load(npz)
+    if "dcp" not in z.files:
+        raise SystemExit(f"{npz}: no Cp history (dcp); rerun --su2-mach with this script")
+    p = setting(setting_name)
+    veh = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
+    surf = build_surface_mesh(
+        veh["geometry"], p["axial_spacing_m"], int(p["n_circumferential"]), int(p["nose_cells"])
+    )
+    psi_nodes = reference_fields(surf.nodes_m)
+    cents = reference_fields(surf.panel_geometry().centroid_m)
+    c_ref = FLIGHT["speed_m_s"] / FLIGHT["mach"]
+    flight = FlightCondition(**{**FLIGHT, "mach": mach, "speed_m_s": mach * c_ref})
+    t, q = z["time_s"], z["q"]
+    ad = SurrogateAdapter(**surrogate_options(), theory=NEW)
+    steady = ad.steady(surf, flight)
+    sol = ad.unsteady(surf, flight, PrescribedMotion(psi_nodes[1], t, q), steady)
+    a0 = area_vector_polynomial(surf, psi_nodes[1])[0]
+    g = np.einsum("pk,npk->np", a0, cents)  # (2, n_panels)
+    x = surf.panel_geometry().centroid_m[:, 0]
+    w = np.asarray(omegas, dtype=float)
+    ph = np.exp(-1j * np.outer(w, t))
+    rows = []
+    for src, dcp in (("su2", z["dcp"].astype(float)), (NEW, sol.cp - steady.cp)):
+        per_panel = (ph @ dcp) / (ph @ q)[:, None]  # dCp per unit q, (n_w, n_panels)
+        for n, name in ((0, "E_12"), (1, "E_22")):
+            c = -per_panel * g[n][None, :]
+            for lo, hi in REGIONS:
+                m = (x >= lo) & (x < hi) if hi < 30.0 else (x >= lo)
+                for a, om in enumerate(w):
+                    v = complex(c[a, m].sum())
+                    rows.append(
+                        {
+                            "source": src,
+                            "entry": name,
+                            "x_from_m": lo,
+                            "x_to_m": hi,
+                            "omega_rad_s": om,
+                            "re": v.real,
+                            "im": v.imag,
+                        }
+                    )
+    return pd.DataFrame(rows)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--csv", type=Path, help="write the comparison table here")
@@ -509,6 +566,7 @@ def main(argv=None):
     ap.add_argument("--su2-mach", type=float, help="run real SU2 at this Mach number")
     ap.add_argument("--su2-csv", type=Path)
     ap.add_argument("--su2-npz", type=Path, help="tabulate a kept SU2 run (with --su2-mach)")
+    ap.add_argument("--su2-regions", action="store_true", help="with --su2-npz: E along the body")
     ap.add_argument("--su2-setting", default="demo")
     ap.add_argument(
         "--work-dir", type=Path, default=Path(tempfile.gettempdir()) / "surrogate_vs_euler_su2"
@@ -516,6 +574,12 @@ def main(argv=None):
     args = ap.parse_args(argv)
     fmt = dict(index=False, float_format=lambda v: f"{v:.4g}")
     with pd.option_context("display.width", 220, "display.max_columns", 30):
+        if args.su2_mach is not None and args.su2_npz is not None and args.su2_regions:
+            df = su2_regions(args.su2_npz, args.su2_mach, args.su2_setting)
+            print(df.to_string(**fmt))
+            if args.su2_csv:
+                df.to_csv(args.su2_csv, index=False)
+            return
         if args.su2_mach is not None and args.su2_npz is not None:
             df = su2_table(args.su2_npz, args.su2_mach, args.su2_setting)
             print(df.to_string(**fmt))
