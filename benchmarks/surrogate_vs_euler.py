@@ -14,10 +14,11 @@ relative to |E_Euler|.
     .venv/bin/python benchmarks/surrogate_vs_euler.py --poles   # the vehicle's poles, both theories
     .venv/bin/python benchmarks/surrogate_vs_euler.py --numerics   # convergence, conditioning
     # one real SU2 run of the README's mode 2 (su2_convergence.py's "demo" mesh setting) at
-    # Mach M, beside both theories on the same surface (slow: 15-25 min on a shared machine);
+    # Mach M, beside both theories on the same surface (slow: 15-25 min on a shared machine):
+    .venv/bin/python benchmarks/surrogate_vs_euler.py --su2-mach 0.80 --work-dir DIR
     # a kept run again, and where along the body its E_12, E_22 come from:
-    #   ... --su2-mach 0.855 --su2-npz DIR/M0.855/su2_M0.855.npz [--su2-regions]
-    .venv/bin/python benchmarks/surrogate_vs_euler.py --su2-mach 0.80 --su2-csv out.csv
+    .venv/bin/python benchmarks/surrogate_vs_euler.py --su2-mach 0.80 \
+        --su2-npz DIR/M0.800/su2_M0.800.npz [--su2-regions] [--su2-csv out.csv]
 """
 
 from __future__ import annotations
