@@ -10,6 +10,9 @@ rerun-incomplete: true
 default-resources:
   runtime: 30
   mem_mb: 2000
+# The cores one SLURM job may take (always per job, never summed over the cluster): a group's
+# steps that could run side by side are stacked in series to fit. Raise it to your nodes'.
+cores: 2
 # Short steps travel with the step they follow, so that they do not each wait in the queue: one
 # SLURM job for the structure and the surface mesh, one per forced run with its post-processing
 # (steady subtraction, projection), one for the whole analysis (GAF, poles, sensitivities).

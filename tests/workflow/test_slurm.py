@@ -9,9 +9,12 @@ finished jobs visible to it for 10 minutes, MinJobAge).
 """
 
 import filecmp
+import os
 import re
 import shutil
 import subprocess
+import sys
+import time
 
 import numpy as np
 import pytest
@@ -106,3 +109,58 @@ def test_a_rerun_through_slurm_has_nothing_to_do(runs):
     _, cluster, _ = runs
     res = snakemake(*_campaign_args(cluster), *SLURM_ARGS, "-n", "--", TARGET)
     assert "Nothing to be done" in res.stdout + res.stderr
+
+
+def _state(jobid):
+    res = subprocess.run(
+        ["squeue", "-h", "-t", "all", "-j", jobid, "-o", "%T"],
+        capture_output=True,
+        text=True,
+        timeout=20,
+    )
+    return res.stdout.strip()
+
+
+def test_a_cancelled_job_leaves_nothing_and_the_rerun_completes(runs):
+    """scancel of a forced run (its SLURM job, found from what Snakemake printed) while it
+    runs: Snakemake reports the job failed, no temporary file is left, and the same command
+    again completes with the local poles bit for bit."""
+    import threading
+
+    local, cluster, _ = runs
+    cmd = [*_campaign_args(cluster), *SLURM_ARGS, "--forcerun", "cfd_unsteady", "--", TARGET]
+    env = {**os.environ, "HDF5_USE_FILE_LOCKING": "FALSE"}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"), *cmd],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        env=env,
+    )
+    lines: list[str] = []
+    reader = threading.Thread(target=lambda: lines.extend(proc.stdout), daemon=True)
+    reader.start()
+    deadline = time.monotonic() + 300
+    cancelled = None
+    while cancelled is None and time.monotonic() < deadline and proc.poll() is None:
+        ids = [
+            m.group(1)
+            for line in list(lines)
+            if "group_forced_run" in line
+            and (m := re.search(r"submitted with SLURM jobid (\d+)", line))
+        ]
+        if ids and _state(ids[0]) == "RUNNING":
+            cancelled = ids[0]
+            subprocess.run(["scancel", cancelled], check=True, timeout=20)
+        time.sleep(0.5)
+    proc.wait(timeout=600)
+    reader.join(timeout=30)
+    out = "".join(lines)
+    assert cancelled, out[-3000:]
+    assert proc.returncode != 0, out[-3000:]
+    assert f"/{cancelled}.log" in out and "Error in rule cfd_unsteady" in out, out[-3000:]
+    assert not list((cluster / "results").rglob("*.partial-*"))
+    res = snakemake(*_campaign_args(cluster), *SLURM_ARGS, "--", TARGET)
+    assert "Nothing to be done" not in res.stdout + res.stderr
+    assert filecmp.cmp(local / TARGET, cluster / TARGET, shallow=False)
