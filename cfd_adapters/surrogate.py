@@ -171,9 +171,14 @@ class SurrogateAdapter(CFDAdapter):
         theory: str = "slender_body",
         **options,
     ):
+        if options:
+            raise ValueError(
+                f"cfd.options.surrogate: unknown keys {sorted(options)}; known: crossflow_cdc, "
+                "crossflow_eta, theory"
+            )
         for key, v in (("crossflow_eta", crossflow_eta), ("crossflow_cdc", crossflow_cdc)):
             if not (isinstance(v, (int, float)) and v >= 0):
-                raise ValueError(f"cfd.surrogate.{key} = {v!r}: must be a number >= 0")
+                raise ValueError(f"cfd.options.surrogate.{key} = {v!r}: must be a number >= 0")
         if theory not in THEORIES:
             raise ValueError(
                 f"cfd.options.surrogate.theory = {theory!r}: use one of {', '.join(THEORIES)}"

@@ -121,7 +121,12 @@ CASES = [
     (
         "surrogate_option_out_of_range",
         config("cfd={options: {surrogate: {crossflow_eta: -1}}}"),
-        "crossflow_eta = -1: must be a number >= 0",
+        "cfd.options.surrogate.crossflow_eta = -1: must be a number >= 0",
+    ),
+    (
+        "surrogate_option_misspelt",
+        config("cfd={options: {surrogate: {crossflow_etta: 0.5}}}"),
+        "cfd.options.surrogate: unknown keys ['crossflow_etta']; known: crossflow_cdc",
     ),
     (
         "su2_option_misspelt",
