@@ -12,23 +12,32 @@
 # job visible to squeue for 10 minutes, longer than the executor plugin's status interval.
 set -euo pipefail
 
-STATE=/run/lvae-slurm
+# what this checkout's `start` started (so `stop` of another checkout, or of a later start that
+# found the daemons running, leaves them alone)
+STATE="$(cd "$(dirname "$0")" && pwd)/.slurm-started"
 CONF=/etc/slurm/slurm.conf
 MARK="# written by lv-aeroelastic .ci/slurm.sh"
 
 running() { pgrep -x "$1" >/dev/null 2>&1; }
 
-start_daemon() { # name, command...: start it unless it runs; remember that we did
-  local name=$1
-  shift
+start_daemon() { # name, its pid file, command...: start it unless it runs; remember that we did
+  local name=$1 pidfile=$2 pid=""
+  shift 2
   if running "$name"; then
     echo "slurm.sh: $name already runs; leaving it alone"
     return
   fi
+  rm -f "$pidfile"
   "$@"
-  for _ in $(seq 50); do running "$name" && break; sleep 0.2; done
-  running "$name" || { echo "slurm.sh: $name did not start" >&2; exit 1; }
-  pgrep -x "$name" | head -1 >"$STATE/$name.pid"
+  # the daemon forks: its own pid file names the process that stays
+  for _ in $(seq 50); do
+    pid=$(cat "$pidfile" 2>/dev/null || true)
+    [ -n "$pid" ] && kill -0 "$pid" 2>/dev/null && break
+    pid=""
+    sleep 0.2
+  done
+  [ -n "$pid" ] || { echo "slurm.sh: $name did not start (no live pid in $pidfile)" >&2; exit 1; }
+  echo "$pid" >"$STATE/$name.pid"
 }
 
 write_conf() {
@@ -84,10 +93,10 @@ start() {
   fi
   chown -R munge:munge /etc/munge /var/lib/munge /var/log/munge 2>/dev/null || true
   mkdir -p /run/munge && chown munge:munge /run/munge
-  start_daemon munged su -s /bin/sh munge -c /usr/sbin/munged
+  start_daemon munged /run/munge/munged.pid su -s /bin/sh munge -c /usr/sbin/munged
   write_conf
-  start_daemon slurmctld /usr/sbin/slurmctld
-  start_daemon slurmd /usr/sbin/slurmd
+  start_daemon slurmctld /run/slurmctld.pid /usr/sbin/slurmctld
+  start_daemon slurmd /run/slurmd.pid /usr/sbin/slurmd
   local host state
   host=$(hostname -s)
   for _ in $(seq 60); do
@@ -106,11 +115,14 @@ stop() {
   [ -d "$STATE" ] || return 0
   for name in slurmd slurmctld munged; do
     if [ -f "$STATE/$name.pid" ]; then
-      kill "$(cat "$STATE/$name.pid")" 2>/dev/null || true
+      pid=$(cat "$STATE/$name.pid")
+      kill "$pid" 2>/dev/null || true
+      for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.2; done
       rm -f "$STATE/$name.pid"
-      echo "slurm.sh: stopped $name"
+      echo "slurm.sh: stopped $name ($pid)"
     fi
   done
+  rmdir "$STATE" 2>/dev/null || true
 }
 
 case "${1:-}" in

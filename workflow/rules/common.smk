@@ -131,7 +131,7 @@ if _adapter_source.is_relative_to(Path(workflow.basedir).resolve()):
     _ADAPTER_FILE_HASH = ""
 else:
     _ADAPTER_ROOT = []
-    _ADAPTER_FILE_HASH = " " + file_hash(_adapter_source)[:16]
+    _ADAPTER_FILE_HASH = f" {file_hash(_adapter_source)[:16]}"
 
 
 def stage_code(*roots):
