@@ -148,7 +148,9 @@ CODE = {
     "mesh": stage_code("scripts/surface_mesh.py", "scripts/modes_on_surface.py"),
     # the adapter is imported by name at run time (registry): its module is a root (a user's
     # adapter outside the project: its file's hash)
-    "cfd": stage_code("scripts/cfd_steady.py", "scripts/cfd_unsteady.py", *_ADAPTER_ROOT)
+    "cfd": stage_code(
+        "scripts/cfd_steady.py", "scripts/cfd_unsteady.py", *_ADAPTER_ROOT
+    )
     + f" {ADAPTER} {ADAPTER_CLASS.version}{_ADAPTER_FILE_HASH}",
     "aero": stage_code(
         "scripts/subtract_steady.py",
