@@ -123,12 +123,13 @@ def _state(jobid):
 
 def test_a_cancelled_job_leaves_nothing_and_the_rerun_completes(runs):
     """scancel of a forced run (its SLURM job, found from what Snakemake printed) while it
-    runs: Snakemake reports the job failed, no temporary file is left, and the same command
-    again completes with the local poles bit for bit."""
+    runs: Snakemake reports the job failed, removes its output, leaves no temporary file, and
+    the campaign's command completes again with the local poles bit for bit."""
     import threading
 
     local, cluster, _ = runs
-    cmd = [*_campaign_args(cluster), *SLURM_ARGS, "--forcerun", "cfd_unsteady", "--", TARGET]
+    forced = sorted((cluster / "results/cfd").glob("*/mode_*/cp.h5"))[0].relative_to(cluster)
+    cmd = [*_campaign_args(cluster), *SLURM_ARGS, "--force", "--", str(forced)]
     env = {**os.environ, "HDF5_USE_FILE_LOCKING": "FALSE"}
     proc = subprocess.Popen(
         [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"), *cmd],
@@ -161,6 +162,14 @@ def test_a_cancelled_job_leaves_nothing_and_the_rerun_completes(runs):
     assert proc.returncode != 0, out[-3000:]
     assert f"/{cancelled}.log" in out and "Error in rule cfd_unsteady" in out, out[-3000:]
     assert not list((cluster / "results").rglob("*.partial-*"))
-    res = snakemake(*_campaign_args(cluster), *SLURM_ARGS, "--", TARGET)
+    assert not (cluster / forced).exists()
+    # the same command without --force redoes the cancelled run, bit for bit the local one
+    res = snakemake(*_campaign_args(cluster), *SLURM_ARGS, "--", str(forced))
     assert "Nothing to be done" not in res.stdout + res.stderr
+    a, _ = read_h5(local / forced)
+    b, _ = read_h5(cluster / forced)
+    for key in a:
+        np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+    # and the campaign's poles, made again from it, are the local ones
+    snakemake(*_campaign_args(cluster), *SLURM_ARGS, "--", TARGET)
     assert filecmp.cmp(local / TARGET, cluster / TARGET, shallow=False)
