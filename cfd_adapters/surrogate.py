@@ -40,7 +40,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from cfd_adapters import surrogate_compressible as _compressible
 from cfd_adapters.contract import (
@@ -308,39 +307,15 @@ class SurrogateAdapter(CFDAdapter):
         quadrature on every ring interval, R linear between rings, a(x) a cubic spline of the ring
         means: independent of the panel discretisation used in time stepping.
         """
-        xr, rr, ring_nodes = _rings(surface, return_nodes=True)
-        fields_m = np.asarray(fields_m, dtype=float)
-        nodes = surface.nodes_m
-        n_f = fields_m.shape[0]
-        a_ring = np.zeros((n_f, xr.size, 2))
-        b_ring = np.zeros((n_f, xr.size, 2))
-        for j, idx in enumerate(ring_nodes):
-            a_ring[:, j, :] = fields_m[:, idx, 1:].mean(axis=1)
-            r = np.hypot(nodes[idx, 1], nodes[idx, 2])
-            if rr[j] > 0 and idx.size >= 3:
-                er = nodes[idx, 1:] / r[:, None]
-                b_ring[:, j, :] = (2.0 / (idx.size * rr[j])) * np.einsum(
-                    "fi,ik->fk", fields_m[:, idx, 0], er
-                )
-        g, gw = np.polynomial.legendre.leggauss(n_gauss)
-        h = np.diff(xr)
-        xq = (xr[:-1, None] + 0.5 * h[:, None] * (g[None, :] + 1.0)).ravel()
-        wq = (0.5 * h[:, None] * gw[None, :]).ravel()
-        seg = np.repeat(np.arange(h.size), n_gauss)
-        slope = np.diff(rr) / h
-        rq = rr[seg] + slope[seg] * (xq - xr[seg])
-        rpq = slope[seg]
+        rings = _rings(surface, return_nodes=True)
+        spl, xq, wq, rq, rpq, c = _compressible.ring_quadrature(
+            rings, fields_m, surface.nodes_m, n_gauss
+        )
         sq = np.pi * rq**2
         s1q = 2.0 * np.pi * rq * rpq
-        spl = CubicSpline(xr, a_ring, axis=1)
         a = spl(xq)
         a1 = spl(xq, 1)
         a2 = spl(xq, 2)
-        b = (
-            b_ring[:, seg, :]
-            + (b_ring[:, seg + 1, :] - b_ring[:, seg, :]) * ((xq - xr[seg]) / h[seg])[None, :, None]
-        )
-        c = a - (rq * rpq)[None, :, None] * b
         v = flight.speed_m_s
         w = self._crossflow(flight)
         wq_ = wq[None, :, None]

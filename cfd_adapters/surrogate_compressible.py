@@ -221,11 +221,13 @@ def _interp_extrap(x_new, x, y):
     return y[idx] * (1.0 - t) + y[idx + 1] * t
 
 
-def frequency_response(line: DoubletLine, rings, fields_m, s, nodes_m, crossflow, n_gauss=3):
-    """E(s) (len(s), n, n) of the theory for surface fields (n, n_nodes, 3).
-
-    rings: (x, R, node index groups) of the lateral surface, as ``surrogate._rings`` gives them.
-    E_nm = -int pi R P_m . c_n dx with c_n = a_n - R R' b_n (see the slender-body route).
+def ring_quadrature(rings, fields_m, nodes_m, n_gauss):
+    """What both theories' frequency routes integrate over the lateral surface, from the ring
+    data (independent of the panels of the time stepping): the cubic spline of the ring means
+    a(x) of the fields (n_f, n_rings, 2), the Gauss-Legendre points xq and weights wq of every
+    ring interval, R and R' there (R linear between rings), and the weight field
+    c = a - R R' b of the projection, b the rings' first circumferential harmonic of the
+    axial field (linear between rings).
     """
     xr, rr, ring_nodes = rings
     fields_m = np.asarray(fields_m, dtype=float)
@@ -249,12 +251,23 @@ def frequency_response(line: DoubletLine, rings, fields_m, s, nodes_m, crossflow
     rq = rr[seg] + slope[seg] * (xq - xr[seg])
     rpq = slope[seg]
     spl = CubicSpline(xr, a_ring, axis=1)
-    a_q, a1_q = spl(xq), spl(xq, 1)
     b = (
         b_ring[:, seg, :]
         + (b_ring[:, seg + 1, :] - b_ring[:, seg, :]) * ((xq - xr[seg]) / h[seg])[None, :, None]
     )
-    c = a_q - (rq * rpq)[None, :, None] * b
+    c = spl(xq) - (rq * rpq)[None, :, None] * b
+    return spl, xq, wq, rq, rpq, c
+
+
+def frequency_response(line: DoubletLine, rings, fields_m, s, nodes_m, crossflow, n_gauss=3):
+    """E(s) (len(s), n, n) of the theory for surface fields (n, n_nodes, 3).
+
+    rings: (x, R, node index groups) of the lateral surface, as ``surrogate._rings`` gives them.
+    E_nm = -int pi R P_m . c_n dx with c_n = a_n - R R' b_n (see the slender-body route).
+    """
+    spl, xq, wq, rq, rpq, c = ring_quadrature(rings, fields_m, nodes_m, n_gauss)
+    n_f = c.shape[0]
+    a_q, a1_q = spl(xq), spl(xq, 1)
     a_c = np.moveaxis(spl(line.x_coll), 0, 1)  # (n_coll, n_f, 2)
     a1_c = np.moveaxis(spl(line.x_coll, 1), 0, 1)
     v = line.speed
