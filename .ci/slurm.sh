@@ -118,6 +118,7 @@ stop() {
       pid=$(cat "$STATE/$name.pid")
       kill "$pid" 2>/dev/null || true
       for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.2; done
+      kill -0 "$pid" 2>/dev/null && kill -KILL "$pid" 2>/dev/null  # still there after 10 s
       rm -f "$STATE/$name.pid"
       echo "slurm.sh: stopped $name ($pid)"
     fi
