@@ -22,9 +22,8 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
 import pytest
-from workflow_helpers import ROOT, planned_jobs, snakemake
+from workflow_helpers import ROOT, assert_same_h5, planned_jobs, snakemake
 
 from scripts.h5io import read_h5
 
@@ -265,13 +264,7 @@ def test_a_run_killed_in_its_cfd_and_while_writing_reruns_to_identical_results(
     files = [p.relative_to(d) for p in _every_output_complete(d)]
     assert len(files) >= 12  # mesh, structure, steady, 4 forced runs and their chain, GAF, poles
     for rel in files:
-        a, attrs_a = read_h5(small_run / rel)
-        b, attrs_b = read_h5(d / rel)
-        assert a.keys() == b.keys(), rel
-        for name in a:
-            np.testing.assert_array_equal(a[name], b[name], err_msg=f"{rel}:{name}")
-        attrs_a.pop("created_utc"), attrs_b.pop("created_utc")
-        assert attrs_a == attrs_b, rel
+        assert_same_h5(small_run / rel, d / rel, what=str(rel))
     for name in ("poles.csv", "eigenvectors.csv"):
         rel = f"{STABILITY}/{name}"
         assert (d / rel).read_text() == (small_run / rel).read_text(), rel

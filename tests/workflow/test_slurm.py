@@ -16,12 +16,9 @@ import subprocess
 import sys
 import time
 
-import numpy as np
 import pytest
 import yaml
-from workflow_helpers import ROOT, snakemake
-
-from scripts.h5io import read_h5
+from workflow_helpers import ROOT, assert_same_h5, snakemake
 
 
 def _slurm_node_state() -> str | None:
@@ -87,11 +84,7 @@ def runs(tmp_path_factory):
 def test_the_campaign_through_slurm_gives_the_local_poles_bit_for_bit(runs):
     local, cluster, _ = runs
     assert filecmp.cmp(local / TARGET, cluster / TARGET, shallow=False)
-    a, _ = read_h5(local / GAF)
-    b, _ = read_h5(cluster / GAF)
-    assert a.keys() == b.keys()
-    for key in a:
-        np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+    assert_same_h5(local / GAF, cluster / GAF, attrs=False, what=GAF)
 
 
 def test_short_steps_travel_in_groups(runs):
@@ -166,10 +159,7 @@ def test_a_cancelled_job_leaves_nothing_and_the_rerun_completes(runs):
     # the same command without --force redoes the cancelled run, bit for bit the local one
     res = snakemake(*_campaign_args(cluster), *SLURM_ARGS, "--", str(forced))
     assert "Nothing to be done" not in res.stdout + res.stderr
-    a, _ = read_h5(local / forced)
-    b, _ = read_h5(cluster / forced)
-    for key in a:
-        np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+    assert_same_h5(local / forced, cluster / forced, attrs=False, what=str(forced))
     # and the campaign's poles, made again from it, are the local ones
     snakemake(*_campaign_args(cluster), *SLURM_ARGS, "--", TARGET)
     assert filecmp.cmp(local / TARGET, cluster / TARGET, shallow=False)

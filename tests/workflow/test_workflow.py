@@ -4,7 +4,7 @@ import csv
 
 import numpy as np
 import pytest
-from workflow_helpers import ROOT, snakemake
+from workflow_helpers import ROOT, assert_same_h5, snakemake
 
 from scripts.h5io import read_h5, units_of
 
@@ -145,10 +145,4 @@ def test_two_runs_of_the_same_config_give_identical_datasets(small_run, tmp_path
     files = sorted(p.relative_to(tmp_path) for p in (tmp_path / "results").rglob("*.h5"))
     assert len(files) >= 12  # mesh, structure, steady, 4 forced runs and their chain, GAF, poles
     for rel in files:
-        a, attrs_a = read_h5(small_run / rel)
-        b, attrs_b = read_h5(tmp_path / rel)
-        assert a.keys() == b.keys(), rel
-        for name in a:
-            np.testing.assert_array_equal(a[name], b[name], err_msg=f"{rel}:{name}")
-        attrs_a.pop("created_utc"), attrs_b.pop("created_utc")
-        assert attrs_a == attrs_b, rel
+        assert_same_h5(small_run / rel, tmp_path / rel, what=str(rel))

@@ -42,3 +42,20 @@ def planned_jobs(dry_run_output: str) -> dict[str, list[str]]:
             jobs[rule].append(m.group(1))
             rule = None
     return dict(jobs)
+
+
+def assert_same_h5(path_a, path_b, attrs=True, what=""):
+    """Two HDF5 artefacts with the same datasets, bit for bit, and (``attrs``) the same file
+    attributes but the creation time."""
+    import numpy as np
+
+    from scripts.h5io import read_h5
+
+    a, attrs_a = read_h5(path_a)
+    b, attrs_b = read_h5(path_b)
+    assert a.keys() == b.keys(), what
+    for name in a:
+        np.testing.assert_array_equal(a[name], b[name], err_msg=f"{what}:{name}")
+    if attrs:
+        attrs_a.pop("created_utc"), attrs_b.pop("created_utc")
+        assert attrs_a == attrs_b, what
