@@ -6,6 +6,12 @@ the packages that computed it (``package_versions_json``). Every dataset carries
 ``units`` attribute ("1" for dimensionless, or what it is divided by). Writes go to a file
 beside the target and are renamed into place, so an interrupted job never leaves a file that
 looks complete.
+
+Large float arrays (the Cp histories, ``compress=True``) are stored chunked and compressed
+losslessly: the filter is one of :data:`FILTERS`, :data:`DEFAULT_FILTER` unless a writer names
+another; what each filter costs and saves on a campaign's real arrays is measured by
+``benchmarks/storage.py`` (README, "Storage"). Reading needs nothing but h5py (gzip and
+shuffle are in every HDF5 build, lzf in every h5py).
 """
 
 from __future__ import annotations
@@ -84,6 +90,51 @@ def _jsonable(obj: Any):
 
 _VERSIONS = package_versions()
 
+#: lossless filters of a large float array: name -> h5py ``create_dataset`` options. "shuffle"
+#: regroups the bytes of the values by significance before the compressor (HDF5's shuffle).
+FILTERS: dict[str, dict[str, Any]] = {"none": {}}
+for _shuffle in (False, True):
+    _tail = "+shuffle" if _shuffle else ""
+    FILTERS[f"lzf{_tail}"] = {"compression": "lzf", "shuffle": _shuffle}
+    for _level in (1, 4, 6, 9):
+        FILTERS[f"gzip-{_level}{_tail}"] = {
+            "compression": "gzip",
+            "compression_opts": _level,
+            "shuffle": _shuffle,
+        }
+
+#: the filter of the Cp histories, chosen from the measurements of benchmarks/storage.py
+DEFAULT_FILTER = "gzip-6+shuffle"
+#: chunk of a compressed 2-D array (time steps x panels; 512 KiB of float64): blocks of whole
+#: time steps would hold 2 steps of a 50k-panel mesh in 1 MiB and lose the correlation in
+#: time that the compressor finds (benchmarks/storage.py, layout rows-2); a block of panels
+#: keeps it whatever the mesh, and a block of time steps is read whole
+CHUNK_TILE = (64, 1024)
+#: arrays of at most this many elements are stored contiguous and uncompressed
+_MAX_PLAIN_SIZE = 4096
+
+
+def chunk_shape(shape: tuple[int, ...]) -> tuple[int, ...]:
+    """The chunks of a compressed array: :data:`CHUNK_TILE` blocks of a 2-D array (time steps x
+    panels), cut to its shape; 65536 elements of a 1-D array; h5py's guess (True) else."""
+    if len(shape) == 2:
+        return tuple(max(1, min(n, c)) for n, c in zip(shape, CHUNK_TILE, strict=True))
+    if len(shape) == 1:
+        return (max(1, min(shape[0], 65536)),)
+    return True
+
+
+def dataset_options(
+    arr: np.ndarray, filter_name: str = DEFAULT_FILTER, chunks: tuple | None = None
+) -> dict:
+    """``create_dataset`` options of a numeric array stored with ``filter_name`` (a key of
+    :data:`FILTERS`) in ``chunks`` (default :func:`chunk_shape`); "none" is contiguous."""
+    if filter_name not in FILTERS:
+        raise ValueError(f"HDF5 filter {filter_name!r}: use one of {sorted(FILTERS)}")
+    if filter_name == "none":
+        return {}
+    return {"chunks": chunks or chunk_shape(arr.shape), **FILTERS[filter_name]}
+
 
 def write_h5(
     path: str | Path,
@@ -93,13 +144,18 @@ def write_h5(
     params: dict | None = None,
     attrs: dict | None = None,
     adapter: tuple[str, str] | None = None,
-    compress: bool = False,
+    compress: bool | str = False,
 ) -> None:
     """Write ``datasets`` ({name: (array, units)}) and provenance to ``path`` atomically.
 
     Names may contain "/" to create groups. Strings and lists of strings are stored as
-    variable-length UTF-8.
+    variable-length UTF-8. ``compress``: numeric arrays of more than 4096 elements are stored
+    chunked with :data:`DEFAULT_FILTER` (True) or the named filter of :data:`FILTERS`
+    (lossless: they read back bit for bit).
     """
+    filter_name = DEFAULT_FILTER if compress is True else (compress or "none")
+    if filter_name not in FILTERS:
+        raise ValueError(f"HDF5 filter {filter_name!r}: use one of {sorted(FILTERS)}")
     with atomic_path(path) as tmp:
         with h5py.File(tmp, "w", locking=False) as f:
             f.attrs["schema_version"] = SCHEMA_VERSION
@@ -118,10 +174,8 @@ def write_h5(
                 if arr.dtype.kind in "UO":
                     arr = np.asarray(arr, dtype=h5py.string_dtype())
                     ds = f.create_dataset(name, data=arr)
-                elif compress and arr.size > 4096:
-                    ds = f.create_dataset(
-                        name, data=arr, compression="gzip", compression_opts=4, shuffle=True
-                    )
+                elif arr.size > _MAX_PLAIN_SIZE:
+                    ds = f.create_dataset(name, data=arr, **dataset_options(arr, filter_name))
                 else:
                     ds = f.create_dataset(name, data=arr)
                 ds.attrs["units"] = units

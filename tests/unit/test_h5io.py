@@ -6,10 +6,21 @@ import subprocess
 import sys
 from pathlib import Path
 
+import h5py
 import numpy as np
 import pytest
 
-from scripts.h5io import atomic_path, package_versions, read_h5, write_h5
+from scripts.artefacts import UnsteadyCp
+from scripts.h5io import (
+    CHUNK_TILE,
+    DEFAULT_FILTER,
+    FILTERS,
+    atomic_path,
+    chunk_shape,
+    package_versions,
+    read_h5,
+    write_h5,
+)
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -70,3 +81,58 @@ def test_a_failed_write_keeps_the_previous_file(tmp_path):
         raise RuntimeError("interrupted")
     assert list(tmp_path.iterdir()) == [target]
     assert target.read_text() == "complete\n"
+
+
+def _awkward_floats(shape=(150, 1100)):
+    """A Cp-like history with the values a lossy or careless filter would change: signed
+    zeros, subnormals, infinities, NaN, the extremes of float64."""
+    rng = np.random.default_rng(7)
+    t = np.linspace(0.0, 1.0, shape[0])[:, None]
+    a = 1.2 + 0.3 * np.sin(40 * t + np.linspace(0, 6, shape[1])[None, :])
+    a += 1e-13 * rng.standard_normal(shape)
+    special = [0.0, -0.0, 5e-324, -2.2e-308, np.inf, -np.inf, np.nan, 1.7976931348623157e308]
+    a.flat[: len(special)] = special
+    return a
+
+
+@pytest.mark.parametrize("filter_name", sorted(FILTERS))
+def test_every_filter_reads_back_bit_for_bit(tmp_path, filter_name):
+    a = _awkward_floats()
+    write_h5(tmp_path / "cp.h5", {"cp": (a, "1")}, step="test", compress=filter_name)
+    b = read_h5(tmp_path / "cp.h5")[0]["cp"]
+    assert b.dtype == a.dtype and b.shape == a.shape
+    assert b.tobytes() == a.tobytes()
+    with h5py.File(tmp_path / "cp.h5", "r") as f:
+        ds = f["cp"]
+        if filter_name == "none":
+            assert ds.chunks is None and ds.compression is None
+        else:
+            assert ds.chunks == (64, 1024)
+            assert ds.compression == FILTERS[filter_name]["compression"]
+            assert ds.shuffle == FILTERS[filter_name]["shuffle"]
+
+
+def test_the_cp_histories_are_stored_with_the_default_filter_in_tiles(tmp_path):
+    """UnsteadyCp (cp.h5, dcp.h5): the large history compressed with DEFAULT_FILTER in
+    CHUNK_TILE blocks cut to its shape, the short series contiguous; read back bit for bit."""
+    cp = _awkward_floats((801, 300))
+    t = np.arange(801) * 2.5e-4
+    run = UnsteadyCp("m07_pitch", t, np.sin(t), cp, {"mach": 0.8}, ("surrogate", "1"))
+    run.to_h5(tmp_path / "cp.h5", params={})
+    with h5py.File(tmp_path / "cp.h5", "r") as f:
+        assert f["cp"].chunks == (64, 300)
+        assert f["cp"].compression == FILTERS[DEFAULT_FILTER]["compression"]
+        assert f["cp"].compression_opts == FILTERS[DEFAULT_FILTER]["compression_opts"]
+        assert f["cp"].shuffle
+        assert f["time_s"].chunks is None and f["time_s"].compression is None
+    back = UnsteadyCp.from_h5(tmp_path / "cp.h5")
+    assert back.cp.tobytes() == cp.tobytes() and back.time_s.tobytes() == t.tobytes()
+
+
+def test_chunks_follow_the_array(tmp_path):
+    assert chunk_shape((2001, 50000)) == CHUNK_TILE
+    assert chunk_shape((10, 20)) == (10, 20)
+    assert chunk_shape((100000,)) == (65536,)
+    with pytest.raises(ValueError, match="HDF5 filter 'zstd': use one of"):
+        write_h5(tmp_path / "x.h5", {"x": (np.ones(5000), "1")}, step="test", compress="zstd")
+    assert not (tmp_path / "x.h5").exists()
