@@ -1,0 +1,165 @@
+"""Storage of the Cp histories: size, write and read time of every lossless HDF5 filter of
+scripts/h5io.py (FILTERS) and of three chunk layouts, on the real arrays of a campaign, as
+ratios against the uncompressed contiguous baseline measured in the same run (never as absolute
+figures: the machine is shared). Every array read back is checked bit for bit.
+
+Run after a campaign (the default one: `.venv/bin/snakemake`):
+
+    .venv/bin/python benchmarks/storage.py [--results results] [--point M0.855_a1_V287.03]
+
+It reads the raw Cp (results/cfd/<point>/mode_*/cp.h5) and the Cp with the steady part removed
+(results/aero/<point>/mode_*/dcp.h5) of ``--modes`` modes of the point, writes each with every
+filter into a temporary folder (best of ``--repeat`` writes and reads, the page cache warm: the
+times are the filters' CPU cost, not the disk's), and prints one row per filter and layout.
+Chunk layouts: ``tiles`` (scripts/h5io.py, CHUNK_TILE: blocks of 64 time steps x 1024
+panels, the workflow's), ``rows`` (1 MiB blocks of whole time steps), ``rows-2`` (blocks of 2
+whole time steps: what 1 MiB holds on a 50k-panel mesh), ``columns`` (1 MiB blocks of whole
+panel histories) and ``auto`` (h5py's guess, the workflow's layout before this benchmark).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import tempfile
+import time
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from scripts.h5io import CHUNK_TILE, DEFAULT_FILTER, FILTERS, dataset_options, read_h5
+
+ROOT = Path(__file__).resolve().parents[1]
+BASELINE = ("none", "contiguous")
+
+
+def _arrays(results: Path, point: str, n_modes: int) -> list[tuple[str, np.ndarray]]:
+    """(label, array) of the Cp and dCp histories of the first ``n_modes`` modes of a point."""
+    out = []
+    cps = sorted((results / "cfd" / point).glob("mode_*/cp.h5"))[:n_modes]
+    if not cps:
+        raise SystemExit(
+            f"{results / 'cfd' / point}: no mode_*/cp.h5; run the campaign first "
+            "(.venv/bin/snakemake) or give --results and --point"
+        )
+    for cp in cps:
+        mode = cp.parent.name
+        out.append((f"cp {mode}", read_h5(cp)[0]["cp"]))
+        dcp = results / "aero" / point / mode / "dcp.h5"
+        if dcp.is_file():
+            out.append((f"dcp {mode}", read_h5(dcp)[0]["dcp"]))
+    return out
+
+
+def chunks_of(layout: str, shape: tuple[int, int]) -> tuple | bool | None:
+    """The chunk shape of a layout for an array of ``shape`` (time steps x panels)."""
+    n_t, n_p = shape
+    mib = 2**20 // 8  # float64 values in 1 MiB
+    return {
+        "tiles": None,  # h5io's default, CHUNK_TILE
+        "rows": (max(1, min(n_t, mib // n_p)), n_p),
+        "rows-2": (min(n_t, 2), n_p),
+        "columns": (n_t, max(1, min(n_p, mib // n_t))),
+        "auto": True,
+    }[layout]
+
+
+def _write(path: Path, arr: np.ndarray, filter_name: str, layout: str) -> None:
+    opts = (
+        {}
+        if layout == "contiguous"
+        else dataset_options(arr, filter_name, chunks_of(layout, arr.shape))
+    )
+    with h5py.File(path, "w", locking=False) as f:
+        f.create_dataset("cp", data=arr, **opts)
+
+
+def _read(path: Path) -> np.ndarray:
+    with h5py.File(path, "r", locking=False) as f:
+        return f["cp"][()]
+
+
+def _best(f, repeat: int, *args) -> tuple[float, object]:
+    best, out = float("inf"), None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = f(*args)
+        best = min(best, time.perf_counter() - t0)
+    return best, out
+
+
+def measure(arrays, filter_name: str, layout: str, folder: Path, repeat: int) -> dict:
+    """Sizes (bytes, per kind cp/dcp) and best write and read times (s), summed over arrays."""
+    size = {"cp": 0, "dcp": 0}
+    t_write = t_read = 0.0
+    for i, (label, arr) in enumerate(arrays):
+        path = folder / f"{i}.h5"
+        tw, _ = _best(_write, repeat, path, arr, filter_name, layout)
+        tr, back = _best(_read, repeat, path)
+        if back.dtype != arr.dtype or back.shape != arr.shape or back.tobytes() != arr.tobytes():
+            raise SystemExit(f"{filter_name} {layout}: {label} does not read back bit for bit")
+        size[label.split()[0]] += os.path.getsize(path)
+        t_write += tw
+        t_read += tr
+        path.unlink()
+    return {"size": size, "write": t_write, "read": t_read}
+
+
+def combinations(layouts: list[str]) -> list[tuple[str, str]]:
+    """Every filter in the workflow's tiles, then the other layouts for the default filter and
+    for the fastest compressor."""
+    combos = [(f, "tiles") for f in FILTERS if f != "none"]
+    for layout in layouts:
+        if layout != "tiles":
+            combos += [(DEFAULT_FILTER, layout), ("lzf+shuffle", layout)]
+    return combos
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--results", type=Path, default=ROOT / "results")
+    ap.add_argument("--point", default="M0.855_a1_V287.03")
+    ap.add_argument("--modes", type=int, default=2, help="modes of the point measured")
+    ap.add_argument("--repeat", type=int, default=3, help="best of this many writes and reads")
+    ap.add_argument("--layouts", default="tiles,rows,rows-2,columns,auto")
+    args = ap.parse_args(argv)
+    arrays = _arrays(args.results, args.point, args.modes)
+    shapes = sorted({a.shape for _, a in arrays})
+    raw = sum(a.nbytes for _, a in arrays)
+    print(
+        f"{len(arrays)} arrays of {args.point} ({', '.join(lbl for lbl, _ in arrays)}), "
+        f"shapes {shapes} (time steps x panels), float64, {raw / 2**20:.1f} MiB in memory; "
+        f"best of {args.repeat}; tiles {CHUNK_TILE}"
+    )
+    with tempfile.TemporaryDirectory(prefix="lvae-storage-") as tmp:
+        folder = Path(tmp)
+        base = measure(arrays, *BASELINE, folder, args.repeat)
+        rows = [(BASELINE, base)]
+        for combo in combinations(args.layouts.split(",")):
+            rows.append((combo, measure(arrays, *combo, folder, args.repeat)))
+        # the baseline again at the end: the drift of the machine's speed during the run
+        again = measure(arrays, *BASELINE, folder, args.repeat)
+    print(
+        f"baseline ({BASELINE[0]}, {BASELINE[1]}): cp {base['size']['cp'] / 2**20:.2f} MiB, "
+        f"dcp {base['size']['dcp'] / 2**20:.2f} MiB; write {raw / base['write'] / 2**20:.0f} "
+        f"MiB/s, read {raw / base['read'] / 2**20:.0f} MiB/s (again at the end: write "
+        f"{raw / again['write'] / 2**20:.0f}, read {raw / again['read'] / 2**20:.0f} MiB/s)"
+    )
+    base_w = min(base["write"], again["write"])
+    base_r = min(base["read"], again["read"])
+    head = f"{'filter':<16} {'chunks':<10} {'size cp':>8} {'size dcp':>9} {'write':>7} {'read':>7}"
+    print(head)
+    print("-" * len(head))
+    for (name, layout), m in rows:
+        mark = "  <- default" if (name, layout) == (DEFAULT_FILTER, "tiles") else ""
+        print(
+            f"{name:<16} {layout:<10} {m['size']['cp'] / base['size']['cp']:>8.3f} "
+            f"{m['size']['dcp'] / max(1, base['size']['dcp']):>9.3f} "
+            f"{m['write'] / base_w:>7.2f} {m['read'] / base_r:>7.2f}{mark}"
+        )
+    print("size, write and read: ratios to the baseline (smaller is better); all bit for bit")
+
+
+if __name__ == "__main__":
+    main()
