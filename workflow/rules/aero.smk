@@ -12,7 +12,7 @@ rule subtract_steady:
     conda:
         "../envs/lvae.yaml"
     params:
-        code=CODE["aero"],
+        code=CODE["forces"],
     script:
         "../../scripts/subtract_steady.py"
 
@@ -29,7 +29,7 @@ rule project_forces:
     conda:
         "../envs/lvae.yaml"
     params:
-        code=CODE["aero"],
+        code=CODE["forces"],
     script:
         "../../scripts/project_forces.py"
 
@@ -47,7 +47,7 @@ rule identify_gaf:
         gaf=config["gaf"],
         reference_length_m=config["reference_length_m"],
         speed_m_s=lambda wildcards: POINTS[wildcards.point]["speed_m_s"],
-        code=CODE["aero"],
+        code=CODE["gaf"],
     script:
         "../../scripts/identify_gaf.py"
 
@@ -74,7 +74,7 @@ rule linearity_check:
         gaf=config["gaf"],
         reference_length_m=config["reference_length_m"],
         speed_m_s=lambda wildcards: POINTS[wildcards.point]["speed_m_s"],
-        code=CODE["aero"],
+        code=CODE["gaf"],
     script:
         "../../scripts/linearity.py"
 

@@ -152,12 +152,10 @@ CODE = {
         "scripts/cfd_steady.py", "scripts/cfd_unsteady.py", *_ADAPTER_ROOT
     )
     + f" {ADAPTER} {ADAPTER_CLASS.version}{_ADAPTER_FILE_HASH}",
-    "aero": stage_code(
-        "scripts/subtract_steady.py",
-        "scripts/project_forces.py",
-        "scripts/identify_gaf.py",
-        "scripts/linearity.py",
-    ),
+    # the projection apart from the GAF: an edit of the GAF's code alone does not rerun the
+    # projection (nor, with the Cp histories gone, the forced runs it reads)
+    "forces": stage_code("scripts/subtract_steady.py", "scripts/project_forces.py"),
+    "gaf": stage_code("scripts/identify_gaf.py", "scripts/linearity.py"),
     "stability": stage_code("scripts/stability.py"),
     "flutter": stage_code(
         "scripts/rfa.py", "scripts/flutter_margin.py", "scripts/external_gaf.py"
