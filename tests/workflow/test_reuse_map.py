@@ -7,9 +7,20 @@ import copy
 import pandas as pd
 import pytest
 import yaml
-from workflow_helpers import ROOT, SMALL, planned_jobs, snakemake
-
-CFD_RULES = ("cfd_steady", "cfd_unsteady", "subtract_steady", "project_forces", "identify_gaf")
+from workflow_helpers import (
+    CFD_RULES,
+    EVERYTHING,
+    FLUTTER_ON,
+    FORCED_RUNS_ON,
+    GAF_ON,
+    MODES_ON,
+    ROOT,
+    SMALL,
+    merged,
+    planned_jobs,
+    snakemake,
+    workflow_copy,
+)
 
 
 def _dry_run_with_cases(run_dir, edit):
@@ -90,20 +101,6 @@ def test_changed_adapter_option_reruns_the_cfd_and_nothing_before_it(small_run):
         assert rule not in jobs
 
 
-def _workflow_copy(dest):
-    """The workflow's own files, copied: a module can be edited there without touching the
-    project (the step code still runs from the installed project; a dry run only compares)."""
-    import shutil
-
-    for name in ("Snakefile", "workflow", "scripts", "cfd_adapters", "config", "profiles"):
-        src = ROOT / name
-        if src.is_dir():
-            shutil.copytree(src, dest / name, ignore=shutil.ignore_patterns("__pycache__"))
-        else:
-            shutil.copy2(src, dest / name)
-    return dest / "Snakefile"
-
-
 def _dry_run_with(snakefile, run_dir, *extra):
     cmd = ["-n", "--snakefile", str(snakefile), "--directory", str(run_dir), *extra]
     res = snakemake(*cmd, "--configfile", str(run_dir / "small.yaml"))
@@ -114,7 +111,7 @@ def test_editing_an_imported_module_reruns_its_stage_and_dependents_only(small_r
     """The code hash of a stage follows the imports of its step scripts: scripts/pk.py is
     imported by the stability step only through scripts/case_system.py, never named in a
     rule; editing it reruns the stability stage and what depends on it, no CFD, no GAF."""
-    snakefile = _workflow_copy(tmp_path)
+    snakefile = workflow_copy(tmp_path)
     assert _dry_run_with(snakefile, small_run) == {}  # the copy itself changes nothing
     pk = tmp_path / "scripts" / "pk.py"
     pk.write_text(pk.read_text() + "\n# edited\n")
@@ -125,18 +122,6 @@ def test_editing_an_imported_module_reruns_its_stage_and_dependents_only(small_r
 
 
 VEHICLE = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
-GAF_ON = {"identify_gaf", "stability", "rfa", "flutter_margin", "pole_sensitivity", "sweep"}
-GAF_ON |= {"sensitivity_summary"}
-FORCED_RUNS_ON = {"cfd_unsteady", "subtract_steady", "project_forces"} | GAF_ON
-MODES_ON = {"select_modes", "modes_on_surface"} | FORCED_RUNS_ON
-EVERYTHING = {"fe_modes", "surface_mesh", "cfd_steady"} | MODES_ON
-
-
-def _merged(base, over):
-    out = copy.deepcopy(base)
-    for k, v in over.items():
-        out[k] = _merged(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
-    return out
 
 
 def _sections_mass(v):
@@ -174,12 +159,7 @@ def _keys_reversed(v):
         ({"cfd": {"density_kg_m3": 0.9}}, None, {"cfd_steady"} | FORCED_RUNS_ON),
         ({"gaf": {"max_decay": 0.02}}, None, GAF_ON),
         ({"gaf": {"uncertainty": {"noise_coverage": 2.0}}}, None, GAF_ON),
-        (
-            {"flutter": {"tolerance": 1e-11}},
-            None,
-            {"stability", "rfa", "flutter_margin", "pole_sensitivity", "sensitivity_summary"}
-            | {"sweep"},
-        ),
+        ({"flutter": {"tolerance": 1e-11}}, None, FLUTTER_ON),
         ({"flutter": {"rfa": {"n_lags": 3}}}, None, {"rfa", "pole_sensitivity"}),
         (
             {"flutter": {"margin": {"n_points": 21}}},
@@ -216,7 +196,7 @@ def test_a_changed_value_reruns_its_stage_and_dependents_only(
 ):
     """After a complete run, one value changed: the dry run plans every job of the stages
     that depend on it (all their jobs: e.g. every forced run, every case) and nothing else."""
-    cfg = _merged(SMALL, overlay)
+    cfg = merged(SMALL, overlay)
     if vehicle_edit is not None:
         v = copy.deepcopy(VEHICLE)
         vehicle_edit(v)

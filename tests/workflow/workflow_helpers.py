@@ -15,6 +15,41 @@ SMALL = {
 }
 
 
+#: the rules of each stage and of the stages after it (the reuse map, DESIGN.md section 6)
+CFD_RULES = ("cfd_steady", "cfd_unsteady", "subtract_steady", "project_forces", "identify_gaf")
+GAF_ON = {"identify_gaf", "stability", "rfa", "flutter_margin", "pole_sensitivity", "sweep"}
+GAF_ON |= {"sensitivity_summary"}
+FORCED_RUNS_ON = {"cfd_unsteady", "subtract_steady", "project_forces"} | GAF_ON
+MODES_ON = {"select_modes", "modes_on_surface"} | FORCED_RUNS_ON
+EVERYTHING = {"fe_modes", "surface_mesh", "cfd_steady"} | MODES_ON
+FLUTTER_ON = {"stability", "rfa", "flutter_margin", "pole_sensitivity", "sensitivity_summary"}
+FLUTTER_ON |= {"sweep"}
+
+
+def merged(base, over):
+    """``over`` merged into a copy of ``base``, mapping by mapping."""
+    import copy
+
+    out = copy.deepcopy(base)
+    for k, v in over.items():
+        out[k] = merged(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def workflow_copy(dest):
+    """The workflow's own files, copied: a module can be edited there without touching the
+    project (the step code still runs from the installed project; a dry run only compares)."""
+    import shutil
+
+    for name in ("Snakefile", "workflow", "scripts", "cfd_adapters", "config", "profiles"):
+        src = ROOT / name
+        if src.is_dir():
+            shutil.copytree(src, dest / name, ignore=shutil.ignore_patterns("__pycache__"))
+        else:
+            shutil.copy2(src, dest / name)
+    return dest / "Snakefile"
+
+
 def snakemake(*args, cwd=ROOT, check=True, env=None):
     """``python -m snakemake`` on the project's Snakefile; ``env`` replaces the environment
     (default: this process's)."""
