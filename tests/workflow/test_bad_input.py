@@ -139,6 +139,17 @@ CASES = [
         "config.flutter.method = 'nonsense': 'nonsense' is not one of ['g', 'g-sweep', 'pk']",
     ),
     (
+        "keep_cp_histories_not_a_boolean",
+        config("storage={keep_cp_histories: no}"),
+        "config.storage.keep_cp_histories = 'no': 'no' is not of type 'boolean'",
+    ),
+    (
+        "storage_key_misspelt",
+        config("storage={keep_cp_history: false}"),
+        "config.storage: Additional properties are not allowed ('keep_cp_history' was "
+        "unexpected); remove or rename it",
+    ),
+    (
         "negative_reference_length",
         config("reference_length_m=-1"),
         "config.reference_length_m = -1: -1 is less than or equal to the minimum of 0",

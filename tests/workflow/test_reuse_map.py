@@ -173,6 +173,8 @@ def _keys_reversed(v):
             {"cfd_unsteady_second_amplitude", "linearity_check", "stability", "rfa"}
             | {"sensitivity_summary"},
         ),
+        # the Cp histories become temp files: what is there stays, nothing reruns
+        ({"storage": {"keep_cp_histories": False}}, None, set()),
     ],
     ids=[
         "vehicle_structure",
@@ -189,6 +191,7 @@ def _keys_reversed(v):
         "margin",
         "sensitivity",
         "stability_linearity",
+        "storage_lean",
     ],
 )
 def test_a_changed_value_reruns_its_stage_and_dependents_only(

@@ -6,7 +6,7 @@ rule subtract_steady:
         cp="results/cfd/{point}/mode_{mode}/cp.h5",
         steady="results/cfd/{point}/steady.h5",
     output:
-        "results/aero/{point}/mode_{mode}/dcp.h5",
+        cp_history("results/aero/{point}/mode_{mode}/dcp.h5"),
     log:
         "results/logs/aero/{point}/mode_{mode}_dcp.log",
     conda:

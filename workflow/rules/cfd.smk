@@ -32,7 +32,7 @@ rule cfd_unsteady:
         modes="results/mesh/modes_on_surface.h5",
         steady="results/cfd/{point}/steady.h5",
     output:
-        "results/cfd/{point}/mode_{mode}/cp.h5",
+        cp_history("results/cfd/{point}/mode_{mode}/cp.h5"),
     log:
         "results/logs/cfd/{point}/mode_{mode}.log",
     conda:
@@ -56,7 +56,7 @@ rule cfd_unsteady:
 
 use rule cfd_unsteady as cfd_unsteady_second_amplitude with:
     output:
-        "results/cfd/{point}/mode_{mode}/cp_linearity.h5",
+        cp_history("results/cfd/{point}/mode_{mode}/cp_linearity.h5"),
     log:
         "results/logs/cfd/{point}/mode_{mode}_linearity.log",
     params:

@@ -168,6 +168,12 @@ CODE = {
 }
 
 
+def cp_history(path):
+    """An output that is a Cp history: kept, or with storage.keep_cp_histories false a
+    temp() file, removed once the jobs that read it have run, made again when one reruns."""
+    return path if config["storage"]["keep_cp_histories"] else temp(path)
+
+
 def point_name(row):
     """CFD point folder: only what changes the flow (Mach, incidence, speed of the CFD)."""
     return f"M{row['mach']:g}_a{row['alpha_deg']:g}_V{row['gaf_speed_m_s']:g}"

@@ -137,6 +137,16 @@ properties:
         type: boolean
         default: false
         description: "add the GAF change per entry between the two amplitudes of the linearity check to the GAF uncertainty: results/aero/<point>/linearity.csv becomes an input of the stability rule (so the second-amplitude CFD runs are made); false: pulse floor (noise) and decay (truncation) only"
+  storage:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: "what of the results tree is kept (README, Storage)"
+    properties:
+      keep_cp_histories:
+        type: boolean
+        default: true
+        description: "keep the Cp histories of the forced runs (cp.h5, cp_linearity.h5, dcp.h5); false: temp files, removed once projected on the modes and made again when needed (README, Storage)"
   sensitivity:
     type: object
     additionalProperties: false
