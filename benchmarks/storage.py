@@ -32,6 +32,8 @@ from scripts.h5io import CHUNK_TILE, DEFAULT_FILTER, FILTERS, dataset_options, r
 
 ROOT = Path(__file__).resolve().parents[1]
 BASELINE = ("none", "contiguous")
+#: how the workflow stored the Cp histories before this benchmark
+PREVIOUS = ("gzip-4+shuffle", "auto")
 
 
 def _arrays(results: Path, point: str, n_modes: int) -> list[tuple[str, np.ndarray]]:
@@ -113,7 +115,7 @@ def combinations(layouts: list[str]) -> list[tuple[str, str]]:
     for layout in layouts:
         if layout != "tiles":
             combos += [(DEFAULT_FILTER, layout), ("lzf+shuffle", layout)]
-    return combos
+    return [*combos, PREVIOUS]
 
 
 def main(argv=None) -> None:
@@ -152,13 +154,21 @@ def main(argv=None) -> None:
     print(head)
     print("-" * len(head))
     for (name, layout), m in rows:
-        mark = "  <- default" if (name, layout) == (DEFAULT_FILTER, "tiles") else ""
+        mark = {(DEFAULT_FILTER, "tiles"): "  <- default", PREVIOUS: "  <- before"}.get(
+            (name, layout), ""
+        )
         print(
             f"{name:<16} {layout:<10} {m['size']['cp'] / base['size']['cp']:>8.3f} "
             f"{m['size']['dcp'] / max(1, base['size']['dcp']):>9.3f} "
             f"{m['write'] / base_w:>7.2f} {m['read'] / base_r:>7.2f}{mark}"
         )
     print("size, write and read: ratios to the baseline (smaller is better); all bit for bit")
+    chosen = dict(rows)[(DEFAULT_FILTER, "tiles")]
+    ms = 1e3 / len(arrays)
+    print(
+        f"per array: baseline write {ms * base_w:.0f} ms, read {ms * base_r:.0f} ms; "
+        f"default write {ms * chosen['write']:.0f} ms, read {ms * chosen['read']:.0f} ms"
+    )
 
 
 if __name__ == "__main__":
