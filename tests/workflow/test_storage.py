@@ -178,14 +178,15 @@ def test_deleted_cp_histories_an_edited_projection_reruns_the_forced_runs(delete
 
 
 def test_deleted_cp_histories_are_made_again_by_all_cfd(small_run, tmp_path):
-    """`snakemake all_cfd` remakes exactly the deleted Cp histories (the same bit for bit);
-    being newer than the forces made from them, they then rerun the projection onward, no
-    CFD (Snakemake's mtime trigger), with the same results."""
+    """`snakemake all_cfd` remakes exactly the deleted raw Cp histories (the same bit for
+    bit); being newer than the forces made from them, they then rerun the projection onward,
+    no CFD (Snakemake's mtime trigger)."""
     d = tmp_path / "run"
     shutil.copytree(small_run, d, symlinks=True)
-    deleted = [p for p in _cp_histories(d) if p.name == "cp.h5"]
-    for p in deleted:
+    for p in _cp_histories(d):
         p.unlink()
+    deleted = [d / p.relative_to(small_run) for p in _cp_histories(small_run)]
+    deleted = [p for p in deleted if p.name == "cp.h5"]
     cfg = tmp_path / "small.yaml"
     cfg.write_text(yaml.safe_dump(SMALL))
     base = ("--directory", str(d), "--configfile", str(cfg))
@@ -199,4 +200,7 @@ def test_deleted_cp_histories_are_made_again_by_all_cfd(small_run, tmp_path):
     res = snakemake("-n", *base)
     jobs = planned_jobs(res.stdout + res.stderr)
     assert {"cfd_steady", "cfd_unsteady"}.isdisjoint(jobs)
-    assert {"subtract_steady", "project_forces", "identify_gaf", "stability"} <= set(jobs)
+    assert sorted(jobs["subtract_steady"]) == sorted(
+        str(p.relative_to(d)).replace("cfd/", "aero/").replace("cp.h5", "dcp.h5") for p in deleted
+    )
+    assert {"project_forces", "identify_gaf", "stability"} <= set(jobs)
