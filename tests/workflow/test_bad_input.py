@@ -364,6 +364,7 @@ def dry_runs(tmp_path_factory):
         res = snakemake("-n", "--directory", str(run), "--config", *build(inputs), check=False)
         return name, (res, run)
 
+    tmp_path_factory.getbasetemp()  # made once here: three threads making it at once race
     with ThreadPoolExecutor(max_workers=3) as pool:
         return dict(pool.map(one, CASES))
 
