@@ -12,12 +12,9 @@ import logging
 import numpy as np
 import pandas as pd
 
-from cfd_adapters.contract import SurfaceMesh
-from scripts.artefacts import GAF, ModalForces, ModesOnSurface, SteadyCp, UnsteadyCp
+from scripts.artefacts import GAF, ModalForces
 from scripts.h5io import atomic_path
 from scripts.identify_gaf import identify_gaf
-from scripts.project_forces import project_pressure_on_modes
-from scripts.subtract_steady import subtract_steady
 
 log = logging.getLogger(__name__)
 
@@ -72,19 +69,8 @@ def main(snakemake) -> None:
 
     setup_logging(snakemake)
     p = snakemake.params
-    surface = SurfaceMesh.read(snakemake.input.surface)
-    modes = ModesOnSurface.from_h5(snakemake.input.modes)
-    steady = SteadyCp.from_h5(snakemake.input.steady)
-    runs = []
-    for path in snakemake.input.cp:
-        run = subtract_steady(UnsteadyCp.from_h5(path), steady)
-        m = modes.index(run.mode_id)
-        f = project_pressure_on_modes(
-            surface, run.cp, run.q, modes.psi_nodes_m[m], modes.psi_centroids_m
-        )
-        runs.append(
-            ModalForces(run.mode_id, modes.mode_ids, run.time_s, run.q, f, run.adapter, run.flight)
-        )
+    # the second-amplitude runs, steady part removed and projected by the workflow's own rules
+    runs = [ModalForces.from_h5(path) for path in snakemake.input.forces]
     g = p.gaf
     other = identify_gaf(
         runs,

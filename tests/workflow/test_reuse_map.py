@@ -170,7 +170,8 @@ def _keys_reversed(v):
         (
             {"stability": {"use_linearity": True}},  # new forced runs at twice the amplitude
             None,
-            {"cfd_unsteady_second_amplitude", "linearity_check", "stability", "rfa"}
+            {"cfd_unsteady_second_amplitude", "subtract_steady_second_amplitude"}
+            | {"project_forces_second_amplitude", "linearity_check", "stability", "rfa"}
             | {"sensitivity_summary"},
         ),
         # the Cp histories become temp files: what is there stays, nothing reruns
@@ -212,7 +213,7 @@ def test_a_changed_value_reruns_its_stage_and_dependents_only(
     jobs = planned_jobs(res.stdout + res.stderr)
     assert set(jobs) == rerun, sorted(jobs)
     full = _full_job_table(small_run)
-    for rule in rerun - {"cfd_unsteady_second_amplitude", "linearity_check"}:
+    for rule in {r for r in rerun if "linearity" not in r and "second_amplitude" not in r}:
         assert sorted(jobs[rule]) == sorted(full[rule]), rule
 
 

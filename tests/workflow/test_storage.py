@@ -28,7 +28,7 @@ from workflow_helpers import (
 )
 
 LEAN = merged(SMALL, {"storage": {"keep_cp_histories": False}})
-CP_HISTORIES = ("cfd/*/mode_*/cp.h5", "cfd/*/mode_*/cp_linearity.h5", "aero/*/mode_*/dcp.h5")
+CP_HISTORIES = ("cfd/*/mode_*/cp*.h5", "aero/*/mode_*/dcp*.h5")
 CFD_ON = {"cfd_steady"} | FORCED_RUNS_ON
 
 
@@ -204,3 +204,30 @@ def test_deleted_cp_histories_are_made_again_by_all_cfd(small_run, tmp_path):
         str(p.relative_to(d)).replace("cfd/", "aero/").replace("cp.h5", "dcp.h5") for p in deleted
     )
     assert {"project_forces", "identify_gaf", "stability"} <= set(jobs)
+
+
+def test_lean_the_linearity_check_reads_forces_and_reruns_no_cfd_for_the_gaf(lean_run, tmp_path):
+    """Lean mode with stability.use_linearity (the reference case's poles): the runs at the
+    second amplitude go through the same subtraction and projection, their Cp histories are
+    removed too, and the check reads their forces; a GAF setting then reruns the GAF and the
+    check, no forced run of either amplitude, while a motion change reruns both."""
+    target = "results/stability/reference/poles.csv"
+    d = tmp_path / "run"
+    shutil.copytree(lean_run, d, symlinks=True)
+    cfg = merged(LEAN, {"stability": {"use_linearity": True}})
+    (tmp_path / "linearity.yaml").write_text(yaml.safe_dump(cfg))
+    snakemake(
+        target, "--directory", str(d), "--configfile", str(tmp_path / "linearity.yaml"),
+        "--cores", "2",
+    )  # fmt: skip
+    assert _cp_histories(d) == []  # cp_linearity.h5 and dcp_linearity.h5 included
+    assert len(list((d / "results/aero").glob("*/mode_*/forces_linearity.h5"))) == 4
+    assert _plan(d, cfg, tmp_path, target) == {}
+    jobs = _plan(d, merged(cfg, {"gaf": {"max_decay": 0.02}}), tmp_path, target)
+    assert set(jobs) == {"identify_gaf", "linearity_check", "stability"}, sorted(jobs)
+    jobs = _plan(d, merged(cfg, {"motion": {"amplitude": 0.3}}), tmp_path, target)
+    second = {f"{r}_second_amplitude" for r in ("cfd_unsteady", "subtract_steady")}
+    second |= {"project_forces_second_amplitude"}
+    forced = {"cfd_unsteady", "subtract_steady", "project_forces"}
+    assert set(jobs) == forced | second | {"identify_gaf", "linearity_check", "stability"}
+    assert all(len(jobs[r]) == 4 for r in forced | second)

@@ -57,12 +57,34 @@ rule all_gaf:
         expand("results/aero/{point}/gaf.h5", point=POINTS),
 
 
-rule linearity_check:
+# the forced runs at the second amplitude through the same subtraction and projection, so that
+# the check reads forces (the Cp histories may be temp files: storage.keep_cp_histories)
+use rule subtract_steady as subtract_steady_second_amplitude with:
     input:
-        cp=expand("results/cfd/{{point}}/mode_{mode}/cp_linearity.h5", mode=MODE_IDS),
+        cp="results/cfd/{point}/mode_{mode}/cp_linearity.h5",
         steady="results/cfd/{point}/steady.h5",
+    output:
+        cp_history("results/aero/{point}/mode_{mode}/dcp_linearity.h5"),
+    log:
+        "results/logs/aero/{point}/mode_{mode}_dcp_linearity.log",
+
+
+use rule project_forces as project_forces_second_amplitude with:
+    input:
+        dcp="results/aero/{point}/mode_{mode}/dcp_linearity.h5",
         surface="results/mesh/surface.vtu",
         modes="results/mesh/modes_on_surface.h5",
+    output:
+        "results/aero/{point}/mode_{mode}/forces_linearity.h5",
+    log:
+        "results/logs/aero/{point}/mode_{mode}_forces_linearity.log",
+
+
+rule linearity_check:
+    input:
+        forces=expand(
+            "results/aero/{{point}}/mode_{mode}/forces_linearity.h5", mode=MODE_IDS
+        ),
         gaf="results/aero/{point}/gaf.h5",
     output:
         "results/aero/{point}/linearity.csv",
