@@ -1,5 +1,9 @@
 """Mesh convergence of the identified GAF and of the poles' damping on the surrogate, against its
-exact response (the same chain as the workflow).
+exact response (the same chain as the workflow: forced runs, Eq. 10, FFT ratio, g-method).
+
+The damping is the small part of a pole's shift, so its relative error is printed per pole
+pair, and, on the default mesh, split into its axial and circumferential parts by refining one
+spacing at a time.
 
 Run: .venv/bin/python benchmarks/mesh_convergence.py
 """
@@ -22,40 +26,51 @@ from scripts.modes_on_surface import expand_rigid_sections  # noqa: E402
 from scripts.structure import build_beam_model, free_free_modes, select_modes  # noqa: E402
 from scripts.surface_mesh import build_surface_mesh  # noqa: E402
 
+MESHES = [(0.3, 16), (0.15, 32), (0.1, 48), (0.075, 64), (0.075, 32), (0.15, 64)]
+DEFAULT = (0.15, 32)
+
+
+def errors(veh, modes, fl, dx, nc):
+    """(n_panels, GAF max rel err, pole err / shift, Re(s) rel err per pole, exact poles)."""
+    M, K = modal_matrices(modes.modal_mass, modes.omega_rad_s)
+    surf = build_surface_mesh(veh["geometry"], dx, nc, 12)
+    cents = surf.panel_geometry().centroid_m
+    psi = (
+        expand_rigid_sections(modes.beam_x_m, modes.shapes, surf.nodes_m),
+        expand_rigid_sections(modes.beam_x_m, modes.shapes, cents),
+    )
+    gaf, ad = identify_surrogate_gaf(modes, surf, psi, fl)
+    band = (gaf.k > 0) & (gaf.k <= 1.1)
+    Ex = ad.frequency_response(surf, fl, psi[0], 1j * gaf.omega_rad_s[band])
+    size = np.abs(Ex).max(axis=0)
+    above = size > 1e-6 * size.max()
+    rel = (np.abs(gaf.E[band] - Ex).max(axis=0) / size)[above].max()
+    A = ad.frequency_response_coefficients(surf, fl, psi[0])
+    ex = {p.start_mode: p.s for p in exact_quadratic_poles(M, K, fl.dynamic_pressure_pa, *A)}
+    v = Variant.from_params({"density_kg_m3": 0.842, "speed_m_s": 287.03})
+    poles = sorted(solve_system(system_for(gaf, modes, v)), key=lambda p: p.start_mode)
+    shift = max(
+        abs(p.s - ex[p.start_mode]) / abs(ex[p.start_mode] - 1j * modes.omega_rad_s[p.start_mode])
+        for p in poles
+    )
+    re = np.array([(p.s.real - ex[p.start_mode].real) / abs(ex[p.start_mode].real) for p in poles])
+    return surf.n_panels, rel, shift, re, [ex[p.start_mode] for p in poles]
+
 
 def main():
     veh = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
     modes = select_modes(free_free_modes(build_beam_model(veh["structure"])), n_modes=8)
     fl = FlightCondition(0.855, 1.0, 287.03, 0.842, 2.526)
-    M, K = modal_matrices(modes.modal_mass, modes.omega_rad_s)
+    rows = {mesh: errors(veh, modes, fl, *mesh) for mesh in MESHES}
     print("axial  circ  panels  GAF max rel err  pole err/shift  worst Re(s) rel err")
-    for dx, nc in [(0.3, 16), (0.15, 32), (0.1, 48), (0.075, 64)]:
-        surf = build_surface_mesh(veh["geometry"], dx, nc, 12)
-        cents = surf.panel_geometry().centroid_m
-        psi = (
-            expand_rigid_sections(modes.beam_x_m, modes.shapes, surf.nodes_m),
-            expand_rigid_sections(modes.beam_x_m, modes.shapes, cents),
-        )
-        gaf, ad = identify_surrogate_gaf(modes, surf, psi, fl)
-        band = (gaf.k > 0) & (gaf.k <= 1.1)
-        Ex = ad.frequency_response(surf, fl, psi[0], 1j * gaf.omega_rad_s[band])
-        size = np.abs(Ex).max(axis=0)
-        above = size > 1e-6 * size.max()
-        rel = (np.abs(gaf.E[band] - Ex).max(axis=0) / size)[above].max()
-        A = ad.frequency_response_coefficients(surf, fl, psi[0])
-        ex = {p.start_mode: p.s for p in exact_quadratic_poles(M, K, fl.dynamic_pressure_pa, *A)}
-        v = Variant.from_params({"density_kg_m3": 0.842, "speed_m_s": 287.03})
-        poles = solve_system(system_for(gaf, modes, v))
-        shift = [
-            abs(p.s - ex[p.start_mode])
-            / abs(ex[p.start_mode] - 1j * modes.omega_rad_s[p.start_mode])
-            for p in poles
-        ]
-        re = [abs(p.s.real - ex[p.start_mode].real) / abs(ex[p.start_mode].real) for p in poles]
-        print(
-            f"{dx:5.3f}  {nc:4d}  {surf.n_panels:6d}  {rel:15.2e}  {max(shift):14.2e}  "
-            f"{max(re):19.2e}"
-        )
+    for (dx, nc), (n, rel, shift, re, _) in rows.items():
+        print(f"{dx:5.3f}  {nc:4d}  {n:6d}  {rel:15.2e}  {shift:14.2e}  {np.abs(re).max():19.2e}")
+    print("\nrelative error of Re(s) per pole (signed: + means the workflow's pole is less damped)")
+    ex = rows[DEFAULT][4]
+    print("pole  Im s (rad/s)  zeta exact  " + "  ".join(f"{dx:.3f}/{nc:<3d}" for dx, nc in rows))
+    for i, s in enumerate(ex):
+        cells = "  ".join(f"{rows[m][3][i]:+9.1e}" for m in rows)
+        print(f"{i + 1:4d}  {s.imag:12.2f}  {-s.real / abs(s):10.2e}  {cells}")
 
 
 if __name__ == "__main__":

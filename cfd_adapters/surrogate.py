@@ -2,8 +2,8 @@
 
 It is driven exactly as a CFD code: it sees the surface mesh, the flight condition and the
 prescribed surface displacement over time, never modes or GAFs. From the mesh it reads the body
-of revolution (radius and slope per axial band of panels); from the surface displacement it reads
-the lateral displacement of the axis a(x, t) (area-weighted band mean of the panel displacement:
+of revolution (its rings of nodes); from the surface displacement it reads the lateral
+displacement of the axis a(x, t) (the mean lateral displacement of every ring of nodes:
 rigid-section rotations and torsion average out). The pressure on a lateral panel is
 
     Cp'(x, theta, t) = e_r . P(x, t),
@@ -14,6 +14,10 @@ with D = d/dt + V d/dx, e_r the radial unit vector of the panel, and W = diag(1/
 full term, the yaw plane half of it). The first term is the apparent-mass section force of
 Munk/Lighthill with the axisymmetric source field carried by the moving axis. The base is open:
 its panels carry no unsteady pressure (S keeps its base value; the x = L- boundary terms stay).
+On the mesh the load is discretised in flux form on the intervals between rings of nodes
+(``pressure_operators``): the x-derivative part of the section load telescopes, so the base term
+that sets a bending mode's damping is reproduced exactly instead of as a small difference of
+interior sums, and each interval's panels carry exactly the smooth body's load.
 
 Steady pressure: a line of sources of strength V S'(x) on the axis, its Prandtl-Glauert potential
 phi = -(V / 4 pi) int S'(xi) / sqrt((x - xi)^2 + beta^2 r^2) dxi evaluated on the body (r = R, the
@@ -149,6 +153,109 @@ def _band_lateral_mean(bands: _Bands, field_panels: np.ndarray) -> np.ndarray:
     )
 
 
+class _RingIntervals:
+    """The lateral surface as intervals between consecutive rings of nodes.
+
+    Every lateral panel belongs to the interval its nodes span; per interval the Gauss points
+    of the axial integrals (R linear between rings, S = pi R^2 there) and the 2 x 2 matrix
+    F = sum over its panels of A n_lat e_r^T, so that a pressure Cp = p . e_r on those panels
+    gives the lateral load F p.
+    """
+
+    N_GAUSS = 3
+
+    def __init__(self, surface: SurfaceMesh):
+        xr, rr, groups = _rings(surface, return_nodes=True)
+        geom = surface.panel_geometry()
+        lateral = geom.normal[:, 0] < _BASE_NORMAL_COS
+        c = geom.centroid_m
+        rc = np.hypot(c[:, 1], c[:, 2])
+        if np.any(rc[lateral] <= 0):
+            raise ValueError(
+                "surrogate: a lateral panel centroid lies on the axis; the surrogate needs a "
+                "body-of-revolution surface mesh about the x axis"
+            )
+        x_lo = np.concatenate(
+            [surface.nodes_m[cells, 0].min(axis=1) for _, cells in surface.blocks]
+        )
+        x_hi = np.concatenate(
+            [surface.nodes_m[cells, 0].max(axis=1) for _, cells in surface.blocks]
+        )
+        tol = 1e-7 * np.ptp(surface.nodes_m[:, 0])
+        interval = np.searchsorted(xr, x_lo[lateral] + tol) - 1
+        ok = (interval >= 0) & (interval < xr.size - 1)
+        ok[ok] &= x_hi[lateral][ok] <= xr[interval[ok] + 1] + tol
+        if not ok.all():
+            raise ValueError(
+                "surrogate: a lateral panel spans more than one interval between rings of "
+                "nodes; give a ring-structured body-of-revolution mesh"
+            )
+        e_r = c[lateral, 1:] / rc[lateral, None]
+        av = geom.area_vector_m2[lateral, 1:]
+        n_int = xr.size - 1
+        f = np.zeros((n_int, 2, 2))
+        np.add.at(f, interval, av[:, :, None] * e_r[:, None, :])
+        scale = np.abs(f).max(axis=(1, 2))
+        if np.any(np.abs(np.linalg.det(f)) <= 1e-6 * scale**2):
+            raise ValueError(
+                "surrogate: the lateral panels between two rings do not go round the axis; "
+                "give a ring-structured body-of-revolution mesh"
+            )
+        self.x, self.r, self.groups = xr, rr, groups
+        self.s_ring = np.pi * rr**2
+        self.lateral, self.interval, self.e_r = lateral, interval, e_r
+        self.f_inv = np.linalg.inv(f)
+        self.n_panels = surface.n_panels
+        g, gw = np.polynomial.legendre.leggauss(self.N_GAUSS)
+        self.h = np.diff(xr)
+        self.t = 0.5 * (g + 1.0)  # (n_gauss,) on [0, 1]
+        self.weights = 0.5 * self.h[:, None] * gw[None, :]
+        self.r_gauss = rr[:-1, None] + np.diff(rr)[:, None] * self.t[None, :]
+        self.s_gauss = np.pi * self.r_gauss**2
+
+    def ring_mean(self, field_m) -> np.ndarray:
+        """Lateral (y, z) mean of a node field on every ring: the axis displacement (n_rings, 2)."""
+        return np.stack([field_m[idx, 1:].mean(axis=0) for idx in self.groups])
+
+    def ring_slope(self, a) -> np.ndarray:
+        return np.gradient(a, self.x, axis=0, edge_order=2)
+
+    def hermite(self, a):
+        """Cubic Hermite of ring values a and ring slopes on every interval: values and
+        x-derivatives at the Gauss points, each (n_int, n_gauss, 2)."""
+        a1 = self.ring_slope(a)
+        t = self.t[None, :, None]
+        h = self.h[:, None, None]
+        y0, y1 = a[:-1, None, :], a[1:, None, :]
+        d0, d1 = a1[:-1, None, :] * h, a1[1:, None, :] * h
+        h00, h10, h01, h11 = (
+            2 * t**3 - 3 * t**2 + 1,
+            t**3 - 2 * t**2 + t,
+            -2 * t**3 + 3 * t**2,
+            t**3 - t**2,
+        )
+        val = h00 * y0 + h10 * d0 + h01 * y1 + h11 * d1
+        g00, g10, g01, g11 = (
+            6 * t**2 - 6 * t,
+            3 * t**2 - 4 * t + 1,
+            -6 * t**2 + 6 * t,
+            3 * t**2 - 2 * t,
+        )
+        der = (g00 * y0 + g10 * d0 + g01 * y1 + g11 * d1) / h
+        return val, der
+
+    def panel_cp(self, load) -> np.ndarray:
+        """Cp = p . e_r on every lateral panel, p = F^-1 load per interval: (n_panels,)."""
+        p = np.einsum("bkl,bl->bk", self.f_inv, load)
+        cp = np.zeros(self.n_panels)
+        cp[self.lateral] = (p[self.interval] * self.e_r).sum(axis=1)
+        return cp
+
+
+def _ring_intervals(surface: SurfaceMesh) -> _RingIntervals:
+    return _RingIntervals(surface)
+
+
 class SurrogateAdapter(CFDAdapter):
     """Linear slender-body surrogate (see the module docstring for its theory and limits).
 
@@ -161,7 +268,9 @@ class SurrogateAdapter(CFDAdapter):
     """
 
     name = "surrogate"
-    version = "1.0"
+    # 1.1: the slender-body time route in flux form on the ring intervals (pressure_operators);
+    # 1.0 took finite differences of band means at the panel centroids
+    version = "1.1"
 
     def __init__(
         self,
@@ -232,32 +341,37 @@ class SurrogateAdapter(CFDAdapter):
         """Per-panel Cp per unit q, q_dot and q_ddot of a surface displacement field.
 
         Returns (P0, P1, P2), each (n_panels,), so that Cp'(t) = P0 q + P1 q_dot + P2 q_ddot.
-        The x-derivatives of the band displacement are second-order finite differences.
+
+        Discretised in flux form on the ring intervals of the mesh (see ``_RingIntervals``): the
+        theory's lateral load per length is l = (2 / V^2) D (S D a) + pi R W D a, so the load of
+        the interval [x_i, x_i+1] is (2 / V^2) {s int S D a dx + V [S D a]_i^i+1} plus the
+        crossflow part, with a(x) the ring means of the field (the axis displacement), a
+        cubic Hermite on the interval through a_i and the ring-node derivatives a'_i
+        (second-order differences), and the integrals by 3-point Gauss (exact for that cubic
+        and S quadratic). The interval's load is then spread over its panels as
+        Cp = p . e_r, with p chosen so that the flat panels carry exactly that load (their area
+        vectors summed against e_r). Two things follow: the x-derivative part telescopes over
+        the intervals (the base term [S D a]_L, which sets the damping of a bending mode, is
+        reproduced exactly, not as a small difference of interior sums), and the faceting of the
+        rings does not lose the smooth body's load.
         """
-        bands = _bands(surface)
-        geom0 = surface.panel_geometry()
-        geom1 = panel_geometry(surface.nodes_m, surface.blocks, field_m)
-        d_panel = geom1.centroid_m - geom0.centroid_m
-        a = _band_lateral_mean(bands, d_panel)  # (nb, 2)
-        x = bands.x_m
-        a1 = np.gradient(a, x, axis=0, edge_order=2)
-        a2 = np.gradient(a1, x, axis=0, edge_order=2)
+        iv = _ring_intervals(surface)
+        a = iv.ring_mean(field_m)  # (n_rings, 2)
         v = flight.speed_m_s
-        r = bands.radius_m[:, None]
-        rp = bands.slope[:, None]
         w = self._crossflow(flight)[None, :]
-        # D a = a_t + V a', D^2 a = a_tt + 2 V a_t' + V^2 a''
-        p2 = (2.0 / v**2) * r * a
-        p1 = (2.0 / v**2) * (r * 2.0 * v * a1 + 2.0 * v * rp * a) + w * a
-        p0 = (2.0 / v**2) * (r * v**2 * a2 + 2.0 * v**2 * rp * a1) + w * v * a1
-        out = []
-        lat = bands.lateral
-        b = bands.band_of_panel[lat]
-        for p in (p0, p1, p2):
-            cp = np.zeros(surface.n_panels)
-            cp[lat] = (p[b] * bands.e_r[lat]).sum(axis=1)
-            out.append(cp)
-        return tuple(out)
+        # [S D a] at the rings: S (s a + V a')
+        sa, sa1 = iv.s_ring[:, None] * a, iv.s_ring[:, None] * iv.ring_slope(a)
+        ah, ah1 = iv.hermite(a)  # (n_int, n_gauss, 2) values and slopes at the Gauss points
+        wq = iv.weights[:, :, None]
+        s_q, r_q = iv.s_gauss[:, :, None], iv.r_gauss[:, :, None]
+        int_s_a = (wq * s_q * ah).sum(1)
+        int_s_a1 = (wq * s_q * ah1).sum(1)
+        int_r_a = (wq * np.pi * r_q * ah).sum(1)
+        int_r_a1 = (wq * np.pi * r_q * ah1).sum(1)
+        f2 = (2.0 / v**2) * int_s_a
+        f1 = (2.0 / v) * (int_s_a1 + np.diff(sa, axis=0)) + w * int_r_a
+        f0 = 2.0 * np.diff(sa1, axis=0) + v * w * int_r_a1
+        return tuple(iv.panel_cp(f) for f in (f0, f1, f2))
 
     def unsteady(
         self,

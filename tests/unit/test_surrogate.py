@@ -108,6 +108,57 @@ def test_identified_gaf_matches_exact_response(identified, psi, surface, flight)
     assert gaf.pulse_floor.min() > 0.9 and gaf.decay.max() < 1e-8
 
 
+def _discrete_coefficients(adapter, surface, flight, fields, fields_at_centroids):
+    """A0, A1, A2 of the time route: its per-panel pressure operators projected with Eq. 10."""
+    from scripts.project_forces import area_vector_polynomial
+
+    out = np.zeros((3, len(fields), len(fields)))
+    for m, field in enumerate(fields):
+        ops = adapter.pressure_operators(surface, flight, field)
+        a0 = area_vector_polynomial(surface, field)[0]
+        g = np.einsum("pk,npk->pn", a0, fields_at_centroids)
+        for k in range(3):
+            out[k][:, m] = -ops[k] @ g
+    return out
+
+
+def test_time_route_keeps_the_open_base_damping_exactly(vehicle, flight):
+    """The time route is in flux form: for a translation its damping term is the open base's
+    -(2/V) S_base to round-off (a sum of interior terms would leave an O(h^2) remainder of the
+    ogive and cone, and the flat panels would lose (pi/n)^2 / 6 of the load), and its
+    apparent mass -2 volume / V^2 of the body with R linear between rings."""
+    mesh = build_surface_mesh(vehicle["geometry"], 0.3, 16, 6)
+    f = np.zeros((1, mesh.n_nodes, 3))
+    f[0, :, 2] = 1.0
+    fc = np.zeros((1, mesh.n_panels, 3))
+    fc[0, :, 2] = 1.0
+    adapter = SurrogateAdapter(crossflow_cdc=0.0)
+    D0, D1, D2 = _discrete_coefficients(adapter, mesh, flight, f, fc)
+    A0, A1, A2 = adapter.frequency_response_coefficients(mesh, flight, f)
+    base = mesh.nodes_m[:, 0] == mesh.nodes_m[:, 0].max()
+    r_base = np.hypot(mesh.nodes_m[base, 1], mesh.nodes_m[base, 2]).max()
+    V = flight.speed_m_s
+    assert D1[0, 0] == pytest.approx(-2 * np.pi * r_base**2 / V, rel=1e-12)
+    assert D1[0, 0] == pytest.approx(A1[0, 0], rel=1e-12)
+    assert D2[0, 0] == pytest.approx(A2[0, 0], rel=1e-12)
+    assert abs(D0[0, 0]) < 1e-12 * abs(D1[0, 0]) * V
+
+
+def test_time_route_damping_terms_on_the_default_mesh(surface, flight, psi):
+    """The damping term A1_nn of every default mode (the small part of a pole's shift: pair 2
+    moves the base little) from the time route's operators within 1 % of the exact one on the
+    default mesh (benchmarks/mesh_convergence.py: 8.8e-3 worst, pair 2; before the flux form
+    2.2e-2); what remains is O(h^2) axially and the rings' faceting."""
+    adapter = SurrogateAdapter()
+    D = _discrete_coefficients(adapter, surface, flight, psi[0], psi[1])
+    A = adapter.frequency_response_coefficients(surface, flight, psi[0])
+    rel = np.abs(np.diag(D[1]) - np.diag(A[1])) / np.abs(np.diag(A[1]))
+    assert rel.max() < 1e-2, rel
+    for k in (0, 2):
+        rel = np.abs(np.diag(D[k]) - np.diag(A[k])) / np.abs(np.diag(A[k]))
+        assert rel.max() < 2e-3, (k, rel)
+
+
 def test_bad_mesh_and_options_are_refused(surface, flight):
     with pytest.raises(ValueError, match="crossflow_cdc"):
         SurrogateAdapter(crossflow_cdc=-1.0)
