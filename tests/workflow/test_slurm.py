@@ -163,3 +163,52 @@ def test_a_cancelled_job_leaves_nothing_and_the_rerun_completes(runs):
     # and the campaign's poles, made again from it, are the local ones
     snakemake(*_campaign_args(cluster), *SLURM_ARGS, "--", TARGET)
     assert filecmp.cmp(local / TARGET, cluster / TARGET, shallow=False)
+
+
+SLOW_ADAPTER = '''
+import os
+import time
+
+from cfd_adapters.surrogate import SurrogateAdapter
+
+
+class SlowSurrogate(SurrogateAdapter):
+    """The surrogate, its forced runs held SLOW_SURROGATE_S seconds (a long CFD run)."""
+
+    def unsteady(self, *args, **kwargs):
+        time.sleep(float(os.environ.get("SLOW_SURROGATE_S", "0")))
+        return super().unsteady(*args, **kwargs)
+'''
+
+
+def test_a_job_over_its_time_limit_leaves_nothing_and_the_rerun_completes(runs, tmp_path):
+    """A forced run that outlives its SLURM time limit (1 min) is killed by SLURM (TIMEOUT):
+    Snakemake reports the job failed and leaves neither its output nor a temporary file;
+    the same command, the run now within its limit, redoes it bit for bit as a local run."""
+    local, _, _ = runs
+    (tmp_path / "slow_surrogate.py").write_text(SLOW_ADAPTER)
+    d = tmp_path / "campaign"
+    args = _campaign(d)
+    cfg = yaml.safe_load((d / "small.yaml").read_text())
+    cfg["cfd"] = {"adapter": "slow_surrogate:SlowSurrogate"}
+    (d / "small.yaml").write_text(yaml.safe_dump(cfg))
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(tmp_path), str(ROOT)])}
+    forced = sorted((local / "results/cfd").glob("*/mode_*/cp.h5"))[0].relative_to(local)
+    # what the forced run needs, locally (fast)
+    snakemake(*args, "--cores", "2", "--omit-from", "cfd_unsteady", "--", str(forced), env=env)
+    slow = {**env, "SLOW_SURROGATE_S": "600"}
+    limit = ["--set-resources", "cfd_unsteady:runtime=1"]
+    t0 = time.monotonic()
+    res = snakemake(*args, *SLURM_ARGS, *limit, "--", str(forced), check=False, env=slow)
+    out = res.stdout + res.stderr
+    assert res.returncode != 0, out[-3000:]
+    assert "Error in rule cfd_unsteady" in out, out[-3000:]
+    jobid = re.search(r"submitted with SLURM jobid (\d+)", out).group(1)
+    assert _state(jobid) == "TIMEOUT", out[-3000:]  # killed by SLURM, not by an error
+    assert time.monotonic() - t0 < 400, "SLURM did not enforce the time limit"
+    assert not (d / forced).exists()
+    assert not list((d / "results").rglob("*.partial-*"))
+    # the same command again, the run now short: done, bit for bit the local one
+    res = snakemake(*args, *SLURM_ARGS, *limit, "--", str(forced), env=env)
+    assert "Nothing to be done" not in res.stdout + res.stderr
+    assert_same_h5(local / forced, d / forced, attrs=False, what=str(forced))
