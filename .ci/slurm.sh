@@ -71,7 +71,7 @@ SchedulerType=sched/backfill
 AccountingStorageType=accounting_storage/none
 JobAcctGatherType=jobacct_gather/none
 JobCompType=jobcomp/none
-MpiDefault=none
+MpiDefault=pmix
 ReturnToService=2
 MinJobAge=600
 SlurmdTimeout=300
@@ -81,9 +81,12 @@ EOF
 }
 
 start() {
-  if ! command -v slurmctld >/dev/null || ! command -v munged >/dev/null; then
+  # libpmix-dev: the unversioned libpmix.so that SLURM's mpi/pmix plugin opens (MpiDefault
+  # pmix, so that `srun` inside a job starts Open MPI ranks)
+  if ! command -v slurmctld >/dev/null || ! command -v munged >/dev/null \
+    || ! dpkg -s libpmix-dev >/dev/null 2>&1; then
     apt-get update -q
-    DEBIAN_FRONTEND=noninteractive apt-get install -y -q slurm-wlm munge
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -q slurm-wlm munge libpmix-dev
   fi
   mkdir -p "$STATE"
   if [ ! -s /etc/munge/munge.key ]; then

@@ -16,8 +16,9 @@ Runs live in ``work_dir`` (default ``results/su2``), one folder per mesh, flight
 complete is left by a fault. The unsteady run restarts from the steady folder of its mesh and
 flight point, and re-runs the steady solve when that folder is missing.
 
-Parallel: ``mpi_tasks`` > 1 launches ``mpirun -n N`` (or ``srun -n N`` inside a SLURM job, or the
-argument list ``mpi_command``, ``{tasks}`` replaced) on ``python -m cfd_adapters.su2_worker``;
+Parallel: ``mpi_tasks`` > 1 launches ``mpirun -n N`` (or ``srun --overlap -n N`` inside a SLURM
+job, or the argument list ``mpi_command``, ``{tasks}`` replaced) on
+``python -m cfd_adapters.su2_worker``;
 with one task the worker runs as a plain child process (``launcher: none``: in this process).
 SU2's console reaches this process's standard output (a step's log). See docs/su2.md.
 """
@@ -279,6 +280,11 @@ class SU2Adapter(CFDAdapter):
                 f"MPI launcher {launcher!r} not found on PATH: load your MPI module, or set "
                 "cfd.options.su2.mpi_command"
             )
+        if launcher == "srun":
+            # a step inside the job's allocation; --overlap, because the job's own step (the
+            # executor plugin runs the Snakemake job as `srun -n1`) holds its CPUs: without it
+            # the solver's step waits for them forever (SLURM >= 20.11)
+            return [exe, "--overlap", "-n", n]
         return [exe, "-n", n]
 
     def mesh_path(self, surface: SurfaceMesh) -> Path:

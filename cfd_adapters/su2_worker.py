@@ -196,7 +196,10 @@ def wall_vertices(driver, marker: str):
 
 def run_steady_solver(pysu2, cfg: str | Path, comm=None) -> None:
     """One steady solve (SU2 iterates to ``ITER`` or ``CONV_RESIDUAL_MINVAL`` inside ``Run``)."""
-    driver, _ = open_driver(pysu2, cfg, comm)
+    driver, comm = open_driver(pysu2, cfg, comm)
+    rank, size = _rank_size(comm)
+    if size > 1:
+        say(f"rank {rank} of {size}: steady solve")
     try:
         with _stop_on_sigterm() as sig:
             driver.Preprocess(0)

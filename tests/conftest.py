@@ -43,6 +43,8 @@ if SU2_BIN is not None:
         p for p in (str(SU2_BIN), os.environ.get("PYTHONPATH")) if p
     )
     sys.path.insert(0, str(SU2_BIN))
+if SU2_MPI_BIN is not None:
+    os.environ["SU2_MPI_RUN"] = str(SU2_MPI_BIN)  # for the tests that run it in child processes
 
 from surrogate_chain import identify_surrogate_gaf  # noqa: E402
 

@@ -8,7 +8,9 @@ Without accounting storage ``sacct`` cannot answer; the plugin asks ``squeue`` (
 finished jobs visible to it for 10 minutes, MinJobAge).
 """
 
+import copy
 import filecmp
+import importlib.util
 import os
 import re
 import shutil
@@ -16,6 +18,7 @@ import subprocess
 import sys
 import time
 
+import numpy as np
 import pytest
 import yaml
 from workflow_helpers import ROOT, assert_same_h5, snakemake
@@ -212,3 +215,58 @@ def test_a_job_over_its_time_limit_leaves_nothing_and_the_rerun_completes(runs, 
     res = snakemake(*args, *SLURM_ARGS, *limit, "--", str(forced), env=env)
     assert "Nothing to be done" not in res.stdout + res.stderr
     assert_same_h5(local / forced, d / forced, attrs=False, what=str(forced))
+
+
+SU2_MPI = os.environ.get("SU2_MPI_RUN")  # tests/conftest.py: $SU2_MPI_RUN or ../shared/su2-mpi
+
+
+@pytest.mark.skipif(
+    not SU2_MPI
+    or importlib.util.find_spec("mpi4py") is None
+    or importlib.util.find_spec("gmsh") is None,
+    reason="no MPI build of SU2 (../shared/su2-mpi or $SU2_MPI_RUN), mpi4py or gmsh",
+)
+def test_su2_on_two_mpi_ranks_inside_a_slurm_job(tmp_path):
+    """The SU2 adapter in a SLURM job: with mpi_tasks 2, launcher auto picks srun (SLURM_JOB_ID
+    is set), the adapter's tasks, memory and runtime reach sbatch, and the coarse steady case
+    of tests/workflow/test_su2_workflow.py converges on two ranks of the MPI build."""
+    from test_su2_workflow import CASES as SU2_CASES
+    from test_su2_workflow import CONFIG as SU2_CONFIG
+    from test_su2_workflow import POINT
+
+    from cfd_adapters.su2 import SU2Adapter
+    from scripts.h5io import read_h5
+
+    cfg = copy.deepcopy(SU2_CONFIG)
+    cfg["cfd"]["options"]["su2"]["mpi_tasks"] = 2
+    d = tmp_path / "campaign"
+    d.mkdir()
+    (d / "cases.tsv").write_text(SU2_CASES)
+    (d / "su2.yaml").write_text(yaml.safe_dump(cfg))
+    env = {
+        **os.environ,
+        "SU2_RUN": SU2_MPI,
+        "PYTHONPATH": os.pathsep.join([SU2_MPI, str(ROOT)]),
+        "OMPI_ALLOW_RUN_AS_ROOT": "1",
+        "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
+    }
+    steady = f"results/cfd/{POINT}/steady.h5"
+    args = ["--directory", str(d), "--configfile", str(d / "su2.yaml"), *SLURM_ARGS]
+    res = snakemake(*args, "--", steady, env=env)
+    out = res.stdout + res.stderr
+    log = (d / f"results/logs/cfd/{POINT}/steady.log").read_text()
+    assert re.search(r"launching \S*srun --overlap -n 2 ", log), log[-3000:]
+    for rank in (0, 1):
+        assert f"[su2_worker] rank {rank} of 2: steady solve" in log, log[-3000:]
+    assert log.count("Calling ParMETIS") == 1  # one partitioned run, not two serial ones
+    # the steady job's sbatch request is the adapter's
+    want = SU2Adapter.resources("steady", **cfg["cfd"]["options"]["su2"])
+    ids = re.findall(r"submitted with SLURM jobid (\d+)", out)
+    job = subprocess.run(
+        ["scontrol", "show", "job", ids[-1]], capture_output=True, text=True, timeout=20
+    ).stdout
+    assert f"NumTasks={want['mpi_tasks']} " in job and "JobState=COMPLETED" in job, job
+    assert f"TimeLimit={want['runtime_min'] // 60:02d}:{want['runtime_min'] % 60:02d}:00" in job
+    assert re.search(rf"mem={want['mem_mb']}M", job), job
+    data, attrs = read_h5(d / steady)
+    assert attrs["adapter"] == "su2" and np.isfinite(data["cp"]).all()
