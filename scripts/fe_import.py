@@ -59,9 +59,9 @@ from scripts.structure import (
     DOF_NAMES,
     N_RIGID,
     FEModes,
-    _finish_modes,
-    _group_masks,
-    _number,
+    checked_number,
+    finish_modes,
+    group_masks,
     mode_ids,
     structure_source,
 )
@@ -500,7 +500,7 @@ def write_neutral(
         ds(f, "strain_energy_external_fraction", strain_energy_external_fraction, "1")
 
 
-def _unit(table: dict[str, float], unit: Any, field: str) -> float:
+def unit_factor(table: dict[str, float], unit: Any, field: str) -> float:
     if unit not in table:
         raise ValueError(f"{field} = {unit!r}: unknown unit; use one of {', '.join(table)}")
     return table[unit]
@@ -554,8 +554,8 @@ def read_neutral(path: str | Path) -> dict[str, Any]:
         sh, us = get("shapes")
         mm, um = get("modal_mass")
         out: dict[str, Any] = {}
-        lx = _unit(LENGTH_UNITS, ux, f"{name}: node_x units")
-        ls = _unit(LENGTH_UNITS, us, f"{name}: shapes units")
+        lx = unit_factor(LENGTH_UNITS, ux, f"{name}: node_x units")
+        ls = unit_factor(LENGTH_UNITS, us, f"{name}: shapes units")
         if uf == "Hz":
             out["frequency_hz"] = fr.astype(float)
         elif uf == "rad/s":
@@ -567,8 +567,8 @@ def read_neutral(path: str | Path) -> dict[str, Any]:
             raise ValueError(
                 f"{name}: modal_mass units = {um!r}: give '<mass> <length>^2', e.g. 'kg m^2'"
             )
-        mf = _unit(MASS_UNITS, parts[0], f"{name}: modal_mass mass unit")
-        lm = _unit(LENGTH_UNITS, parts[1], f"{name}: modal_mass length unit")
+        mf = unit_factor(MASS_UNITS, parts[0], f"{name}: modal_mass mass unit")
+        lm = unit_factor(LENGTH_UNITS, parts[1], f"{name}: modal_mass length unit")
         n_modes, n_nodes = fr.size, x.size
         if sh.shape != (n_modes, n_nodes, 6):
             raise ValueError(
@@ -588,7 +588,9 @@ def read_neutral(path: str | Path) -> dict[str, Any]:
         out["node_id"] = np.arange(1, n_nodes + 1) if nid is None else nid.astype(int)
         nm, unm = get("node_mass", required=False)
         if nm is not None:
-            out["node_mass_kg"] = nm.astype(float) * _unit(MASS_UNITS, unm, f"{name}: node_mass")
+            out["node_mass_kg"] = nm.astype(float) * unit_factor(
+                MASS_UNITS, unm, f"{name}: node_mass"
+            )
         ix, uix = get("internal_x", required=False)
         if ix is not None:
             ish, uis = get("internal_shapes")
@@ -598,8 +600,10 @@ def read_neutral(path: str | Path) -> dict[str, Any]:
                     f"({n_modes}, {ix.size}, 3); give ux uy uz of every internal point"
                 )
             iid, _ = get("internal_id", required=False)
-            out["internal_x_m"] = ix.astype(float) * _unit(LENGTH_UNITS, uix, f"{name}: internal_x")
-            out["internal_shapes"] = ish.astype(float) * _unit(
+            out["internal_x_m"] = ix.astype(float) * unit_factor(
+                LENGTH_UNITS, uix, f"{name}: internal_x"
+            )
+            out["internal_shapes"] = ish.astype(float) * unit_factor(
                 LENGTH_UNITS, uis, f"{name}: internal_shapes"
             )
             out["internal_id"] = (
@@ -637,8 +641,8 @@ def _raw_nastran(structure: dict) -> dict[str, Any]:
             f"structure.units = {units!r}: give the FE model's units, e.g. "
             "{length: m, mass: kg} (or {length: mm, mass: t}); Nastran files carry none"
         )
-    lf = _unit(LENGTH_UNITS, units["length"], "structure.units.length")
-    mf = _unit(MASS_UNITS, units["mass"], "structure.units.mass")
+    lf = unit_factor(LENGTH_UNITS, units["length"], "structure.units.length")
+    mf = unit_factor(MASS_UNITS, units["mass"], "structure.units.mass")
     if structure.get("grids") is None:
         raise ValueError(
             "structure.grids is missing: give the bulk-data file with the GRID cards of the "
@@ -672,7 +676,10 @@ def _raw_nastran(structure: dict) -> dict[str, Any]:
         mu = np.ones(pch.mode_number.size)  # EIGRL NORM = MASS (the default)
     elif isinstance(gm, (list, tuple)) and len(gm) == pch.mode_number.size:
         mu = np.asarray(
-            [_number(f"structure.generalized_mass[{i}]", v, "give it") for i, v in enumerate(gm)]
+            [
+                checked_number(f"structure.generalized_mass[{i}]", v, "give it")
+                for i, v in enumerate(gm)
+            ]
         )
     else:
         raise ValueError(
@@ -850,7 +857,7 @@ def import_fe_modes(
         dx = np.diff(x)
         wt[:-1] += 0.5 * dx
         wt[1:] += 0.5 * dx
-    r_cls = _number(
+    r_cls = checked_number(
         "structure.classification_radius_m",
         structure.get("classification_radius_m", 1.0),
         "give a typical section radius in m",
@@ -861,13 +868,13 @@ def import_fe_modes(
     w[b[:, 3]] = wt * r_cls**2
     if n_int:
         w[dm["payload"].ravel()] = float(np.mean(wt))
-    masks = _group_masks(n_dof, dm)
-    rtol = _number(
+    masks = group_masks(n_dof, dm)
+    rtol = checked_number(
         "structure.degenerate_rtol",
         structure.get("degenerate_rtol", 1e-4),
         "give the relative frequency agreement of a degenerate pair, e.g. 1e-4",
     )
-    fin = _finish_modes(
+    fin = finish_modes(
         phi, (2 * np.pi * freq) ** 2, np.diag(w), masks, dm, orthonormalise=False, cluster_rtol=rtol
     )
     freq = fin["freq"]
@@ -910,7 +917,7 @@ def import_fe_modes(
                 raise ValueError(f"{wsp}.stiffness_N_m = {k3!r}: give one value or [kx, ky, kz]")
             kk = np.asarray(
                 [
-                    _number(
+                    checked_number(
                         f"{wsp}.stiffness_N_m",
                         v,
                         "give the spring stiffness in N/m",

@@ -108,7 +108,7 @@ class BeamModel:
         )
 
 
-def _number(where: str, value: Any, fix: str, *, positive: bool = True) -> float:
+def checked_number(where: str, value: Any, fix: str, *, positive: bool = True) -> float:
     """Return ``value`` as a finite float (> 0 if ``positive``) or raise a one-line ValueError."""
     try:
         v = float(value)
@@ -121,7 +121,7 @@ def _number(where: str, value: Any, fix: str, *, positive: bool = True) -> float
     return v
 
 
-def _require(entry: dict, key: str, where: str, fix: str) -> Any:
+def required_key(entry: dict, key: str, where: str, fix: str) -> Any:
     if not isinstance(entry, dict):
         raise ValueError(f"{where} = {entry!r}: must be a mapping; {fix}")
     if key not in entry:
@@ -161,12 +161,14 @@ def build_beam_model(structure: dict) -> BeamModel:
     """
     if not isinstance(structure, dict):
         raise ValueError(f"structure = {structure!r}: must be a mapping with sections")
-    epm = _number(
+    epm = checked_number(
         "structure.elements_per_metre",
-        _require(structure, "elements_per_metre", "structure", "give elements per metre, e.g. 4"),
+        required_key(
+            structure, "elements_per_metre", "structure", "give elements per metre, e.g. 4"
+        ),
         "give elements per metre, e.g. 4",
     )
-    sections = _require(structure, "sections", "structure", "give at least one section")
+    sections = required_key(structure, "sections", "structure", "give at least one section")
     if not isinstance(sections, (list, tuple)) or not sections:
         raise ValueError(f"structure.sections = {sections!r}: must be a non-empty list of sections")
 
@@ -174,15 +176,15 @@ def build_beam_model(structure: dict) -> BeamModel:
     x_prev = 0.0
     for i, sec in enumerate(sections):
         w = f"structure.sections[{i}]"
-        x0 = _number(
+        x0 = checked_number(
             f"{w}.x_start_m",
-            _require(sec, "x_start_m", w, "give the start station in metres"),
+            required_key(sec, "x_start_m", w, "give the start station in metres"),
             "give the start station in metres",
             positive=False,
         )
-        x1 = _number(
+        x1 = checked_number(
             f"{w}.x_end_m",
-            _require(sec, "x_end_m", w, "give the end station in metres"),
+            required_key(sec, "x_end_m", w, "give the end station in metres"),
             "give the end station in metres",
             positive=False,
         )
@@ -194,28 +196,28 @@ def build_beam_model(structure: dict) -> BeamModel:
             )
         if x1 <= x0:
             raise ValueError(f"{w}.x_end_m = {x1!r}: must be > x_start_m = {x0!r}")
-        mass = _number(
+        mass = checked_number(
             f"{w}.mass_kg",
-            _require(sec, "mass_kg", w, "give the total section mass in kg"),
+            required_key(sec, "mass_kg", w, "give the total section mass in kg"),
             "give the total section mass in kg",
         )
-        ei = _number(
+        ei = checked_number(
             f"{w}.EI_Nm2",
-            _require(sec, "EI_Nm2", w, "give the bending stiffness in N m^2"),
+            required_key(sec, "EI_Nm2", w, "give the bending stiffness in N m^2"),
             "give the bending stiffness in N m^2",
         )
-        r = _number(
+        r = checked_number(
             f"{w}.radius_m",
-            _require(sec, "radius_m", w, "give the section radius in metres"),
+            required_key(sec, "radius_m", w, "give the section radius in metres"),
             "give the section radius in metres",
         )
         ea = (
-            _number(f"{w}.EA_N", sec["EA_N"], "give the axial stiffness in N or omit it")
+            checked_number(f"{w}.EA_N", sec["EA_N"], "give the axial stiffness in N or omit it")
             if sec.get("EA_N") is not None
             else 2.0 * ei / r**2
         )
         gj = (
-            _number(f"{w}.GJ_Nm2", sec["GJ_Nm2"], "give the torsional stiffness or omit it")
+            checked_number(f"{w}.GJ_Nm2", sec["GJ_Nm2"], "give the torsional stiffness or omit it")
             if sec.get("GJ_Nm2") is not None
             else ei / (1.0 + POISSON)
         )
@@ -228,9 +230,9 @@ def build_beam_model(structure: dict) -> BeamModel:
     length = x_prev
 
     def station(entry: Any, where: str) -> float:
-        x = _number(
+        x = checked_number(
             f"{where}.x_m",
-            _require(entry, "x_m", where, "give the station in metres from the nose"),
+            required_key(entry, "x_m", where, "give the station in metres from the nose"),
             "give the station in metres from the nose",
             positive=False,
         )
@@ -248,9 +250,9 @@ def build_beam_model(structure: dict) -> BeamModel:
         w = f"structure.lumped_masses[{i}]"
         lm_x.append(station(lm, w))
         lm_m.append(
-            _number(
+            checked_number(
                 f"{w}.mass_kg",
-                _require(lm, "mass_kg", w, "give the mass in kg"),
+                required_key(lm, "mass_kg", w, "give the mass in kg"),
                 "give the mass in kg",
             )
         )
@@ -260,20 +262,22 @@ def build_beam_model(structure: dict) -> BeamModel:
         w = f"structure.payloads[{i}]"
         pl_x.append(station(pl, w))
         pl_m.append(
-            _number(
+            checked_number(
                 f"{w}.mass_kg",
-                _require(pl, "mass_kg", w, "give the payload mass in kg"),
+                required_key(pl, "mass_kg", w, "give the payload mass in kg"),
                 "give the payload mass in kg",
             )
         )
         fix = "give the spring stiffness in N/m"
-        kl = _number(
+        kl = checked_number(
             f"{w}.lateral_stiffness_N_m",
-            _require(pl, "lateral_stiffness_N_m", w, fix),
+            required_key(pl, "lateral_stiffness_N_m", w, fix),
             fix,
         )
         ka = (
-            _number(f"{w}.axial_stiffness_N_m", pl["axial_stiffness_N_m"], fix + " or omit it")
+            checked_number(
+                f"{w}.axial_stiffness_N_m", pl["axial_stiffness_N_m"], fix + " or omit it"
+            )
             if pl.get("axial_stiffness_N_m") is not None
             else kl
         )
@@ -351,7 +355,7 @@ def _hermite_matrices(le: float, ei: float, mpl: float) -> tuple[np.ndarray, np.
 
 _BAR_K = np.array([[1.0, -1.0], [-1.0, 1.0]])
 _BAR_M = np.array([[2.0, 1.0], [1.0, 2.0]]) / 6.0
-_PITCH_SIGN = np.array([1.0, -1.0, 1.0, -1.0])  # (uz, ry) -> (w, w') with w' = -ry
+PITCH_SIGN = np.array([1.0, -1.0, 1.0, -1.0])  # (uz, ry) -> (w, w') with w' = -ry
 
 
 def dof_map(model: BeamModel) -> dict[str, np.ndarray]:
@@ -397,7 +401,7 @@ def assemble(
         pitch = np.array([a[2], a[4], b[2], b[4]])
         K_ext[np.ix_(yaw, yaw)] += kb
         M[np.ix_(yaw, yaw)] += mb
-        sp = np.outer(_PITCH_SIGN, _PITCH_SIGN)
+        sp = np.outer(PITCH_SIGN, PITCH_SIGN)
         K_ext[np.ix_(pitch, pitch)] += kb * sp
         M[np.ix_(pitch, pitch)] += mb * sp
         ax = np.array([a[0], b[0]])
@@ -461,7 +465,7 @@ def geometric_stiffness(model: BeamModel, compression_N: np.ndarray) -> np.ndarr
         )
     beam = dof_map(model)["beam"]
     kg = np.zeros((model.n_dof, model.n_dof))
-    sp = np.outer(_PITCH_SIGN, _PITCH_SIGN)
+    sp = np.outer(PITCH_SIGN, PITCH_SIGN)
     for e, le in enumerate(le_all):
         a, b = beam[e], beam[e + 1]
         g = _geometric_matrix(le, p[e])
@@ -495,11 +499,11 @@ def thrust_options(structure: dict) -> dict[str, Any] | None:
         )
     out: dict[str, Any] = {"use_softened": bool(t.get("use_softened", False))}
     if has_t:
-        out["thrust_N"] = _number(
+        out["thrust_N"] = checked_number(
             "structure.thrust.thrust_N", t["thrust_N"], "give the thrust at the base in N"
         )
     else:
-        out["axial_acceleration_m_s2"] = _number(
+        out["axial_acceleration_m_s2"] = checked_number(
             "structure.thrust.axial_acceleration_m_s2",
             t["axial_acceleration_m_s2"],
             "give the axial acceleration in m/s^2",
@@ -545,7 +549,7 @@ def axial_compression(model: BeamModel, thrust: dict) -> np.ndarray:
     return acc * ahead
 
 
-def _group_masks(model: BeamModel | int, dm: dict[str, np.ndarray]) -> np.ndarray:
+def group_masks(model: BeamModel | int, dm: dict[str, np.ndarray]) -> np.ndarray:
     """Boolean (4, n_dof) masks of the kinetic-energy groups axial, torsion, pitch, yaw.
 
     ``model`` is a :class:`BeamModel` or the number of dof (for imported modes, which have
@@ -738,12 +742,12 @@ def _clusters(freq: np.ndarray, rtol: float = _CLUSTER_RTOL) -> list[np.ndarray]
     return np.split(np.arange(freq.size), breaks)
 
 
-def _quad(phi: np.ndarray, a: np.ndarray) -> np.ndarray:
+def quad_forms(phi: np.ndarray, a: np.ndarray) -> np.ndarray:
     """``diag(phi^T a phi)`` for the columns of ``phi``."""
     return np.sum(phi * (a @ phi), axis=0)
 
 
-def _finish_modes(
+def finish_modes(
     phi_e: np.ndarray,
     lam_e: np.ndarray,
     mass: np.ndarray,
@@ -767,7 +771,7 @@ def _finish_modes(
     mass : ndarray, shape (n_dof, n_dof)
         The mass matrix, or (import) positive diagonal weights standing in for it.
     masks : ndarray of bool, shape (4, n_dof)
-        Kinetic-energy groups axial, torsion, pitch, yaw (:func:`_group_masks`).
+        Kinetic-energy groups axial, torsion, pitch, yaw (:func:`group_masks`).
     dm : dict
         ``beam`` (n_nodes, 6) and ``payload`` (n_payloads, 3) dof numbers.
     orthonormalise : bool
@@ -808,11 +812,11 @@ def _finish_modes(
         lam_e[c] = lam_mean
         freq[c] = math.sqrt(max(lam_mean, 0.0)) / (2 * np.pi)
     if orthonormalise:
-        phi_e /= np.sqrt(_quad(phi_e, mass))[None, :]
-    total_ke = _quad(phi_e, mass)
+        phi_e /= np.sqrt(quad_forms(phi_e, mass))[None, :]
+    total_ke = quad_forms(phi_e, mass)
     ke = np.stack(
         [
-            _quad(phi_e[g], scipy.sparse.csr_array(mass_dense[np.ix_(g, g)])) / total_ke
+            quad_forms(phi_e[g], scipy.sparse.csr_array(mass_dense[np.ix_(g, g)])) / total_ke
             for g in masks
         ],
         axis=1,
@@ -861,7 +865,7 @@ def _match_modes(phi_ref: np.ndarray, phi: np.ndarray, mass: np.ndarray) -> np.n
     from scipy.optimize import linear_sum_assignment
 
     mac = np.abs(phi_ref.T @ (mass @ phi)) ** 2
-    mac /= np.outer(_quad(phi_ref, mass), _quad(phi, mass))
+    mac /= np.outer(quad_forms(phi_ref, mass), quad_forms(phi, mass))
     rows, cols = linear_sum_assignment(-mac)
     return cols[np.argsort(rows)]
 
@@ -919,8 +923,8 @@ def free_free_modes(
             "disconnected parts) or the tolerance is above the first elastic mode, with fewer "
             "it is over-constrained or the tolerance is too small"
         )
-    masks = _group_masks(model, dm)
-    un = _finish_modes(phi[:, N_RIGID:], lam[N_RIGID:], M, masks, dm)
+    masks = group_masks(model, dm)
+    un = finish_modes(phi[:, N_RIGID:], lam[N_RIGID:], M, masks, dm)
     f_soft = np.full(un["freq"].size, np.nan)
     used = un
     if axial_compression_N is not None:
@@ -934,13 +938,13 @@ def free_free_modes(
                 f"eigenvalue {lam_s[0]:.4g} (rad/s)^2); lower thrust_N or "
                 "axial_acceleration_m_s2"
             )
-        soft = _finish_modes(pe @ q, lam_s, M, masks, dm)
+        soft = finish_modes(pe @ q, lam_s, M, masks, dm)
         order = _match_modes(pe, soft["phi"], scipy.sparse.csr_array(M))
         soft = {k: v[..., order] if k == "phi" else v[order] for k, v in soft.items()}
         f_soft = soft["freq"]
         if use_softened:
             used = {**soft, "kind": un["kind"], "plane": un["plane"]}
-    se_frac = _quad(used["phi"], scipy.sparse.csr_array(K_ext)) / _quad(
+    se_frac = quad_forms(used["phi"], scipy.sparse.csr_array(K_ext)) / quad_forms(
         used["phi"], scipy.sparse.csr_array(K)
     )
     freq = used["freq"]
@@ -1140,7 +1144,7 @@ def rigid_tolerance_of(structure: dict) -> float:
     v = structure.get("rigid_tolerance_hz") if isinstance(structure, dict) else None
     if v is None:
         return 0.05
-    return _number(
+    return checked_number(
         "structure.rigid_tolerance_hz", v, "give a frequency in Hz below the first elastic mode"
     )
 
