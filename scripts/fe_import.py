@@ -55,16 +55,9 @@ from typing import Any
 
 import numpy as np
 
-from scripts.structure import (
-    DOF_NAMES,
-    N_RIGID,
-    FEModes,
-    checked_number,
-    finish_modes,
-    group_masks,
-    mode_ids,
-    structure_source,
-)
+from scripts.modal_data import DOF_NAMES, N_RIGID, FEModes, mode_ids
+from scripts.mode_classification import finish_modes, group_masks
+from scripts.structure_config import checked_number, structure_source
 
 ROOT = Path(__file__).resolve().parents[1]
 NEUTRAL_FORMAT = "lv-aeroelastic-neutral-modes"
@@ -966,7 +959,7 @@ def check_against_geometry(structure: dict, geometry: dict | None) -> None:
 
 
 def _tol(structure: dict) -> float:
-    from scripts.structure import rigid_tolerance_of
+    from scripts.structure_config import rigid_tolerance_of
 
     return rigid_tolerance_of(structure)
 
