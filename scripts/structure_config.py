@@ -35,6 +35,23 @@ def required_key(entry: dict, key: str, where: str, fix: str) -> Any:
 SOURCES: tuple[str, ...] = ("beam", "nastran_punch", "neutral")
 
 
+LENGTH_UNITS: dict[str, float] = {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "in": 0.0254, "ft": 0.3048}
+MASS_UNITS: dict[str, float] = {
+    "kg": 1.0,
+    "t": 1e3,
+    "Mg": 1e3,
+    "g": 1e-3,
+    "slug": 14.5939029,
+    "slinch": 175.126836,
+}
+
+
+def unit_factor(table: dict[str, float], unit: Any, field: str) -> float:
+    if unit not in table:
+        raise ValueError(f"{field} = {unit!r}: unknown unit; use one of {', '.join(table)}")
+    return table[unit]
+
+
 def structure_source(structure: dict) -> str:
     """The ``structure.source`` of a vehicle file (``beam`` by default), checked."""
     src = structure.get("source", "beam") if isinstance(structure, dict) else "beam"
