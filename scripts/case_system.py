@@ -159,7 +159,7 @@ def case_system(gaf: GAF, mode_ids, planes, modal_mass, omega_rad_s, variant: Va
 
 
 def system_for(gaf: GAF, modes, variant: Variant) -> CaseSystem:
-    """:func:`case_system` from a structural mode set (``scripts.structure.FEModes``)."""
+    """:func:`case_system` from a structural mode set (``scripts.modal_data.FEModes``)."""
     return case_system(
         gaf, list(modes.mode_id), list(modes.plane), modes.modal_mass, modes.omega_rad_s, variant
     )
@@ -171,7 +171,7 @@ def load_case(gaf_path, modes_path, variant_params: dict, linearity_path=None):
     ``linearity_path``: the point's linearity.csv, whose GAF change per entry joins the GAF's
     uncertainty (component "linearity", :func:`scripts.linearity.linearity_uncertainty`).
     """
-    from scripts.structure import FEModes
+    from scripts.modal_data import FEModes
 
     gaf = GAF.from_h5(gaf_path)
     if linearity_path is not None:

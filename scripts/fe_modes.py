@@ -14,13 +14,11 @@ import logging
 
 import numpy as np
 
+from scripts.beam_model import build_beam_model
 from scripts.logs import setup_logging
-from scripts.structure import (
-    build_beam_model,
-    compute_fe_modes,
-    format_strain_energy_table,
-    structure_source,
-)
+from scripts.mode_selection import format_strain_energy_table
+from scripts.structure import compute_fe_modes
+from scripts.structure_config import structure_source
 
 log = logging.getLogger("fe_modes")
 

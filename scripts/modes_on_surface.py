@@ -91,7 +91,7 @@ def main(snakemake) -> None:
     from cfd_adapters.contract import SurfaceMesh
     from scripts.h5io import atomic_path, write_h5
     from scripts.logs import setup_logging
-    from scripts.structure import Modes
+    from scripts.modal_data import Modes
 
     setup_logging(snakemake)
     modes = Modes.from_h5(snakemake.input.modes)

@@ -9,7 +9,8 @@ why every mode was kept or dropped.
 
 import logging
 
-from scripts.structure import FEModes, format_strain_energy_table, select_modes, selection_kwargs
+from scripts.modal_data import FEModes
+from scripts.mode_selection import format_strain_energy_table, select_modes, selection_kwargs
 
 log = logging.getLogger("select_modes")
 

@@ -231,7 +231,7 @@ def plot_sweep(
 
 def main(snakemake) -> None:
     from scripts.logs import setup_logging
-    from scripts.structure import FEModes
+    from scripts.modal_data import FEModes
 
     setup_logging(snakemake)
     p = snakemake.params
