@@ -141,97 +141,149 @@ def build_beam_model(structure: dict) -> BeamModel:
     sections = required_key(structure, "sections", "structure", "give at least one section")
     if not isinstance(sections, (list, tuple)) or not sections:
         raise ValueError(f"structure.sections = {sections!r}: must be a non-empty list of sections")
+    starts, ends, props, names = _read_sections(sections)
+    length = ends[-1]
+    lumped = _read_lumped_masses(structure.get("lumped_masses") or [], length)
+    payloads = _read_payloads(structure.get("payloads") or [], length)
+    node_x = _grid(starts, ends, np.asarray(lumped["x"] + payloads["x"], dtype=float), epm)
+    # each element takes the properties of the section holding its midpoint
+    mid = 0.5 * (node_x[:-1] + node_x[1:])
+    sec_idx = np.clip(np.searchsorted(np.asarray(ends), mid), 0, len(ends) - 1)
+    p = np.asarray(props)[sec_idx]
+    return BeamModel(
+        node_x_m=node_x,
+        element_EI_Nm2=p[:, 0].copy(),
+        element_EA_N=p[:, 1].copy(),
+        element_GJ_Nm2=p[:, 2].copy(),
+        element_mass_per_length_kg_m=p[:, 3].copy(),
+        element_polar_inertia_kg_m=p[:, 4].copy(),
+        element_section=sec_idx.astype(int),
+        section_names=names,
+        lumped_node=np.asarray([_node_at(node_x, x) for x in lumped["x"]], dtype=int),
+        lumped_mass_kg=np.asarray(lumped["mass"], dtype=float),
+        lumped_names=lumped["names"],
+        payload_node=np.asarray([_node_at(node_x, x) for x in payloads["x"]], dtype=int),
+        payload_x_m=np.asarray(payloads["x"], dtype=float),
+        payload_mass_kg=np.asarray(payloads["mass"], dtype=float),
+        payload_lateral_N_m=np.asarray(payloads["lateral"], dtype=float),
+        payload_axial_N_m=np.asarray(payloads["axial"], dtype=float),
+        payload_names=payloads["names"],
+    )
 
+
+def _read_sections(
+    sections: list | tuple,
+) -> tuple[list[float], list[float], list[tuple[float, ...]], list[str]]:
+    """Start and end stations, properties ``(EI, EA, GJ, m', m' r^2)`` and names of the
+    sections, checked to be contiguous from x = 0."""
     starts, ends, props, names = [], [], [], []
     x_prev = 0.0
     for i, sec in enumerate(sections):
-        w = f"structure.sections[{i}]"
-        x0 = checked_number(
-            f"{w}.x_start_m",
-            required_key(sec, "x_start_m", w, "give the start station in metres"),
-            "give the start station in metres",
-            positive=False,
-        )
-        x1 = checked_number(
-            f"{w}.x_end_m",
-            required_key(sec, "x_end_m", w, "give the end station in metres"),
-            "give the end station in metres",
-            positive=False,
-        )
-        if abs(x0 - x_prev) > 1e-9:
-            before = "0 (the nose)" if i == 0 else f"sections[{i - 1}].x_end_m = {x_prev!r}"
-            raise ValueError(
-                f"{w}.x_start_m = {x0!r}: must equal {before}; sections must be contiguous "
-                "from x = 0 with no gap or overlap"
-            )
-        if x1 <= x0:
-            raise ValueError(f"{w}.x_end_m = {x1!r}: must be > x_start_m = {x0!r}")
-        mass = checked_number(
-            f"{w}.mass_kg",
-            required_key(sec, "mass_kg", w, "give the total section mass in kg"),
-            "give the total section mass in kg",
-        )
-        ei = checked_number(
-            f"{w}.EI_Nm2",
-            required_key(sec, "EI_Nm2", w, "give the bending stiffness in N m^2"),
-            "give the bending stiffness in N m^2",
-        )
-        r = checked_number(
-            f"{w}.radius_m",
-            required_key(sec, "radius_m", w, "give the section radius in metres"),
-            "give the section radius in metres",
-        )
-        ea = (
-            checked_number(f"{w}.EA_N", sec["EA_N"], "give the axial stiffness in N or omit it")
-            if sec.get("EA_N") is not None
-            else 2.0 * ei / r**2
-        )
-        gj = (
-            checked_number(f"{w}.GJ_Nm2", sec["GJ_Nm2"], "give the torsional stiffness or omit it")
-            if sec.get("GJ_Nm2") is not None
-            else ei / (1.0 + POISSON)
-        )
-        mpl = mass / (x1 - x0)
+        x0, x1, prop = _read_section(sec, i, x_prev)
         starts.append(x0)
         ends.append(x1)
-        props.append((ei, ea, gj, mpl, mpl * r**2))
+        props.append(prop)
         names.append(str(sec.get("name", f"section_{i}")))
         x_prev = x1
-    length = x_prev
+    return starts, ends, props, names
 
-    def station(entry: Any, where: str) -> float:
-        x = checked_number(
-            f"{where}.x_m",
-            required_key(entry, "x_m", where, "give the station in metres from the nose"),
-            "give the station in metres from the nose",
-            positive=False,
+
+def _read_section(
+    sec: dict, i: int, x_prev: float
+) -> tuple[float, float, tuple[float, float, float, float, float]]:
+    """One section: its stations (starting at ``x_prev``, the previous section's end) and its
+    properties, EA and GJ defaulting to those of a thin-walled tube."""
+    w = f"structure.sections[{i}]"
+    x0 = checked_number(
+        f"{w}.x_start_m",
+        required_key(sec, "x_start_m", w, "give the start station in metres"),
+        "give the start station in metres",
+        positive=False,
+    )
+    x1 = checked_number(
+        f"{w}.x_end_m",
+        required_key(sec, "x_end_m", w, "give the end station in metres"),
+        "give the end station in metres",
+        positive=False,
+    )
+    if abs(x0 - x_prev) > 1e-9:
+        before = "0 (the nose)" if i == 0 else f"sections[{i - 1}].x_end_m = {x_prev!r}"
+        raise ValueError(
+            f"{w}.x_start_m = {x0!r}: must equal {before}; sections must be contiguous "
+            "from x = 0 with no gap or overlap"
         )
-        if x < -1e-9 or x > length + 1e-9:
-            raise ValueError(
-                f"{where}.x_m = {x!r}: must lie on the vehicle, in [0, {length!r}] m; "
-                "give a station between the nose and the base"
-            )
-        return min(max(x, 0.0), length)
+    if x1 <= x0:
+        raise ValueError(f"{w}.x_end_m = {x1!r}: must be > x_start_m = {x0!r}")
+    mass = checked_number(
+        f"{w}.mass_kg",
+        required_key(sec, "mass_kg", w, "give the total section mass in kg"),
+        "give the total section mass in kg",
+    )
+    ei = checked_number(
+        f"{w}.EI_Nm2",
+        required_key(sec, "EI_Nm2", w, "give the bending stiffness in N m^2"),
+        "give the bending stiffness in N m^2",
+    )
+    r = checked_number(
+        f"{w}.radius_m",
+        required_key(sec, "radius_m", w, "give the section radius in metres"),
+        "give the section radius in metres",
+    )
+    ea = (
+        checked_number(f"{w}.EA_N", sec["EA_N"], "give the axial stiffness in N or omit it")
+        if sec.get("EA_N") is not None
+        else 2.0 * ei / r**2
+    )
+    gj = (
+        checked_number(f"{w}.GJ_Nm2", sec["GJ_Nm2"], "give the torsional stiffness or omit it")
+        if sec.get("GJ_Nm2") is not None
+        else ei / (1.0 + POISSON)
+    )
+    mpl = mass / (x1 - x0)
+    return x0, x1, (ei, ea, gj, mpl, mpl * r**2)
 
-    lumped = structure.get("lumped_masses") or []
-    payloads = structure.get("payloads") or []
-    lm_x, lm_m, lm_names = [], [], []
+
+def _station(entry: Any, where: str, length: float) -> float:
+    """The ``x_m`` of a lumped mass or payload, on the vehicle (clipped to [0, length])."""
+    x = checked_number(
+        f"{where}.x_m",
+        required_key(entry, "x_m", where, "give the station in metres from the nose"),
+        "give the station in metres from the nose",
+        positive=False,
+    )
+    if x < -1e-9 or x > length + 1e-9:
+        raise ValueError(
+            f"{where}.x_m = {x!r}: must lie on the vehicle, in [0, {length!r}] m; "
+            "give a station between the nose and the base"
+        )
+    return min(max(x, 0.0), length)
+
+
+def _read_lumped_masses(lumped: list, length: float) -> dict[str, list]:
+    """Stations ``x``, masses ``mass`` and ``names`` of the lumped masses."""
+    out: dict[str, list] = {"x": [], "mass": [], "names": []}
     for i, lm in enumerate(lumped):
         w = f"structure.lumped_masses[{i}]"
-        lm_x.append(station(lm, w))
-        lm_m.append(
+        out["x"].append(_station(lm, w, length))
+        out["mass"].append(
             checked_number(
                 f"{w}.mass_kg",
                 required_key(lm, "mass_kg", w, "give the mass in kg"),
                 "give the mass in kg",
             )
         )
-        lm_names.append(str(lm.get("name", f"lumped_{i}")))
-    pl_x, pl_m, pl_kl, pl_ka, pl_names = [], [], [], [], []
+        out["names"].append(str(lm.get("name", f"lumped_{i}")))
+    return out
+
+
+def _read_payloads(payloads: list, length: float) -> dict[str, list]:
+    """Stations ``x``, masses ``mass``, ``lateral`` and ``axial`` spring stiffnesses (the axial
+    one defaulting to the lateral) and ``names`` of the payloads."""
+    out: dict[str, list] = {"x": [], "mass": [], "lateral": [], "axial": [], "names": []}
     for i, pl in enumerate(payloads):
         w = f"structure.payloads[{i}]"
-        pl_x.append(station(pl, w))
-        pl_m.append(
+        out["x"].append(_station(pl, w, length))
+        out["mass"].append(
             checked_number(
                 f"{w}.mass_kg",
                 required_key(pl, "mass_kg", w, "give the payload mass in kg"),
@@ -251,12 +303,15 @@ def build_beam_model(structure: dict) -> BeamModel:
             if pl.get("axial_stiffness_N_m") is not None
             else kl
         )
-        pl_kl.append(kl)
-        pl_ka.append(ka)
-        pl_names.append(str(pl.get("name", f"payload_{i}")))
+        out["lateral"].append(kl)
+        out["axial"].append(ka)
+        out["names"].append(str(pl.get("name", f"payload_{i}")))
+    return out
 
-    # grid: break points at section ends and stations, uniform elements in between
-    stations = np.asarray(lm_x + pl_x, dtype=float)
+
+def _grid(starts: list[float], ends: list[float], stations: np.ndarray, epm: float) -> np.ndarray:
+    """Node stations: break points at section ends and ``stations``, uniform elements of at
+    most ``1 / epm`` in between."""
     xs: list[float] = [0.0]
     for x0, x1 in zip(starts, ends, strict=True):
         inner = np.sort(
@@ -267,33 +322,11 @@ def build_beam_model(structure: dict) -> BeamModel:
             n = max(1, math.ceil((b - a) * epm - 1e-9))
             xs.extend(np.linspace(a, b, n + 1)[1:].tolist())
         xs[-1] = x1
-    node_x = np.asarray(xs)
-    mid = 0.5 * (node_x[:-1] + node_x[1:])
-    sec_idx = np.clip(np.searchsorted(np.asarray(ends), mid), 0, len(ends) - 1)
-    p = np.asarray(props)[sec_idx]
+    return np.asarray(xs)
 
-    def node_at(x: float) -> int:
-        return int(np.argmin(np.abs(node_x - x)))
 
-    return BeamModel(
-        node_x_m=node_x,
-        element_EI_Nm2=p[:, 0].copy(),
-        element_EA_N=p[:, 1].copy(),
-        element_GJ_Nm2=p[:, 2].copy(),
-        element_mass_per_length_kg_m=p[:, 3].copy(),
-        element_polar_inertia_kg_m=p[:, 4].copy(),
-        element_section=sec_idx.astype(int),
-        section_names=names,
-        lumped_node=np.asarray([node_at(x) for x in lm_x], dtype=int),
-        lumped_mass_kg=np.asarray(lm_m, dtype=float),
-        lumped_names=lm_names,
-        payload_node=np.asarray([node_at(x) for x in pl_x], dtype=int),
-        payload_x_m=np.asarray(pl_x, dtype=float),
-        payload_mass_kg=np.asarray(pl_m, dtype=float),
-        payload_lateral_N_m=np.asarray(pl_kl, dtype=float),
-        payload_axial_N_m=np.asarray(pl_ka, dtype=float),
-        payload_names=pl_names,
-    )
+def _node_at(node_x: np.ndarray, x: float) -> int:
+    return int(np.argmin(np.abs(node_x - x)))
 
 
 # --------------------------------------------------------------------------------------------
