@@ -96,53 +96,16 @@ def finish_modes(
     phi_e = np.array(phi_e, dtype=float, copy=True)
     lam_e = np.array(lam_e, dtype=float, copy=True)
     freq = np.sqrt(np.maximum(lam_e, 0.0)) / (2 * np.pi)
-    pitch_dofs = masks[2]
-    mass_dense = mass
-    mass = scipy.sparse.csr_array(mass_dense)  # banded: sparse products are O(n)
-    m_pitch = scipy.sparse.csr_array(mass_dense[np.ix_(pitch_dofs, pitch_dofs)])
-    for c in _clusters(freq, cluster_rtol):
-        if c.size < 2:
-            continue
-        sub = phi_e[:, c]
-        if orthonormalise:
-            mm = sub.T @ (mass @ sub)
-            lchol = np.linalg.cholesky(0.5 * (mm + mm.T))
-            sub = sub @ np.linalg.inv(lchol).T
-        sp = sub[pitch_dofs]
-        a = sp.T @ (m_pitch @ sp)
-        w, q = np.linalg.eigh(0.5 * (a + a.T))
-        order = np.argsort(-w)  # pitch-dominant first
-        phi_e[:, c] = sub @ q[:, order]
-        lam_mean = lam_e[c].mean()
-        lam_e[c] = lam_mean
-        freq[c] = math.sqrt(max(lam_mean, 0.0)) / (2 * np.pi)
-    if orthonormalise:
-        phi_e /= np.sqrt(quad_forms(phi_e, mass))[None, :]
-    total_ke = quad_forms(phi_e, mass)
-    ke = np.stack(
-        [
-            quad_forms(phi_e[g], scipy.sparse.csr_array(mass_dense[np.ix_(g, g)])) / total_ke
-            for g in masks
-        ],
-        axis=1,
+    mass_sparse = scipy.sparse.csr_array(mass)  # banded: sparse products are O(n)
+    _make_clusters_plane_pure(
+        phi_e, lam_e, freq, mass, mass_sparse, masks[2], orthonormalise, cluster_rtol
     )
-    bending = ke[:, 2] + ke[:, 3]
-    which = np.argmax(np.stack([ke[:, 0], ke[:, 1], bending], axis=1), axis=1)
-    kind = np.array(["axial", "torsion", "bending"])[which]
-    plane = np.where(kind == "bending", np.where(ke[:, 2] >= ke[:, 3], "pitch", "yaw"), "")
-
-    beam = dm["beam"]
-    n_nodes, n_pay = beam.shape[0], dm["payload"].shape[0]
-    n_el = phi_e.shape[1]
-    # sign: the largest own-kind beam component is positive
-    shapes = phi_e[beam.ravel(), :].T.reshape(n_el, n_nodes, 6)
-    comp = np.select([kind == "axial", kind == "torsion", plane == "pitch"], [0, 3, 2], default=1)
-    own = shapes[np.arange(n_el), :, comp]
-    peak = own[np.arange(n_el), np.argmax(np.abs(own), axis=1)]
-    sign = np.where(peak < 0, -1.0, 1.0)
-    phi_e *= sign[None, :]
-    shapes = phi_e[beam.ravel(), :].T.reshape(n_el, n_nodes, 6)
-    pshapes = phi_e[dm["payload"].ravel(), :].T.reshape(n_el, n_pay, 3)
+    if orthonormalise:
+        phi_e /= np.sqrt(quad_forms(phi_e, mass_sparse))[None, :]
+    ke = _kinetic_energy_split(phi_e, mass, mass_sparse, masks)
+    kind, plane = _classify(ke)
+    _make_own_component_positive(phi_e, kind, plane, dm["beam"])
+    shapes, pshapes = _node_shapes(phi_e, dm)
     return {
         "phi": phi_e,
         "lam": lam_e,
@@ -153,3 +116,78 @@ def finish_modes(
         "shapes": shapes,
         "payload_shapes": pshapes,
     }
+
+
+def _make_clusters_plane_pure(
+    phi_e: np.ndarray,
+    lam_e: np.ndarray,
+    freq: np.ndarray,
+    mass: np.ndarray,
+    mass_sparse: scipy.sparse.csr_array,
+    pitch_dofs: np.ndarray,
+    orthonormalise: bool,
+    cluster_rtol: float,
+) -> None:
+    """Rotate each degenerate cluster, in place, to the M-orthonormal basis that diagonalises
+    its pitch kinetic energy (pitch-dominant first); its eigenvalues become their mean."""
+    m_pitch = scipy.sparse.csr_array(mass[np.ix_(pitch_dofs, pitch_dofs)])
+    for c in _clusters(freq, cluster_rtol):
+        if c.size < 2:
+            continue
+        sub = phi_e[:, c]
+        if orthonormalise:
+            mm = sub.T @ (mass_sparse @ sub)
+            lchol = np.linalg.cholesky(0.5 * (mm + mm.T))
+            sub = sub @ np.linalg.inv(lchol).T
+        sp = sub[pitch_dofs]
+        a = sp.T @ (m_pitch @ sp)
+        w, q = np.linalg.eigh(0.5 * (a + a.T))
+        order = np.argsort(-w)  # pitch-dominant first
+        phi_e[:, c] = sub @ q[:, order]
+        lam_mean = lam_e[c].mean()
+        lam_e[c] = lam_mean
+        freq[c] = math.sqrt(max(lam_mean, 0.0)) / (2 * np.pi)
+
+
+def _kinetic_energy_split(
+    phi: np.ndarray, mass: np.ndarray, mass_sparse: scipy.sparse.csr_array, masks: np.ndarray
+) -> np.ndarray:
+    """(n_modes, 4) fractions of each mode's kinetic energy in the groups of ``masks``."""
+    total_ke = quad_forms(phi, mass_sparse)
+    return np.stack(
+        [quad_forms(phi[g], scipy.sparse.csr_array(mass[np.ix_(g, g)])) / total_ke for g in masks],
+        axis=1,
+    )
+
+
+def _classify(ke: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``kind`` (axial, torsion or bending: the largest kinetic-energy share, pitch and yaw
+    together) and ``plane`` (pitch or yaw for a bending mode, else "") of each mode."""
+    bending = ke[:, 2] + ke[:, 3]
+    which = np.argmax(np.stack([ke[:, 0], ke[:, 1], bending], axis=1), axis=1)
+    kind = np.array(["axial", "torsion", "bending"])[which]
+    plane = np.where(kind == "bending", np.where(ke[:, 2] >= ke[:, 3], "pitch", "yaw"), "")
+    return kind, plane
+
+
+def _make_own_component_positive(
+    phi_e: np.ndarray, kind: np.ndarray, plane: np.ndarray, beam: np.ndarray
+) -> None:
+    """Sign each mode, in place, so that its largest own-kind beam component (ux axial, rx
+    torsion, uz pitch, uy yaw) is positive."""
+    n_nodes, n_el = beam.shape[0], phi_e.shape[1]
+    shapes = phi_e[beam.ravel(), :].T.reshape(n_el, n_nodes, 6)
+    comp = np.select([kind == "axial", kind == "torsion", plane == "pitch"], [0, 3, 2], default=1)
+    own = shapes[np.arange(n_el), :, comp]
+    peak = own[np.arange(n_el), np.argmax(np.abs(own), axis=1)]
+    sign = np.where(peak < 0, -1.0, 1.0)
+    phi_e *= sign[None, :]
+
+
+def _node_shapes(phi_e: np.ndarray, dm: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """Beam-node shapes (n_modes, n_nodes, 6) and payload shapes (n_modes, n_payloads, 3)."""
+    beam, pay = dm["beam"], dm["payload"]
+    n_el = phi_e.shape[1]
+    shapes = phi_e[beam.ravel(), :].T.reshape(n_el, beam.shape[0], 6)
+    pshapes = phi_e[pay.ravel(), :].T.reshape(n_el, pay.shape[0], 3)
+    return shapes, pshapes
