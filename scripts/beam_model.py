@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from scripts.modal_data import dof_layout
 from scripts.structure_config import checked_number, required_key
 
 POISSON = 0.3
@@ -363,9 +364,7 @@ PITCH_SIGN = np.array([1.0, -1.0, 1.0, -1.0])  # (uz, ry) -> (w, w') with w' = -
 
 def dof_map(model: BeamModel) -> dict[str, np.ndarray]:
     """Global dof numbers: ``beam`` (n_nodes, 6) in ux..rz order, ``payload`` (n_payloads, 3)."""
-    beam = np.arange(6 * model.n_nodes).reshape(model.n_nodes, 6)
-    payload = 6 * model.n_nodes + np.arange(3 * model.n_payloads).reshape(model.n_payloads, 3)
-    return {"beam": beam, "payload": payload}
+    return dof_layout(model.n_nodes, model.n_payloads)
 
 
 def assemble(

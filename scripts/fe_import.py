@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from scripts.modal_data import N_RIGID, FEModes, mode_ids
+from scripts.modal_data import N_RIGID, FEModes, dof_layout, mode_ids
 from scripts.mode_classification import finish_modes, group_masks
 from scripts.nastran_files import (
     PunchModes,
@@ -321,10 +321,7 @@ def import_fe_modes(
         int_shapes = int_shapes[el] / np.sqrt(mu)[:, None, None]
 
     # global vectors in the stick model's dof layout, lumped classification weights
-    dm = {
-        "beam": np.arange(6 * n_nodes).reshape(n_nodes, 6),
-        "payload": 6 * n_nodes + np.arange(3 * n_int).reshape(n_int, 3),
-    }
+    dm = dof_layout(n_nodes, n_int)
     n_dof = 6 * n_nodes + 3 * n_int
     phi = np.zeros((n_dof, n_modes))
     phi[dm["beam"].ravel()] = shapes.reshape(n_modes, -1).T
@@ -349,7 +346,7 @@ def import_fe_modes(
     w[b[:, 3]] = wt * r_cls**2
     if n_int:
         w[dm["payload"].ravel()] = float(np.mean(wt))
-    masks = group_masks(n_dof, dm)
+    masks = group_masks(dm)
     rtol = checked_number(
         "structure.degenerate_rtol",
         structure.get("degenerate_rtol", 1e-4),

@@ -21,6 +21,14 @@ KE_GROUPS: tuple[str, ...] = ("axial", "torsion", "pitch", "yaw")
 N_RIGID = 6
 
 
+def dof_layout(n_nodes: int, n_points: int) -> dict[str, np.ndarray]:
+    """Global dof numbers of a mode vector: ``beam`` (n_nodes, 6) in ux..rz order, then
+    ``payload`` (n_points, 3), the translations of the payloads (internal points)."""
+    beam = np.arange(6 * n_nodes).reshape(n_nodes, 6)
+    payload = 6 * n_nodes + np.arange(3 * n_points).reshape(n_points, 3)
+    return {"beam": beam, "payload": payload}
+
+
 @dataclass
 class FEModes:
     """Elastic free-free modes (rigid-body modes excluded), unit modal mass.

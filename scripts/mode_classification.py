@@ -9,24 +9,20 @@ Shared by the stick model (:func:`scripts.structure.free_free_modes`) and the FE
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.sparse
 
-if TYPE_CHECKING:
-    from scripts.beam_model import BeamModel
-
 _CLUSTER_RTOL = 1e-6
 
 
-def group_masks(model: BeamModel | int, dm: dict[str, np.ndarray]) -> np.ndarray:
+def group_masks(dm: dict[str, np.ndarray]) -> np.ndarray:
     """Boolean (4, n_dof) masks of the kinetic-energy groups axial, torsion, pitch, yaw.
 
-    ``model`` is a :class:`BeamModel` or the number of dof (for imported modes, which have
-    the same dof layout: 6 per beam node, then 3 translations per internal point).
+    ``dm`` holds the dof numbers (:func:`scripts.modal_data.dof_layout`), the same for the
+    stick model and imported modes: 6 per beam node, then 3 translations per payload.
     """
-    n_dof = model if isinstance(model, (int, np.integer)) else model.n_dof
+    n_dof = dm["beam"].size + dm["payload"].size
     masks = np.zeros((4, int(n_dof)), dtype=bool)
     beam, pay = dm["beam"], dm["payload"]
     masks[0, beam[:, 0]] = True

@@ -92,7 +92,7 @@ def free_free_modes(
             "disconnected parts) or the tolerance is above the first elastic mode, with fewer "
             "it is over-constrained or the tolerance is too small"
         )
-    masks = group_masks(model, dm)
+    masks = group_masks(dm)
     un = finish_modes(phi[:, N_RIGID:], lam[N_RIGID:], M, masks, dm)
     f_soft = np.full(un["freq"].size, np.nan)
     used = un
