@@ -80,36 +80,13 @@ def free_free_modes(
         buckles the vehicle.
     """
     K, M, K_ext, _, dm = assemble(model)
-    lam, phi = scipy.linalg.eigh(K, M)
-    f_all = np.sign(lam) * np.sqrt(np.abs(lam)) / (2 * np.pi)
-    n_rigid = int(np.count_nonzero(f_all < rigid_tolerance_hz))
-    if n_rigid != N_RIGID:
-        lowest = ", ".join(f"{f:.4g}" for f in f_all[: N_RIGID + 2])
-        raise ValueError(
-            f"rigid_tolerance_hz = {rigid_tolerance_hz!r}: {n_rigid} modes lie below it, a "
-            f"free-free vehicle has exactly {N_RIGID} rigid-body modes (lowest frequencies "
-            f"{lowest} Hz); with more the model is a mechanism (check for zero stiffness or "
-            "disconnected parts) or the tolerance is above the first elastic mode, with fewer "
-            "it is over-constrained or the tolerance is too small"
-        )
+    lam, phi, f_all = _free_free_eigenpairs(K, M, rigid_tolerance_hz)
     masks = group_masks(dm)
     un = finish_modes(phi[:, N_RIGID:], lam[N_RIGID:], M, masks, dm)
     f_soft = np.full(un["freq"].size, np.nan)
     used = un
     if axial_compression_N is not None:
-        kg = scipy.sparse.csr_array(geometric_stiffness(model, axial_compression_N))
-        pe = un["phi"]
-        kr = np.diag(un["lam"]) - pe.T @ (kg @ pe)
-        lam_s, q = scipy.linalg.eigh(0.5 * (kr + kr.T), driver="evd")
-        if lam_s[0] <= 0:
-            raise ValueError(
-                f"structure.thrust: the axial load buckles the vehicle (lowest loaded "
-                f"eigenvalue {lam_s[0]:.4g} (rad/s)^2); lower thrust_N or "
-                "axial_acceleration_m_s2"
-            )
-        soft = finish_modes(pe @ q, lam_s, M, masks, dm)
-        order = _match_modes(pe, soft["phi"], scipy.sparse.csr_array(M))
-        soft = {k: v[..., order] if k == "phi" else v[order] for k, v in soft.items()}
+        soft = _softened_modes(model, axial_compression_N, un, M, masks, dm)
         f_soft = soft["freq"]
         if use_softened:
             used = {**soft, "kind": un["kind"], "plane": un["plane"]}
@@ -131,11 +108,56 @@ def free_free_modes(
         modal_mass=np.ones(freq.size),
         strain_energy_external_fraction=se_frac,
         kinetic_energy_fraction=used["ke"],
-        n_rigid=n_rigid,
+        n_rigid=N_RIGID,
         rigid_frequency_hz=f_all[:N_RIGID].copy(),
         frequency_unloaded_hz=un["freq"].copy(),
         frequency_softened_hz=f_soft,
     )
+
+
+def _free_free_eigenpairs(
+    K: np.ndarray, M: np.ndarray, rigid_tolerance_hz: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """All eigenvalues, eigenvectors and signed frequencies of ``K phi = lambda M phi``,
+    checked to hold exactly ``N_RIGID`` rigid-body modes below ``rigid_tolerance_hz``."""
+    lam, phi = scipy.linalg.eigh(K, M)
+    f_all = np.sign(lam) * np.sqrt(np.abs(lam)) / (2 * np.pi)
+    n_rigid = int(np.count_nonzero(f_all < rigid_tolerance_hz))
+    if n_rigid != N_RIGID:
+        lowest = ", ".join(f"{f:.4g}" for f in f_all[: N_RIGID + 2])
+        raise ValueError(
+            f"rigid_tolerance_hz = {rigid_tolerance_hz!r}: {n_rigid} modes lie below it, a "
+            f"free-free vehicle has exactly {N_RIGID} rigid-body modes (lowest frequencies "
+            f"{lowest} Hz); with more the model is a mechanism (check for zero stiffness or "
+            "disconnected parts) or the tolerance is above the first elastic mode, with fewer "
+            "it is over-constrained or the tolerance is too small"
+        )
+    return lam, phi, f_all
+
+
+def _softened_modes(
+    model: BeamModel,
+    axial_compression_N: np.ndarray,
+    un: dict[str, np.ndarray],
+    M: np.ndarray,
+    masks: np.ndarray,
+    dm: dict[str, np.ndarray],
+) -> dict[str, np.ndarray]:
+    """The loaded problem ``(K - K_G) phi = omega^2 M phi`` in the span of the unloaded
+    elastic modes ``un``, finished as they are and put in their order (MAC matching)."""
+    kg = scipy.sparse.csr_array(geometric_stiffness(model, axial_compression_N))
+    pe = un["phi"]
+    kr = np.diag(un["lam"]) - pe.T @ (kg @ pe)
+    lam_s, q = scipy.linalg.eigh(0.5 * (kr + kr.T), driver="evd")
+    if lam_s[0] <= 0:
+        raise ValueError(
+            f"structure.thrust: the axial load buckles the vehicle (lowest loaded "
+            f"eigenvalue {lam_s[0]:.4g} (rad/s)^2); lower thrust_N or "
+            "axial_acceleration_m_s2"
+        )
+    soft = finish_modes(pe @ q, lam_s, M, masks, dm)
+    order = _match_modes(pe, soft["phi"], scipy.sparse.csr_array(M))
+    return {k: v[..., order] if k == "phi" else v[order] for k, v in soft.items()}
 
 
 # --------------------------------------------------------------------------------------------
