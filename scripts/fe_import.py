@@ -221,6 +221,46 @@ def import_fe_modes(
     ValueError
         One line naming the field, the value and the fix.
     """
+    src = _checked_import_source(structure)
+    raw, xyz = _read_raw(structure, src)
+    x_off = float(structure.get("x_offset_m", 0.0) or 0.0)
+    x, ids_b, order = _beam_grids(
+        structure, geometry, xyz + np.array([x_off, 0.0, 0.0]), raw["node_id"]
+    )
+    freq_all, rigid, n_rigid_expected = _rigid_body_modes(structure, raw, rigid_tolerance_hz)
+    el = ~rigid
+    mu = _generalized_masses(structure, raw, el)
+    numbers = _mode_numbers(raw, el, n_rigid_expected)
+    # elastic modes at unit modal mass, beam grids in increasing x
+    shapes = raw["shapes"][:, order][el] / np.sqrt(mu)[:, None, None]
+    int_shapes = raw.get("internal_shapes")
+    if int_shapes is not None:
+        int_shapes = int_shapes[el] / np.sqrt(mu)[:, None, None]
+    fin = _classified_modes(structure, raw, x, order, freq_all[el], shapes, int_shapes)
+    freq = fin["freq"]
+    omega = 2 * np.pi * freq
+    se = _external_strain_energy(structure, raw, el, ids_b, fin, numbers)
+    int_x = raw.get("internal_x_m")
+    return FEModes(
+        beam_x_m=x,
+        frequency_hz=freq,
+        omega_rad_s=omega,
+        mode_id=mode_ids(numbers, fin["kind"], fin["plane"]),
+        kind=fin["kind"],
+        plane=fin["plane"],
+        shapes=fin["shapes"],
+        payload_shapes=fin["payload_shapes"],
+        payload_x_m=np.zeros(0) if int_x is None else np.asarray(int_x, dtype=float) + x_off,
+        modal_mass=np.ones(freq.size),
+        strain_energy_external_fraction=se,
+        kinetic_energy_fraction=fin["ke"],
+        n_rigid=int(rigid.sum()),
+        rigid_frequency_hz=freq_all[rigid],
+    )
+
+
+def _checked_import_source(structure: dict) -> str:
+    """The ``source`` of an imported model, with a file and without stick-model keys."""
     src = structure_source(structure)
     if src == "beam":
         raise ValueError("structure.source = 'beam': nothing to import; use free_free_modes")
@@ -237,20 +277,27 @@ def import_fe_modes(
                 f"structure.{key} is given with source {src!r}: the imported file replaces the "
                 "stick model; remove it or set source: beam"
             )
+    return src
+
+
+def _read_raw(structure: dict, src: str) -> tuple[dict[str, Any], np.ndarray]:
+    """The file's data in SI, unnormalised (:func:`read_neutral` keys), and the (n, 3)
+    positions of its beam grids."""
     if src == "nastran_punch":
         raw = _raw_nastran(structure)
-        xyz = raw["node_xyz_m"]
-    else:
-        raw = read_neutral(resolve_path(structure["path"], "structure.path"))
-        xyz = np.column_stack([raw["node_x_m"], np.zeros((raw["node_x_m"].size, 2))])
-    x_off = float(structure.get("x_offset_m", 0.0) or 0.0)
-    xyz = xyz + np.array([x_off, 0.0, 0.0])
-    ids_b = np.asarray(raw["node_id"], dtype=int)
+        return raw, raw["node_xyz_m"]
+    raw = read_neutral(resolve_path(structure["path"], "structure.path"))
+    return raw, np.column_stack([raw["node_x_m"], np.zeros((raw["node_x_m"].size, 2))])
 
-    # beam grids on the x axis, increasing x
+
+def _beam_grids(
+    structure: dict, geometry: dict | None, xyz: np.ndarray, node_id: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Stations and ids of the beam grids in increasing x, and the order that sorts them;
+    checked to lie on the x axis, apart, and (with ``geometry``) as long as the vehicle."""
+    ids_b = np.asarray(node_id, dtype=int)
     order = np.argsort(xyz[:, 0], kind="stable")
     xyz, ids_b = xyz[order], ids_b[order]
-    shapes = raw["shapes"][:, order]
     x = xyz[:, 0]
     length = float(x[-1] - x[0]) if x.size else 0.0
     if x.size < 2 or length <= 0:
@@ -281,8 +328,14 @@ def import_fe_modes(
             f"geometry is {glen:g} m (ratio {length / glen:.4g}); give the length unit of the "
             "FE model (m, mm, in, ...)"
         )
+    return x, ids_b, order
 
-    # rigid-body modes
+
+def _rigid_body_modes(
+    structure: dict, raw: dict[str, Any], rigid_tolerance_hz: float
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """All frequencies, the mask of the rigid-body modes and their expected number
+    (``rigid_modes``), checked against each other and for frequency order."""
     freq_all = np.asarray(raw["frequency_hz"], dtype=float)
     n_rigid_expected = int(structure.get("rigid_modes", N_RIGID))
     rigid = freq_all < rigid_tolerance_hz
@@ -300,7 +353,11 @@ def import_fe_modes(
             f"structure.path = {structure['path']!r}: modes are not in increasing frequency; "
             "export them in eigenvalue order"
         )
-    el = ~rigid
+    return freq_all, rigid, n_rigid_expected
+
+
+def _generalized_masses(structure: dict, raw: dict[str, Any], el: np.ndarray) -> np.ndarray:
+    """The generalized masses of the elastic modes ``el``, checked positive."""
     mu = np.asarray(raw["modal_mass"], dtype=float)[el]
     if np.any(~np.isfinite(mu) | (mu <= 0)):
         raise ValueError(
@@ -308,25 +365,57 @@ def import_fe_modes(
             f"{mu[mu <= 0][:3]}; give the generalized masses of the run (eigenvalues_f06 or "
             "generalized_mass)"
         )
-    numbers = raw["mode_number"]
-    if numbers is None:  # numbered as an FE code would, rigid modes first
-        numbers = np.arange(freq_all.size) + 1 + (N_RIGID - n_rigid_expected)
-    numbers = np.asarray(numbers, dtype=int)[el]
-    freq = freq_all[el]
-    n_modes, n_nodes = freq.size, x.size
-    shapes = shapes[el] / np.sqrt(mu)[:, None, None]
-    int_shapes = raw.get("internal_shapes")
-    n_int = 0 if int_shapes is None else int_shapes.shape[1]
-    if int_shapes is not None:
-        int_shapes = int_shapes[el] / np.sqrt(mu)[:, None, None]
+    return mu
 
-    # global vectors in the stick model's dof layout, lumped classification weights
+
+def _mode_numbers(raw: dict[str, Any], el: np.ndarray, n_rigid_expected: int) -> np.ndarray:
+    """FE mode numbers of the elastic modes: the file's, or numbered as an FE code would,
+    rigid modes first."""
+    numbers = raw["mode_number"]
+    if numbers is None:
+        numbers = np.arange(el.size) + 1 + (N_RIGID - n_rigid_expected)
+    return np.asarray(numbers, dtype=int)[el]
+
+
+def _classified_modes(
+    structure: dict,
+    raw: dict[str, Any],
+    x: np.ndarray,
+    order: np.ndarray,
+    freq: np.ndarray,
+    shapes: np.ndarray,
+    int_shapes: np.ndarray | None,
+) -> dict[str, np.ndarray]:
+    """:func:`~scripts.mode_classification.finish_modes` of the unit-mass elastic modes, as
+    global vectors in the stick model's dof layout with lumped classification weights."""
+    n_modes, n_nodes = freq.size, x.size
+    n_int = 0 if int_shapes is None else int_shapes.shape[1]
     dm = dof_layout(n_nodes, n_int)
     n_dof = 6 * n_nodes + 3 * n_int
     phi = np.zeros((n_dof, n_modes))
     phi[dm["beam"].ravel()] = shapes.reshape(n_modes, -1).T
     if n_int:
         phi[dm["payload"].ravel()] = int_shapes.reshape(n_modes, -1).T
+    w = _classification_weights(structure, raw, x, order, dm)
+    masks = group_masks(dm)
+    rtol = checked_number(
+        "structure.degenerate_rtol",
+        structure.get("degenerate_rtol", 1e-4),
+        "give the relative frequency agreement of a degenerate pair, e.g. 1e-4",
+    )
+    return finish_modes(
+        phi, (2 * np.pi * freq) ** 2, np.diag(w), masks, dm, orthonormalise=False, cluster_rtol=rtol
+    )
+
+
+def _classification_weights(
+    structure: dict, raw: dict[str, Any], x: np.ndarray, order: np.ndarray, dm: dict
+) -> np.ndarray:
+    """Per-dof weights standing in for the mass matrix (an FE result file carries none): the
+    file's ``node_mass`` or the tributary length of each beam grid, times
+    ``classification_radius_m`` squared on the torsion rotation, their mean on the internal
+    points."""
+    n_nodes, n_int = dm["beam"].shape[0], dm["payload"].shape[0]
     node_mass = raw.get("node_mass_kg")
     if node_mass is not None:
         wt = np.asarray(node_mass, dtype=float)[order]
@@ -340,26 +429,25 @@ def import_fe_modes(
         structure.get("classification_radius_m", 1.0),
         "give a typical section radius in m",
     )
-    w = np.zeros(n_dof)
+    w = np.zeros(6 * n_nodes + 3 * n_int)
     b = dm["beam"]
     w[b[:, :3].ravel()] = np.repeat(wt, 3)
     w[b[:, 3]] = wt * r_cls**2
     if n_int:
         w[dm["payload"].ravel()] = float(np.mean(wt))
-    masks = group_masks(dm)
-    rtol = checked_number(
-        "structure.degenerate_rtol",
-        structure.get("degenerate_rtol", 1e-4),
-        "give the relative frequency agreement of a degenerate pair, e.g. 1e-4",
-    )
-    fin = finish_modes(
-        phi, (2 * np.pi * freq) ** 2, np.diag(w), masks, dm, orthonormalise=False, cluster_rtol=rtol
-    )
-    freq = fin["freq"]
-    omega = 2 * np.pi * freq
+    return w
 
-    # external strain-energy fraction
-    int_ids = raw.get("internal_id")
+
+def _external_strain_energy(
+    structure: dict,
+    raw: dict[str, Any],
+    el: np.ndarray,
+    ids_b: np.ndarray,
+    fin: dict[str, np.ndarray],
+    numbers: np.ndarray,
+) -> np.ndarray:
+    """External strain-energy fraction of each mode: the neutral file's, or
+    ``1 - sum k du^2 / omega^2`` of the ``internal_springs``, or 1 (everything external)."""
     se = raw.get("strain_energy_external_fraction")
     springs = structure.get("internal_springs") or []
     if se is not None:
@@ -368,73 +456,63 @@ def import_fe_modes(
                 "structure.internal_springs is given but the neutral file carries "
                 "strain_energy_external_fraction; remove one of them"
             )
-        se = np.asarray(se, dtype=float)[el]
-    elif springs:
-        where_id: dict[int, tuple[str, int]] = {int(g): ("beam", k) for k, g in enumerate(ids_b)}
-        if int_ids is not None:
-            where_id.update({int(g): ("internal", k) for k, g in enumerate(int_ids)})
+        return np.asarray(se, dtype=float)[el]
+    if not springs:
+        return np.ones(fin["freq"].size)
+    freq = fin["freq"]
+    e_int = _spring_strain_energy(springs, ids_b, raw.get("internal_id"), fin)
+    ratio = e_int / (2 * np.pi * freq) ** 2
+    if np.any(ratio > 1.0 + 1e-3):
+        j = int(np.argmax(ratio))
+        raise ValueError(
+            f"structure.internal_springs: the springs would hold {100 * ratio[j]:.4g} % of the "
+            f"strain energy of mode {numbers[j]} ({freq[j]:.4g} Hz); check stiffness_N_m (N/m) "
+            "and structure.units"
+        )
+    return 1.0 - np.minimum(ratio, 1.0)
 
-        def trans(gid: Any, field: str) -> np.ndarray:
-            try:
-                kind, k = where_id[int(gid)]
-            except (KeyError, TypeError, ValueError):
-                raise ValueError(
-                    f"{field} = {gid!r}: no such grid in the imported file; give a grid id of "
-                    f"the model ({sorted(where_id)[:6]} ...)"
-                ) from None
-            return fin["shapes"][:, k, :3] if kind == "beam" else fin["payload_shapes"][:, k]
 
-        e_int = np.zeros(n_modes)
-        for i, sp in enumerate(springs):
-            wsp = f"structure.internal_springs[{i}]"
-            if not isinstance(sp, dict):
-                raise ValueError(f"{wsp} = {sp!r}: give {{grid, to_grid, stiffness_N_m}}")
-            k3 = sp.get("stiffness_N_m")
-            k3 = [k3] * 3 if not isinstance(k3, (list, tuple)) else list(k3)
-            if len(k3) != 3:
-                raise ValueError(f"{wsp}.stiffness_N_m = {k3!r}: give one value or [kx, ky, kz]")
-            kk = np.asarray(
-                [
-                    checked_number(
-                        f"{wsp}.stiffness_N_m",
-                        v,
-                        "give the spring stiffness in N/m",
-                        positive=False,
-                    )
-                    for v in k3
-                ]
-            )
-            du = trans(sp.get("grid"), f"{wsp}.grid") - trans(sp.get("to_grid"), f"{wsp}.to_grid")
-            e_int += np.sum(kk[None, :] * du**2, axis=1)
-        ratio = e_int / omega**2
-        if np.any(ratio > 1.0 + 1e-3):
-            j = int(np.argmax(ratio))
+def _spring_strain_energy(
+    springs: list, ids_b: np.ndarray, int_ids: np.ndarray | None, fin: dict[str, np.ndarray]
+) -> np.ndarray:
+    """``sum k du^2`` of the internal springs for each unit-mass mode of ``fin``."""
+    where_id: dict[int, tuple[str, int]] = {int(g): ("beam", k) for k, g in enumerate(ids_b)}
+    if int_ids is not None:
+        where_id.update({int(g): ("internal", k) for k, g in enumerate(int_ids)})
+
+    def trans(gid: Any, field: str) -> np.ndarray:
+        try:
+            kind, k = where_id[int(gid)]
+        except (KeyError, TypeError, ValueError):
             raise ValueError(
-                f"structure.internal_springs: the springs would hold {100 * ratio[j]:.4g} % of the "
-                f"strain energy of mode {numbers[j]} ({freq[j]:.4g} Hz); check stiffness_N_m (N/m) "
-                "and structure.units"
-            )
-        se = 1.0 - np.minimum(ratio, 1.0)
-    else:
-        se = np.ones(n_modes)
+                f"{field} = {gid!r}: no such grid in the imported file; give a grid id of "
+                f"the model ({sorted(where_id)[:6]} ...)"
+            ) from None
+        return fin["shapes"][:, k, :3] if kind == "beam" else fin["payload_shapes"][:, k]
 
-    int_x = raw.get("internal_x_m")
-    return FEModes(
-        beam_x_m=x,
-        frequency_hz=freq,
-        omega_rad_s=omega,
-        mode_id=mode_ids(numbers, fin["kind"], fin["plane"]),
-        kind=fin["kind"],
-        plane=fin["plane"],
-        shapes=fin["shapes"],
-        payload_shapes=fin["payload_shapes"],
-        payload_x_m=np.zeros(0) if int_x is None else np.asarray(int_x, dtype=float) + x_off,
-        modal_mass=np.ones(n_modes),
-        strain_energy_external_fraction=se,
-        kinetic_energy_fraction=fin["ke"],
-        n_rigid=n_rigid,
-        rigid_frequency_hz=freq_all[rigid],
-    )
+    e_int = np.zeros(fin["freq"].size)
+    for i, sp in enumerate(springs):
+        wsp = f"structure.internal_springs[{i}]"
+        if not isinstance(sp, dict):
+            raise ValueError(f"{wsp} = {sp!r}: give {{grid, to_grid, stiffness_N_m}}")
+        k3 = sp.get("stiffness_N_m")
+        k3 = [k3] * 3 if not isinstance(k3, (list, tuple)) else list(k3)
+        if len(k3) != 3:
+            raise ValueError(f"{wsp}.stiffness_N_m = {k3!r}: give one value or [kx, ky, kz]")
+        kk = np.asarray(
+            [
+                checked_number(
+                    f"{wsp}.stiffness_N_m",
+                    v,
+                    "give the spring stiffness in N/m",
+                    positive=False,
+                )
+                for v in k3
+            ]
+        )
+        du = trans(sp.get("grid"), f"{wsp}.grid") - trans(sp.get("to_grid"), f"{wsp}.to_grid")
+        e_int += np.sum(kk[None, :] * du**2, axis=1)
+    return e_int
 
 
 def check_against_geometry(structure: dict, geometry: dict | None) -> None:
