@@ -48,6 +48,7 @@ from scripts.structure_config import (
     LENGTH_UNITS,
     MASS_UNITS,
     checked_number,
+    rigid_tolerance_of,
     structure_source,
     unit_factor,
 )
@@ -518,13 +519,9 @@ def _spring_strain_energy(
 def check_against_geometry(structure: dict, geometry: dict | None) -> None:
     """Parse-time check of an imported model against the vehicle geometry (units, length)."""
     if structure_source(structure) != "beam":
-        import_fe_modes(structure, geometry=geometry, rigid_tolerance_hz=_tol(structure))
-
-
-def _tol(structure: dict) -> float:
-    from scripts.structure_config import rigid_tolerance_of
-
-    return rigid_tolerance_of(structure)
+        import_fe_modes(
+            structure, geometry=geometry, rigid_tolerance_hz=rigid_tolerance_of(structure)
+        )
 
 
 __all__ = [
