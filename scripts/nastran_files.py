@@ -77,107 +77,137 @@ def read_punch(path: str | Path) -> PunchModes:
         grid without its ``-CONT-`` (rotation) line, grids missing in some modes, no modes.
     """
     path = Path(path)
-    modes: list[tuple[int, float, dict[int, np.ndarray]]] = []
-    block: str | None = None
-    current: dict[int, np.ndarray] | None = None
-    pending: tuple[int, int, list[float]] | None = None  # (line no, grid, T1..T3)
-    subcases: set[str] = set()
-
-    def close_pending(lineno: int) -> None:
-        nonlocal pending
-        if pending is not None:
-            ln, gid, _ = pending
-            mode = modes[-1][0] if modes else "?"
-            raise ValueError(
-                f"{path.name} line {ln}: grid {gid} of mode {mode} has no -CONT- line with "
-                f"its rotations R1 R2 R3 (missing dofs); {_FIX_PUNCH}"
-            )
-
+    reader = _PunchReader(path.name)
     with open(path, encoding="latin-1") as fh:
         for lineno, raw in enumerate(fh, start=1):
             line = raw.rstrip("\n\r")[:72]
             if not line.strip():
                 continue
             if line.startswith("$"):
-                close_pending(lineno)
-                head = line[1:].strip().upper()
-                if head.startswith("EIGENVALUE"):
-                    if "(" in head:
-                        raise ValueError(
-                            f"{path.name} line {lineno}: complex eigenvalue; import real modes "
-                            "(SOL 103) only"
-                        )
-                    m = re.match(r"EIGENVALUE\s*=\s*(\S+)\s+MODE\s*=\s*(\d+)", head)
-                    if not m:
-                        raise ValueError(
-                            f"{path.name} line {lineno}: {line.strip()!r} is not "
-                            "'$EIGENVALUE = <value>  MODE = <n>'"
-                        )
-                    current = {}
-                    modes.append(
-                        (int(m.group(2)), _float(m.group(1), f"{path.name} line {lineno}"), current)
-                    )
-                    if block not in ("EIGENVECTOR", "DISPLACEMENTS"):
-                        current = None  # an eigenvalue header of another result block
-                        modes.pop()
-                elif head.startswith(("COMPLEX", "REAL-IMAGINARY", "MAGNITUDE-PHASE")):
-                    if block in ("EIGENVECTOR", "DISPLACEMENTS"):
-                        raise ValueError(
-                            f"{path.name} line {lineno}: {head} eigenvectors; import real "
-                            "modes (SOL 103) only"
-                        )
-                elif head.startswith("SUBCASE ID"):
-                    subcases.add(head.split("=", 1)[1].strip())
-                elif head.startswith("EIGENVECTOR") or head.startswith("DISPLACEMENTS"):
-                    block = "EIGENVECTOR" if head.startswith("EIGENVECTOR") else "DISPLACEMENTS"
-                    current = None
-                elif head.startswith(("TITLE", "SUBTITLE", "LABEL", "REAL OUTPUT")):
-                    pass
-                else:
-                    block = head  # another result block: skipped up to the next header
-                    current = None
-                continue
-            if current is None:
-                continue
-            where = f"{path.name} line {lineno}"
-            if line.startswith("-CONT-"):
-                if pending is None:
-                    continue  # continuation of a skipped scalar point
-                _, gid, t = pending
-                r = [_float(line[c : c + 18], where) for c in (18, 36, 54)]
-                if gid in current:
-                    raise ValueError(
-                        f"{where}: grid {gid} appears twice in mode {modes[-1][0]}; punch one "
-                        "subcase of real eigenvectors"
-                    )
-                current[gid] = np.asarray(t + r)
-                pending = None
-                continue
-            close_pending(lineno)
-            try:
-                gid = int(line[0:10])
-            except ValueError:
+                reader.header(line, lineno)
+            elif reader.current is None:
+                continue  # outside an eigenvector block
+            elif line.startswith("-CONT-"):
+                reader.rotations(line, lineno)
+            else:
+                reader.translations(line, lineno)
+    reader.close_pending()
+    return _punch_modes(path.name, reader.modes, reader.subcases)
+
+
+class _PunchReader:
+    """What :func:`read_punch` has read so far: the modes (number, eigenvalue, {grid: T1..R3}),
+    the result block it is in, the grid waiting for its ``-CONT-`` line, the subcases."""
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+        self.modes: list[tuple[int, float, dict[int, np.ndarray]]] = []
+        self.block: str | None = None
+        self.current: dict[int, np.ndarray] | None = None  # the mode being read, if any
+        self.pending: tuple[int, int, list[float]] | None = None  # (line no, grid, T1..T3)
+        self.subcases: set[str] = set()
+
+    def close_pending(self) -> None:
+        """A grid line must be followed by its ``-CONT-`` line."""
+        if self.pending is not None:
+            ln, gid, _ = self.pending
+            mode = self.modes[-1][0] if self.modes else "?"
+            raise ValueError(
+                f"{self.name} line {ln}: grid {gid} of mode {mode} has no -CONT- line with "
+                f"its rotations R1 R2 R3 (missing dofs); {_FIX_PUNCH}"
+            )
+
+    def header(self, line: str, lineno: int) -> None:
+        """A ``$`` line: a mode's eigenvalue, a result block, a subcase, or a title."""
+        self.close_pending()
+        head = line[1:].strip().upper()
+        if head.startswith("EIGENVALUE"):
+            self._eigenvalue(line, head, lineno)
+        elif head.startswith(("COMPLEX", "REAL-IMAGINARY", "MAGNITUDE-PHASE")):
+            if self.block in ("EIGENVECTOR", "DISPLACEMENTS"):
                 raise ValueError(
-                    f"{where}: {line.strip()!r} is not a grid line (id in columns 1-10); "
-                    f"{_FIX_PUNCH}"
-                ) from None
-            kind = line[17:18].strip() or line[10:18].strip()
-            if kind == "S":
-                continue  # scalar point: not a beam dof
-            if kind != "G":
-                raise ValueError(
-                    f"{where}: point type {kind!r} of grid {gid} (column 18) is not G; {_FIX_PUNCH}"
+                    f"{self.name} line {lineno}: {head} eigenvectors; import real "
+                    "modes (SOL 103) only"
                 )
-            pending = (lineno, gid, [_float(line[c : c + 18], where) for c in (18, 36, 54)])
-    close_pending(-1)
+        elif head.startswith("SUBCASE ID"):
+            self.subcases.add(head.split("=", 1)[1].strip())
+        elif head.startswith("EIGENVECTOR") or head.startswith("DISPLACEMENTS"):
+            self.block = "EIGENVECTOR" if head.startswith("EIGENVECTOR") else "DISPLACEMENTS"
+            self.current = None
+        elif head.startswith(("TITLE", "SUBTITLE", "LABEL", "REAL OUTPUT")):
+            pass
+        else:
+            self.block = head  # another result block: skipped up to the next header
+            self.current = None
+
+    def _eigenvalue(self, line: str, head: str, lineno: int) -> None:
+        """``$EIGENVALUE = <value>  MODE = <n>``: a new mode, if in an eigenvector block."""
+        if "(" in head:
+            raise ValueError(
+                f"{self.name} line {lineno}: complex eigenvalue; import real modes (SOL 103) only"
+            )
+        m = re.match(r"EIGENVALUE\s*=\s*(\S+)\s+MODE\s*=\s*(\d+)", head)
+        if not m:
+            raise ValueError(
+                f"{self.name} line {lineno}: {line.strip()!r} is not "
+                "'$EIGENVALUE = <value>  MODE = <n>'"
+            )
+        self.current = {}
+        self.modes.append(
+            (int(m.group(2)), _float(m.group(1), f"{self.name} line {lineno}"), self.current)
+        )
+        if self.block not in ("EIGENVECTOR", "DISPLACEMENTS"):
+            self.current = None  # an eigenvalue header of another result block
+            self.modes.pop()
+
+    def translations(self, line: str, lineno: int) -> None:
+        """A grid line: id, point type and T1 T2 T3 (a scalar point is skipped)."""
+        where = f"{self.name} line {lineno}"
+        self.close_pending()
+        try:
+            gid = int(line[0:10])
+        except ValueError:
+            raise ValueError(
+                f"{where}: {line.strip()!r} is not a grid line (id in columns 1-10); {_FIX_PUNCH}"
+            ) from None
+        kind = line[17:18].strip() or line[10:18].strip()
+        if kind == "S":
+            return  # scalar point: not a beam dof
+        if kind != "G":
+            raise ValueError(
+                f"{where}: point type {kind!r} of grid {gid} (column 18) is not G; {_FIX_PUNCH}"
+            )
+        self.pending = (lineno, gid, [_float(line[c : c + 18], where) for c in (18, 36, 54)])
+
+    def rotations(self, line: str, lineno: int) -> None:
+        """A ``-CONT-`` line: R1 R2 R3 of the pending grid, which joins the current mode."""
+        if self.pending is None:
+            return  # continuation of a skipped scalar point
+        where = f"{self.name} line {lineno}"
+        _, gid, t = self.pending
+        r = [_float(line[c : c + 18], where) for c in (18, 36, 54)]
+        if gid in self.current:
+            raise ValueError(
+                f"{where}: grid {gid} appears twice in mode {self.modes[-1][0]}; punch one "
+                "subcase of real eigenvectors"
+            )
+        self.current[gid] = np.asarray(t + r)
+        self.pending = None
+
+
+def _punch_modes(
+    name: str, modes: list[tuple[int, float, dict[int, np.ndarray]]], subcases: set[str]
+) -> PunchModes:
+    """The modes read, checked: one subcase, at least one mode, the same grids in every mode,
+    distinct mode numbers."""
     if len(subcases) > 1:
         raise ValueError(
-            f"{path.name}: {len(subcases)} subcases ({sorted(subcases)}); punch the eigenvectors "
+            f"{name}: {len(subcases)} subcases ({sorted(subcases)}); punch the eigenvectors "
             "of one SOL 103 subcase"
         )
     if not modes:
         raise ValueError(
-            f"{path.name}: no $EIGENVECTOR block with $EIGENVALUE headers found; {_FIX_PUNCH}"
+            f"{name}: no $EIGENVECTOR block with $EIGENVALUE headers found; {_FIX_PUNCH}"
         )
     grid_ids = list(modes[0][2])
     ref = set(grid_ids)
@@ -187,12 +217,12 @@ def read_punch(path: str | Path) -> PunchModes:
             missing = sorted(ref - got)[:5]
             extra = sorted(got - ref)[:5]
             raise ValueError(
-                f"{path.name}: mode {number} lacks grids {missing} / has extra grids {extra} "
+                f"{name}: mode {number} lacks grids {missing} / has extra grids {extra} "
                 f"against mode {modes[0][0]} (missing dofs); {_FIX_PUNCH}"
             )
     numbers = np.asarray([m[0] for m in modes], dtype=int)
     if np.unique(numbers).size != numbers.size:
-        raise ValueError(f"{path.name}: repeated MODE numbers; punch one subcase")
+        raise ValueError(f"{name}: repeated MODE numbers; punch one subcase")
     return PunchModes(
         mode_number=numbers,
         eigenvalue=np.asarray([m[1] for m in modes], dtype=float),
