@@ -90,84 +90,11 @@ def read_neutral(path: str | Path) -> dict[str, Any]:
                 f"{name}: attribute format = {f.attrs.get('format')!r}, expected "
                 f"{NEUTRAL_FORMAT!r}; write the file with scripts.fe_import.write_neutral"
             )
-
-        def get(key, required=True):
-            if key not in f:
-                if required:
-                    raise ValueError(
-                        f"{name}: dataset {key} is missing; add it (docs/fe_import.md)"
-                    )
-                return None, None
-            d = f[key]
-            u = d.attrs.get("units")
-            u = u.decode() if isinstance(u, bytes) else u
-            if u is None:
-                raise ValueError(
-                    f"{name}: dataset {key} has no units attribute; add units (e.g. 'm')"
-                )
-            return np.asarray(d[()]), str(u)
-
-        x, ux = get("node_x")
-        fr, uf = get("frequency")
-        sh, us = get("shapes")
-        mm, um = get("modal_mass")
-        out: dict[str, Any] = {}
-        lx = unit_factor(LENGTH_UNITS, ux, f"{name}: node_x units")
-        ls = unit_factor(LENGTH_UNITS, us, f"{name}: shapes units")
-        if uf == "Hz":
-            out["frequency_hz"] = fr.astype(float)
-        elif uf == "rad/s":
-            out["frequency_hz"] = fr.astype(float) / (2 * np.pi)
-        else:
-            raise ValueError(f"{name}: frequency units = {uf!r}: use 'Hz' or 'rad/s'")
-        parts = um.replace("^2", "").split()
-        if len(parts) != 2 or not um.endswith("^2"):
-            raise ValueError(
-                f"{name}: modal_mass units = {um!r}: give '<mass> <length>^2', e.g. 'kg m^2'"
-            )
-        mf = unit_factor(MASS_UNITS, parts[0], f"{name}: modal_mass mass unit")
-        lm = unit_factor(LENGTH_UNITS, parts[1], f"{name}: modal_mass length unit")
-        n_modes, n_nodes = fr.size, x.size
-        if sh.shape != (n_modes, n_nodes, 6):
-            raise ValueError(
-                f"{name}: shapes has shape {sh.shape}, expected (n_modes, n_nodes, 6) = "
-                f"({n_modes}, {n_nodes}, 6) (missing dofs?); give ux uy uz rx ry rz of every node"
-            )
-        if mm.shape != (n_modes,):
-            raise ValueError(f"{name}: modal_mass has shape {mm.shape}, expected ({n_modes},)")
-        shapes = sh.astype(float).copy()
-        shapes[..., :3] *= ls
-        out["node_x_m"] = x.astype(float) * lx
-        out["shapes"] = shapes
-        out["modal_mass"] = mm.astype(float) * mf * lm**2
-        num, _ = get("mode_number", required=False)
-        out["mode_number"] = None if num is None else num.astype(int)
-        nid, _ = get("node_id", required=False)
-        out["node_id"] = np.arange(1, n_nodes + 1) if nid is None else nid.astype(int)
-        nm, unm = get("node_mass", required=False)
-        if nm is not None:
-            out["node_mass_kg"] = nm.astype(float) * unit_factor(
-                MASS_UNITS, unm, f"{name}: node_mass"
-            )
-        ix, uix = get("internal_x", required=False)
-        if ix is not None:
-            ish, uis = get("internal_shapes")
-            if ish.shape != (n_modes, ix.size, 3):
-                raise ValueError(
-                    f"{name}: internal_shapes has shape {ish.shape}, expected "
-                    f"({n_modes}, {ix.size}, 3); give ux uy uz of every internal point"
-                )
-            iid, _ = get("internal_id", required=False)
-            out["internal_x_m"] = ix.astype(float) * unit_factor(
-                LENGTH_UNITS, uix, f"{name}: internal_x"
-            )
-            out["internal_shapes"] = ish.astype(float) * unit_factor(
-                LENGTH_UNITS, uis, f"{name}: internal_shapes"
-            )
-            out["internal_id"] = (
-                n_nodes + 1 + np.arange(ix.size) if iid is None else iid.astype(int)
-            )
-        se, _ = get("strain_energy_external_fraction", required=False)
+        out = _modes_in_si(f, name)
+        n_modes, n_nodes = out["frequency_hz"].size, out["node_x_m"].size
+        out.update(_node_data(f, name, n_nodes))
+        out.update(_internal_points(f, name, n_modes, n_nodes))
+        se, _ = _dataset(f, name, "strain_energy_external_fraction", required=False)
         if se is not None:
             if se.shape != (n_modes,) or np.any((se < -1e-9) | (se > 1 + 1e-9)):
                 raise ValueError(
@@ -176,3 +103,90 @@ def read_neutral(path: str | Path) -> dict[str, Any]:
                 )
             out["strain_energy_external_fraction"] = se.astype(float)
     return out
+
+
+def _dataset(f: Any, name: str, key: str, required: bool = True) -> tuple[Any, Any]:
+    """Values and ``units`` of dataset ``key``, or ``(None, None)`` for an absent optional one."""
+    if key not in f:
+        if required:
+            raise ValueError(f"{name}: dataset {key} is missing; add it (docs/fe_import.md)")
+        return None, None
+    d = f[key]
+    u = d.attrs.get("units")
+    u = u.decode() if isinstance(u, bytes) else u
+    if u is None:
+        raise ValueError(f"{name}: dataset {key} has no units attribute; add units (e.g. 'm')")
+    return np.asarray(d[()]), str(u)
+
+
+def _modes_in_si(f: Any, name: str) -> dict[str, Any]:
+    """The required datasets, checked and in SI: ``frequency_hz``, ``node_x_m``, ``shapes``
+    (m, rad), ``modal_mass`` (kg m^2)."""
+    x, ux = _dataset(f, name, "node_x")
+    fr, uf = _dataset(f, name, "frequency")
+    sh, us = _dataset(f, name, "shapes")
+    mm, um = _dataset(f, name, "modal_mass")
+    out: dict[str, Any] = {}
+    lx = unit_factor(LENGTH_UNITS, ux, f"{name}: node_x units")
+    ls = unit_factor(LENGTH_UNITS, us, f"{name}: shapes units")
+    if uf == "Hz":
+        out["frequency_hz"] = fr.astype(float)
+    elif uf == "rad/s":
+        out["frequency_hz"] = fr.astype(float) / (2 * np.pi)
+    else:
+        raise ValueError(f"{name}: frequency units = {uf!r}: use 'Hz' or 'rad/s'")
+    parts = um.replace("^2", "").split()
+    if len(parts) != 2 or not um.endswith("^2"):
+        raise ValueError(
+            f"{name}: modal_mass units = {um!r}: give '<mass> <length>^2', e.g. 'kg m^2'"
+        )
+    mf = unit_factor(MASS_UNITS, parts[0], f"{name}: modal_mass mass unit")
+    lm = unit_factor(LENGTH_UNITS, parts[1], f"{name}: modal_mass length unit")
+    n_modes, n_nodes = fr.size, x.size
+    if sh.shape != (n_modes, n_nodes, 6):
+        raise ValueError(
+            f"{name}: shapes has shape {sh.shape}, expected (n_modes, n_nodes, 6) = "
+            f"({n_modes}, {n_nodes}, 6) (missing dofs?); give ux uy uz rx ry rz of every node"
+        )
+    if mm.shape != (n_modes,):
+        raise ValueError(f"{name}: modal_mass has shape {mm.shape}, expected ({n_modes},)")
+    shapes = sh.astype(float).copy()
+    shapes[..., :3] *= ls
+    out["node_x_m"] = x.astype(float) * lx
+    out["shapes"] = shapes
+    out["modal_mass"] = mm.astype(float) * mf * lm**2
+    return out
+
+
+def _node_data(f: Any, name: str, n_nodes: int) -> dict[str, Any]:
+    """``mode_number`` (or None), ``node_id`` (default 1..n_nodes), optional ``node_mass_kg``."""
+    out: dict[str, Any] = {}
+    num, _ = _dataset(f, name, "mode_number", required=False)
+    out["mode_number"] = None if num is None else num.astype(int)
+    nid, _ = _dataset(f, name, "node_id", required=False)
+    out["node_id"] = np.arange(1, n_nodes + 1) if nid is None else nid.astype(int)
+    nm, unm = _dataset(f, name, "node_mass", required=False)
+    if nm is not None:
+        out["node_mass_kg"] = nm.astype(float) * unit_factor(MASS_UNITS, unm, f"{name}: node_mass")
+    return out
+
+
+def _internal_points(f: Any, name: str, n_modes: int, n_nodes: int) -> dict[str, Any]:
+    """``internal_x_m``, ``internal_shapes`` (m) and ``internal_id`` (default after the node
+    ids), if the file has internal points."""
+    ix, uix = _dataset(f, name, "internal_x", required=False)
+    if ix is None:
+        return {}
+    ish, uis = _dataset(f, name, "internal_shapes")
+    if ish.shape != (n_modes, ix.size, 3):
+        raise ValueError(
+            f"{name}: internal_shapes has shape {ish.shape}, expected "
+            f"({n_modes}, {ix.size}, 3); give ux uy uz of every internal point"
+        )
+    iid, _ = _dataset(f, name, "internal_id", required=False)
+    return {
+        "internal_x_m": ix.astype(float) * unit_factor(LENGTH_UNITS, uix, f"{name}: internal_x"),
+        "internal_shapes": ish.astype(float)
+        * unit_factor(LENGTH_UNITS, uis, f"{name}: internal_shapes"),
+        "internal_id": n_nodes + 1 + np.arange(ix.size) if iid is None else iid.astype(int),
+    }
