@@ -117,14 +117,7 @@ def geometry_length_m(geometry: dict | None) -> float | None:
 
 def _raw_nastran(structure: dict) -> dict[str, Any]:
     """Punch + grids (+ f06) in SI, unnormalised: the same keys as :func:`read_neutral`."""
-    units = structure.get("units")
-    if not isinstance(units, dict) or "length" not in units or "mass" not in units:
-        raise ValueError(
-            f"structure.units = {units!r}: give the FE model's units, e.g. "
-            "{length: m, mass: kg} (or {length: mm, mass: t}); Nastran files carry none"
-        )
-    lf = unit_factor(LENGTH_UNITS, units["length"], "structure.units.length")
-    mf = unit_factor(MASS_UNITS, units["mass"], "structure.units.mass")
+    lf, mf = _nastran_units(structure)
     if structure.get("grids") is None:
         raise ValueError(
             "structure.grids is missing: give the bulk-data file with the GRID cards of the "
@@ -141,42 +134,9 @@ def _raw_nastran(structure: dict) -> dict[str, Any]:
     xyz = np.stack([grids[int(g)] for g in pch.grid_id]) * lf
     shapes = pch.shapes.copy()
     shapes[..., :3] *= lf
-    gm = structure.get("generalized_mass", "mass")
-    if structure.get("eigenvalues_f06") is not None:
-        table = read_f06_eigenvalues(
-            resolve_path(structure["eigenvalues_f06"], "structure.eigenvalues_f06")
-        )
-        absent = [int(n) for n in pch.mode_number if int(n) not in table]
-        if absent:
-            raise ValueError(
-                f"structure.eigenvalues_f06 = {structure['eigenvalues_f06']!r}: modes "
-                f"{absent[:5]} of the punch are not in its eigenvalue table; give the .f06 of "
-                "the same run"
-            )
-        mu = np.asarray([table[int(n)][1] for n in pch.mode_number])
-    elif gm == "mass":
-        mu = np.ones(pch.mode_number.size)  # EIGRL NORM = MASS (the default)
-    elif isinstance(gm, (list, tuple)) and len(gm) == pch.mode_number.size:
-        mu = np.asarray(
-            [
-                checked_number(f"structure.generalized_mass[{i}]", v, "give it")
-                for i, v in enumerate(gm)
-            ]
-        )
-    else:
-        raise ValueError(
-            f"structure.generalized_mass = {gm!r}: use 'mass' (EIGRL NORM = MASS) or one value "
-            f"per punched mode ({pch.mode_number.size}), or give structure.eigenvalues_f06"
-        )
+    mu = _punch_generalized_masses(structure, pch)
     freq = np.sign(pch.eigenvalue) * np.sqrt(np.abs(pch.eigenvalue)) / (2 * np.pi)
-    internal = [int(g) for g in (structure.get("internal_grids") or [])]
-    unknown = [g for g in internal if g not in set(pch.grid_id.tolist())]
-    if unknown:
-        raise ValueError(
-            f"structure.internal_grids = {internal!r}: grids {unknown} are not in the punch; "
-            "list punched grid ids"
-        )
-    is_int = np.isin(pch.grid_id, internal)
+    is_int = _internal_grid_mask(structure, pch)
     beam = ~is_int
     out = {
         "node_xyz_m": xyz[beam],
@@ -191,6 +151,62 @@ def _raw_nastran(structure: dict) -> dict[str, Any]:
         out["internal_id"] = pch.grid_id[is_int]
         out["internal_shapes"] = shapes[:, is_int, :3]
     return out
+
+
+def _nastran_units(structure: dict) -> tuple[float, float]:
+    """Length and mass factors to SI of ``structure.units`` (a Nastran file carries none)."""
+    units = structure.get("units")
+    if not isinstance(units, dict) or "length" not in units or "mass" not in units:
+        raise ValueError(
+            f"structure.units = {units!r}: give the FE model's units, e.g. "
+            "{length: m, mass: kg} (or {length: mm, mass: t}); Nastran files carry none"
+        )
+    lf = unit_factor(LENGTH_UNITS, units["length"], "structure.units.length")
+    mf = unit_factor(MASS_UNITS, units["mass"], "structure.units.mass")
+    return lf, mf
+
+
+def _punch_generalized_masses(structure: dict, pch: PunchModes) -> np.ndarray:
+    """Generalized masses of the punched modes, in the model's units: from the ``.f06``
+    eigenvalue table, 1 (``generalized_mass: mass``, EIGRL NORM = MASS) or one value per mode."""
+    gm = structure.get("generalized_mass", "mass")
+    if structure.get("eigenvalues_f06") is not None:
+        table = read_f06_eigenvalues(
+            resolve_path(structure["eigenvalues_f06"], "structure.eigenvalues_f06")
+        )
+        absent = [int(n) for n in pch.mode_number if int(n) not in table]
+        if absent:
+            raise ValueError(
+                f"structure.eigenvalues_f06 = {structure['eigenvalues_f06']!r}: modes "
+                f"{absent[:5]} of the punch are not in its eigenvalue table; give the .f06 of "
+                "the same run"
+            )
+        return np.asarray([table[int(n)][1] for n in pch.mode_number])
+    if gm == "mass":
+        return np.ones(pch.mode_number.size)  # EIGRL NORM = MASS (the default)
+    if isinstance(gm, (list, tuple)) and len(gm) == pch.mode_number.size:
+        return np.asarray(
+            [
+                checked_number(f"structure.generalized_mass[{i}]", v, "give it")
+                for i, v in enumerate(gm)
+            ]
+        )
+    raise ValueError(
+        f"structure.generalized_mass = {gm!r}: use 'mass' (EIGRL NORM = MASS) or one value "
+        f"per punched mode ({pch.mode_number.size}), or give structure.eigenvalues_f06"
+    )
+
+
+def _internal_grid_mask(structure: dict, pch: PunchModes) -> np.ndarray:
+    """Which punched grids are ``internal_grids`` (payloads, not beam nodes), checked."""
+    internal = [int(g) for g in (structure.get("internal_grids") or [])]
+    unknown = [g for g in internal if g not in set(pch.grid_id.tolist())]
+    if unknown:
+        raise ValueError(
+            f"structure.internal_grids = {internal!r}: grids {unknown} are not in the punch; "
+            "list punched grid ids"
+        )
+    return np.isin(pch.grid_id, internal)
 
 
 def import_fe_modes(
