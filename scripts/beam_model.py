@@ -388,11 +388,20 @@ def assemble(
         ``beam`` (n_nodes, 6) and ``payload`` (n_payloads, 3) global dof indices.
     """
     dm = dof_map(model)
-    beam = dm["beam"]
     n = model.n_dof
     K_ext = np.zeros((n, n))
     K_int = np.zeros((n, n))
     M = np.zeros((n, n))
+    _add_beam_elements(K_ext, M, model, dm["beam"])
+    _add_lumped_masses(M, model, dm["beam"])
+    _add_payloads(K_int, M, model, dm)
+    return K_ext + K_int, M, K_ext, K_int, dm
+
+
+def _add_beam_elements(
+    K_ext: np.ndarray, M: np.ndarray, model: BeamModel, beam: np.ndarray
+) -> None:
+    """Add each element's bending (yaw and pitch), axial bar and torsion matrices, in place."""
     le_all = np.diff(model.node_x_m)
     for e, le in enumerate(le_all):
         a, b = beam[e], beam[e + 1]
@@ -412,9 +421,21 @@ def assemble(
         tor = np.array([a[3], b[3]])
         K_ext[np.ix_(tor, tor)] += model.element_GJ_Nm2[e] / le * _BAR_K
         M[np.ix_(tor, tor)] += model.element_polar_inertia_kg_m[e] * le * _BAR_M
+
+
+def _add_lumped_masses(M: np.ndarray, model: BeamModel, beam: np.ndarray) -> None:
+    """Add the lumped masses on the translations of their beam nodes, in place."""
     if model.lumped_node.size:
         t = beam[model.lumped_node, :3]  # (n_lumped, 3)
         np.add.at(M, (t.ravel(), t.ravel()), np.repeat(model.lumped_mass_kg, 3))
+
+
+def _add_payloads(
+    K_int: np.ndarray, M: np.ndarray, model: BeamModel, dm: dict[str, np.ndarray]
+) -> None:
+    """Add each payload's mass and its springs (axial, lateral, lateral) to its beam node,
+    in place."""
+    beam = dm["beam"]
     for p in range(model.n_payloads):
         pd = dm["payload"][p]
         bd = beam[model.payload_node[p], :3]
@@ -426,4 +447,3 @@ def assemble(
         K_int[pd, pd] += k3
         K_int[bd, pd] -= k3
         K_int[pd, bd] -= k3
-    return K_ext + K_int, M, K_ext, K_int, dm
