@@ -44,3 +44,25 @@ def test_hash_changes_with_an_imported_module(tmp_path):
     (tmp_path / "scripts" / "other.py").write_text("x = 2\n")
     h2 = code_hash(["scripts/step.py"], tmp_path)
     assert len({h0, h1, h2}) == 3
+
+
+def test_structure_stage_covers_every_module_it_runs():
+    """The structural stage's steps reach the stick model, thrust softening, the FE-mode data
+    model, the classification, the selection, the config checks and both FE formats through
+    their imports: an edit to any of them changes the stage's code hash."""
+    st = _names(["scripts/fe_modes.py", "scripts/select_modes.py"])
+    for f in (
+        "scripts/structure.py",
+        "scripts/beam_model.py",
+        "scripts/thrust.py",
+        "scripts/modal_data.py",
+        "scripts/mode_classification.py",
+        "scripts/mode_selection.py",
+        "scripts/structure_config.py",
+        "scripts/fe_import.py",
+        "scripts/nastran_files.py",
+        "scripts/neutral_file.py",
+    ):
+        assert f in st, f
+    # the mesh stage reads modes.h5 through the data model
+    assert "scripts/modal_data.py" in _names(["scripts/modes_on_surface.py"])
