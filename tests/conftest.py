@@ -88,3 +88,12 @@ def psi(modes, surface):
 def identified(modes, surface, psi, flight):
     """(GAF, adapter): the identification chain of the workflow on the surrogate."""
     return identify_surrogate_gaf(modes, surface, psi, flight)
+
+
+def pytest_collection_modifyitems(config, items):
+    """Two lanes under pytest-xdist (``-n 2 --dist loadgroup``, pyproject's addopts): the SLURM
+    tests, which mostly wait for the scheduler and SLURM's time limits, in one worker, all
+    others in the other, so that every session fixture is built once."""
+    for item in items:
+        lane = "slurm" if item.path.name == "test_slurm.py" else "main"
+        item.add_marker(pytest.mark.xdist_group(lane))
