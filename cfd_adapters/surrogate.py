@@ -97,10 +97,10 @@ def _panel_radius_and_slope(surface: SurfaceMesh):
     return np.concatenate(r_all), np.concatenate(s_all)
 
 
-def _bands(surface: SurfaceMesh) -> _Bands:
-    geom = surface.panel_geometry()
-    n = geom.normal
-    lateral = n[:, 0] < _BASE_NORMAL_COS
+def _lateral_panels(geom) -> tuple[np.ndarray, np.ndarray]:
+    """The lateral panels (normal not along the axis) and the radial unit vector (y, z) of
+    every panel centroid (zero on the base)."""
+    lateral = geom.normal[:, 0] < _BASE_NORMAL_COS
     c = geom.centroid_m
     rc = np.hypot(c[:, 1], c[:, 2])
     if np.any(rc[lateral] <= 0):
@@ -108,8 +108,15 @@ def _bands(surface: SurfaceMesh) -> _Bands:
             "surrogate: a lateral panel centroid lies on the axis; the surrogate needs a "
             "body-of-revolution surface mesh about the x axis"
         )
-    e_r = np.zeros((surface.n_panels, 2))
+    e_r = np.zeros((c.shape[0], 2))
     e_r[lateral] = c[lateral, 1:] / rc[lateral, None]
+    return lateral, e_r
+
+
+def _bands(surface: SurfaceMesh) -> _Bands:
+    geom = surface.panel_geometry()
+    lateral, e_r = _lateral_panels(geom)
+    c = geom.centroid_m
     length = np.ptp(surface.nodes_m[:, 0])
     key = np.round(c[:, 0] / (1e-7 * length)).astype(np.int64)
     keys, inv = np.unique(key[lateral], return_inverse=True)
@@ -167,14 +174,7 @@ class _RingIntervals:
     def __init__(self, surface: SurfaceMesh):
         xr, rr, groups = _rings(surface, return_nodes=True)
         geom = surface.panel_geometry()
-        lateral = geom.normal[:, 0] < _BASE_NORMAL_COS
-        c = geom.centroid_m
-        rc = np.hypot(c[:, 1], c[:, 2])
-        if np.any(rc[lateral] <= 0):
-            raise ValueError(
-                "surrogate: a lateral panel centroid lies on the axis; the surrogate needs a "
-                "body-of-revolution surface mesh about the x axis"
-            )
+        lateral, e_r = _lateral_panels(geom)
         x_lo = np.concatenate(
             [surface.nodes_m[cells, 0].min(axis=1) for _, cells in surface.blocks]
         )
@@ -190,7 +190,7 @@ class _RingIntervals:
                 "surrogate: a lateral panel spans more than one interval between rings of "
                 "nodes; give a ring-structured body-of-revolution mesh"
             )
-        e_r = c[lateral, 1:] / rc[lateral, None]
+        e_r = e_r[lateral]
         av = geom.area_vector_m2[lateral, 1:]
         n_int = xr.size - 1
         f = np.zeros((n_int, 2, 2))
@@ -250,10 +250,6 @@ class _RingIntervals:
         cp = np.zeros(self.n_panels)
         cp[self.lateral] = (p[self.interval] * self.e_r).sum(axis=1)
         return cp
-
-
-def _ring_intervals(surface: SurfaceMesh) -> _RingIntervals:
-    return _RingIntervals(surface)
 
 
 class SurrogateAdapter(CFDAdapter):
@@ -355,7 +351,7 @@ class SurrogateAdapter(CFDAdapter):
         reproduced exactly, not as a small difference of interior sums), and the faceting of the
         rings does not lose the smooth body's load.
         """
-        iv = _ring_intervals(surface)
+        iv = _RingIntervals(surface)
         a = iv.ring_mean(field_m)  # (n_rings, 2)
         v = flight.speed_m_s
         w = self._crossflow(flight)[None, :]
