@@ -201,7 +201,9 @@ class _RingIntervals:
                 "surrogate: the lateral panels between two rings do not go round the axis; "
                 "give a ring-structured body-of-revolution mesh"
             )
-        self.x, self.r, self.groups = xr, rr, groups
+        self.x, self.r = xr, rr
+        self.ring_nodes = np.concatenate(groups)
+        self.node_ring = np.repeat(np.arange(xr.size), [g.size for g in groups])
         self.s_ring = np.pi * rr**2
         self.lateral, self.interval, self.e_r = lateral, interval, e_r
         self.f_inv = np.linalg.inv(f)
@@ -215,15 +217,21 @@ class _RingIntervals:
 
     def ring_mean(self, field_m) -> np.ndarray:
         """Lateral (y, z) mean of a node field on every ring: the axis displacement (n_rings, 2)."""
-        return np.stack([field_m[idx, 1:].mean(axis=0) for idx in self.groups])
+        f = np.asarray(field_m)[self.ring_nodes, 1:]
+        n = self.x.size
+        return (
+            np.stack(
+                [np.bincount(self.node_ring, weights=f[:, k], minlength=n) for k in (0, 1)], axis=1
+            )
+            / np.bincount(self.node_ring, minlength=n)[:, None]
+        )
 
     def ring_slope(self, a) -> np.ndarray:
         return np.gradient(a, self.x, axis=0, edge_order=2)
 
-    def hermite(self, a):
-        """Cubic Hermite of ring values a and ring slopes on every interval: values and
+    def hermite(self, a, a1):
+        """Cubic Hermite of ring values a and ring slopes a1 on every interval: values and
         x-derivatives at the Gauss points, each (n_int, n_gauss, 2)."""
-        a1 = self.ring_slope(a)
         t = self.t[None, :, None]
         h = self.h[:, None, None]
         y0, y1 = a[:-1, None, :], a[1:, None, :]
@@ -356,8 +364,9 @@ class SurrogateAdapter(CFDAdapter):
         v = flight.speed_m_s
         w = self._crossflow(flight)[None, :]
         # [S D a] at the rings: S (s a + V a')
-        sa, sa1 = iv.s_ring[:, None] * a, iv.s_ring[:, None] * iv.ring_slope(a)
-        ah, ah1 = iv.hermite(a)  # (n_int, n_gauss, 2) values and slopes at the Gauss points
+        a1 = iv.ring_slope(a)
+        sa, sa1 = iv.s_ring[:, None] * a, iv.s_ring[:, None] * a1
+        ah, ah1 = iv.hermite(a, a1)  # (n_int, n_gauss, 2) values and slopes at the Gauss points
         wq = iv.weights[:, :, None]
         s_q, r_q = iv.s_gauss[:, :, None], iv.r_gauss[:, :, None]
         int_s_a = (wq * s_q * ah).sum(1)
