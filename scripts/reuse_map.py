@@ -1,0 +1,45 @@
+"""What reruns when: for each configuration value, the steps (rules) whose results depend on it.
+
+This is the workflow's reuse map as a table. It is not a guess kept beside the rules:
+tests/workflow/test_reuse_map.py changes each of these values after a complete campaign and
+checks that Snakemake's dry run plans exactly these rules (and every job of them), so the table
+and the Snakefile cannot drift apart unnoticed. ``lvae-inspect depends`` reads it to say which
+configuration a cached file depends on.
+"""
+
+from __future__ import annotations
+
+GAF_ON = frozenset(
+    {"identify_gaf", "stability", "rfa", "flutter_margin", "pole_sensitivity", "sweep"}
+    | {"sensitivity_summary"}
+)
+FORCED_RUNS_ON = frozenset({"cfd_unsteady", "subtract_steady", "project_forces"}) | GAF_ON
+MODES_ON = frozenset({"select_modes", "modes_on_surface"}) | FORCED_RUNS_ON
+EVERYTHING = frozenset({"fe_modes", "surface_mesh", "cfd_steady"}) | MODES_ON
+
+#: configuration value -> the rules a change of it reruns (its stage and what depends on it)
+REUSE_MAP: dict[str, frozenset[str]] = {
+    "vehicle: structure": frozenset({"fe_modes"}) | MODES_ON,
+    "vehicle: geometry": EVERYTHING,
+    "mesh": EVERYTHING - {"fe_modes", "select_modes"},
+    "selection": MODES_ON,
+    "motion": FORCED_RUNS_ON,
+    "cfd (flight values, adapter and its options)": frozenset({"cfd_steady"}) | FORCED_RUNS_ON,
+    "gaf": GAF_ON,
+    "gaf.uncertainty": GAF_ON,
+    "flutter.tolerance": frozenset(
+        {"stability", "rfa", "flutter_margin", "pole_sensitivity", "sensitivity_summary", "sweep"}
+    ),
+    "flutter.rfa": frozenset({"rfa", "pole_sensitivity"}),
+    "flutter.margin": frozenset({"flutter_margin", "sweep", "pole_sensitivity"}),
+    "sensitivity.uncertainty": frozenset({"pole_sensitivity"}),
+    "stability.use_linearity": frozenset(
+        {"cfd_unsteady_second_amplitude", "linearity_check", "stability", "rfa"}
+        | {"sensitivity_summary"}
+    ),
+}
+
+
+def depends_on(step: str) -> list[str]:
+    """The configuration values whose change reruns ``step`` (a rule name), in table order."""
+    return [key for key, rules in REUSE_MAP.items() if step in rules]
