@@ -17,6 +17,7 @@ include: "workflow/rules/mesh.smk"
 include: "workflow/rules/su2.smk"
 include: "workflow/rules/cfd.smk"
 include: "workflow/rules/aero.smk"
+include: "workflow/rules/figures.smk"
 include: "workflow/rules/stability.smk"
 include: "workflow/rules/flutter.smk"
 include: "workflow/rules/sensitivity.smk"
@@ -27,6 +28,8 @@ rule all:
     input:
         rules.all_flutter.input,
         rules.all_sensitivity.input,
+        # the aero stage's figures of every CFD point (the paper's Figs. 2, 9, 10, 11-13)
+        rules.all_aero_figures.input,
         # the g-method cross-checked by the rational-fit state space, and the flutter margin
         f"results/stability/{REFERENCE_CASE}/rfa_poles.csv",
         f"results/stability/{REFERENCE_CASE}/margin.csv",

@@ -159,6 +159,7 @@ CODE = {
         "scripts/linearity.py",
     ),
     "stability": stage_code("scripts/stability.py"),
+    "figures": stage_code("scripts/aero_figures.py"),
     "flutter": stage_code(
         "scripts/rfa.py", "scripts/flutter_margin.py", "scripts/external_gaf.py"
     ),
