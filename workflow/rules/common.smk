@@ -315,3 +315,14 @@ for _sw in config["sweeps"]:
                 "speed_m_s": _r["gaf_speed_m_s"],
             },
         )
+
+
+def aero_figure(name, caption, figure, **labels):
+    """A figure of the aero stage at a CFD point, in the report (workflow/rules/figures.smk)."""
+    return report(
+        f"results/aero/{{point}}/figures/{name}.png",
+        caption=f"../report/{caption}.rst",
+        category="Aerodynamics",
+        subcategory="{point}",
+        labels={"figure": figure, **labels},
+    )

@@ -1,38 +1,28 @@
 # Figures of the aero stage per CFD point (the paper's Figs. 2, 9, 10 and 11-13), in the report.
 
 
-def _aero_figure(name, caption, figure, **labels):
-    return report(
-        f"results/aero/{{point}}/figures/{name}.png",
-        caption=f"../report/{caption}.rst",
-        category="Aerodynamics",
-        subcategory="{point}",
-        labels={"figure": figure, **labels},
-    )
-
-
 rule aero_figures:
     input:
         forces=expand("results/aero/{{point}}/mode_{mode}/forces.h5", mode=MODE_IDS),
         gaf="results/aero/{point}/gaf.h5",
         modes="results/structure/modes.h5",
     output:
-        pulse=_aero_figure("pulse", "aero_pulse", "Fig. 2 pulse"),
+        pulse=aero_figure("pulse", "aero_pulse", "Fig. 2 pulse"),
         forces=[
-            _aero_figure(f"forces_{m}", "aero_forces", "Fig. 9 forces", mode=m)
+            aero_figure(f"forces_{m}", "aero_forces", "Fig. 9 forces", mode=m)
             for m in MODE_IDS
         ],
         gaf_rows=[
-            _aero_figure(f"gaf_row_{m}", "aero_gaf_row", "Fig. 10 GAF row", mode=m)
+            aero_figure(f"gaf_row_{m}", "aero_gaf_row", "Fig. 10 GAF row", mode=m)
             for m in MODE_IDS
         ],
-        map_in_plane=_aero_figure(
+        map_in_plane=aero_figure(
             "gaf_band_in_plane", "aero_band_map", "Fig. 11 in-plane"
         ),
-        map_out_of_plane=_aero_figure(
+        map_out_of_plane=aero_figure(
             "gaf_band_out_of_plane", "aero_band_map", "Fig. 12 out-of-plane"
         ),
-        map_cross=_aero_figure("gaf_band_cross", "aero_band_map", "Fig. 13 cross"),
+        map_cross=aero_figure("gaf_band_cross", "aero_band_map", "Fig. 13 cross"),
     log:
         "results/logs/aero/{point}/figures.log",
     conda:
