@@ -14,10 +14,9 @@ modal coordinate, and the reduced frequency is k = omega L_ref / V (dimensionles
 those stored with the GAF. The in-plane modes are the pitch-plane modes (x-z, the wind plane),
 the out-of-plane modes the yaw-plane ones (x-y), as in the modes artefact's ``plane``; modes with
 no plane (axial, torsion) are in no map. The plotting functions take the artefacts, write the PNG
-and return the matplotlib Figure.
+and return the matplotlib Figure. (No ``from __future__`` import: Snakemake puts its preamble
+above a script's first line.)
 """
-
-from __future__ import annotations
 
 import logging
 import math
@@ -204,6 +203,17 @@ def plot_pulse(
     return _save(fig, path)
 
 
+def _response_end(run: ModalForces, fraction: float = 1e-3) -> float:
+    """A time axis limit: 1.5 times the last time any force exceeds ``fraction`` of the peak
+    (the whole record when the response lasts to its end or vanishes)."""
+    mag = np.abs(run.force_m3).max(axis=1)
+    t_end = float(run.time_s[-1])
+    if mag.max() <= 0:
+        return t_end
+    last = float(run.time_s[np.nonzero(mag > fraction * mag.max())[0][-1]])
+    return min(t_end, 1.5 * last)
+
+
 def plot_forces(path, run: ModalForces, planes: dict[str, str], title: str = "") -> Figure:
     """Fig. 9: e_n^(m)(t) / q_D of the driving mode m projected on every mode n; projections on
     a mode of the driving mode's plane solid, on a mode of another plane dashed."""
@@ -219,12 +229,12 @@ def plot_forces(path, run: ModalForces, planes: dict[str, str], title: str = "")
             color=c,
             lw=1.5 if n == m else 1.0,
             ls="-" if same else "--",
-            label=f"$e_{{n}}^{{(m)}}$, n = {n}",
+            label=f"n = {n}",
         )
     ax.axhline(0.0, color="0.5", lw=0.6)
     ax.set_xlabel("t (s)")
     ax.set_ylabel(r"$e_n^{(m)}(t) / q_D$ (m$^3$)")
-    ax.set_xlim(0.0, float(run.time_s[-1]))
+    ax.set_xlim(0.0, _response_end(run))
     ax.grid(True, lw=0.4, alpha=0.5)
     L, V = run.flight.get("reference_length_m"), run.flight.get("speed_m_s")
     if L and V:
@@ -234,6 +244,16 @@ def plot_forces(path, run: ModalForces, planes: dict[str, str], title: str = "")
         title
         or f"Generalized forces from the motion of m = {m}, {plane}\n{_flight_text(run.flight)}",
         fontsize=8.5,
+    )
+    ax.text(
+        0.99,
+        0.02,
+        f"record to t = {run.time_s[-1]:.3g} s; shown while max |e| > 1e-3 of its peak",
+        transform=ax.transAxes,
+        ha="right",
+        va="bottom",
+        fontsize=7,
+        color="0.35",
     )
     fig.legend(
         fontsize=7,
@@ -257,7 +277,7 @@ def plot_gaf_row(path, gaf: GAF, row: str, planes: dict[str, str], title: str = 
     for j, (m, c) in enumerate(zip(ids, _colours(len(ids)), strict=True)):
         ls = "-" if planes.get(m, "") == planes.get(row, "") else "--"
         lw = 1.5 if m == row else 1.0
-        label = f"$E_{{nm}}$, m = {m}"
+        label = f"m = {m}"
         ax_re.plot(k, gaf.E[:, n, j].real, color=c, ls=ls, lw=lw, label=label)
         ax_im.plot(k, gaf.E[:, n, j].imag, color=c, ls=ls, lw=lw)
     for ax, part in ((ax_re, "Re"), (ax_im, "Im")):
@@ -269,13 +289,14 @@ def plot_gaf_row(path, gaf: GAF, row: str, planes: dict[str, str], title: str = 
         ax.set_xlim(0.0, float(k[-1]))
     ax_re.text(
         kmax,
-        1.0,
-        f" band limit $k_{{max}}$ = {kmax:.3g}",
+        0.97,
+        f"band limit $k_{{max}}$ = {kmax:.3g} ",
         transform=ax_re.get_xaxis_transform(),
         color="tab:red",
         fontsize=7.5,
-        ha="left",
+        ha="right",
         va="top",
+        bbox=dict(facecolor="white", edgecolor="none", alpha=0.8, pad=1.0),
     )
     ax_im.set_xlabel(r"$k = \omega L_{ref} / V$ (-)")
     _top_axis(ax_re, gaf.speed_m_s / gaf.reference_length_m / (2 * math.pi), "f (Hz)")
@@ -342,7 +363,9 @@ def plot_band_map(
     if im is not None:
         fig.colorbar(im, ax=list(axes), label=label, shrink=0.9)
     big = max((float(b.max()) for _, _, b in panels), default=0.0)
-    rel = f"largest entry {big / ref:.2%} of the largest same-plane one, " if ref > 0 else ""
+    rel = ""
+    if which == "cross" and ref > 0:
+        rel = f"largest entry {100.0 * big / ref:.2g} % of the largest same-plane one, "
     fig.suptitle(
         title
         or (
@@ -392,7 +415,7 @@ def main(snakemake) -> None:
         p.gaf["min_pulse_floor"],
         p.gaf["frequency_resolution_rad_s"],
         analytic,
-        f"{p.point}: prescribed pulse (Eq. 13) and its spectrum, {_flight_text(gaf.flight)}",
+        f"{p.point}: prescribed pulse (Eq. 13) and its spectrum\n{_flight_text(gaf.flight)}",
     )
     by_mode = {str(r.driving_mode): r for r in runs}
     for path in out.forces:

@@ -117,11 +117,13 @@ def test_forces_figure(tmp_path):
     assert ax.get_xlabel() == "t (s)"
     assert ax.get_ylabel() == r"$e_n^{(m)}(t) / q_D$ (m$^3$)"
     assert "m08_yaw" in ax.get_title() and "out-of-plane" in ax.get_title()
-    lines = [ln for ln in ax.get_lines() if ln.get_label().startswith("$e_")]
+    lines = [ln for ln in ax.get_lines() if ln.get_label().startswith("n = ")]
     assert len(lines) == 4  # one curve per projection mode
     style = {ln.get_label().split("n = ")[1]: ln.get_linestyle() for ln in lines}
     assert style["m09_yaw"] == "-" and style["m07_pitch"] == "--"  # other plane dashed
     assert fig.legends and len(fig.legends[0].get_texts()) == 4
+    # the time axis ends after the response (1.5 x its last time above 1e-3 of the peak)
+    assert 0.04 < ax.get_xlim()[1] < 0.1
 
 
 def test_gaf_row_figure(tmp_path):
@@ -133,7 +135,7 @@ def test_gaf_row_figure(tmp_path):
     assert ax_im.get_ylabel() == "Im $E_{nm}$ (m$^3$)"
     assert "omega L_{ref} / V" in ax_im.get_xlabel()
     assert any("band limit" in t.get_text() for t in ax_re.texts)
-    curves = [ln for ln in ax_re.get_lines() if ln.get_label().startswith("$E")]
+    curves = [ln for ln in ax_re.get_lines() if ln.get_label().startswith("m = ")]
     assert len(curves) == 4
     # the plotted data are the row's entries against k
     np.testing.assert_allclose(curves[1].get_xdata(), gaf.k)
@@ -202,4 +204,4 @@ def test_plane_split_of_the_maps(tmp_path):
         cbar = [ax for ax in fig.axes if not ax.images]
         assert cbar and "(m$^3$)" in cbar[0].get_ylabel()
     # the cross map's title gives its largest entry against the largest same-plane one
-    assert f"{0.5 / 7.0:.2%}" in fig._suptitle.get_text()
+    assert f"{100 * 0.5 / 7.0:.2g} %" in fig._suptitle.get_text()
