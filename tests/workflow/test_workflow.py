@@ -19,6 +19,7 @@ def test_default_campaign_dry_run(tmp_path):
         ("cfd_unsteady", 40),
         ("project_forces", 40),
         ("identify_gaf", 5),
+        ("aero_figures", 5),  # the aero stage's figures, one job per CFD point
         ("stability", 8),
         ("sweep", 1),
         ("sensitivity_summary", 1),
