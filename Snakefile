@@ -30,6 +30,8 @@ rule all:
         rules.all_sensitivity.input,
         # the aero stage's figures of every CFD point (the paper's Figs. 2, 9, 10, 11-13)
         rules.all_aero_figures.input,
+        # the selected modes on the aerodynamic surface (the paper's Fig. 5)
+        "results/mesh/modes_on_surface.png",
         # the g-method cross-checked by the rational-fit state space, and the flutter margin
         f"results/stability/{REFERENCE_CASE}/rfa_poles.csv",
         f"results/stability/{REFERENCE_CASE}/margin.csv",

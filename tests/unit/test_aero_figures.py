@@ -205,3 +205,40 @@ def test_plane_split_of_the_maps(tmp_path):
         assert cbar and "(m$^3$)" in cbar[0].get_ylabel()
     # the cross map's title gives its largest entry against the largest same-plane one
     assert f"{100 * 0.5 / 7.0:.2g} %" in fig._suptitle.get_text()
+
+
+def test_modes_on_surface_figure(tmp_path, modes, surface, psi):
+    """The form of Fig. 5: one panel per selected mode, seen normal to its bending plane, titled
+    with its id, frequency and plane, the largest displacement scaled to the given share of the
+    vehicle's length."""
+    from scripts.aero_figures import plot_modes_on_surface
+    from scripts.artefacts import ModesOnSurface
+
+    mos = ModesOnSurface(np.asarray(modes.mode_id), psi[0], psi[1])
+    path = tmp_path / "modes_on_surface.png"
+    fig = plot_modes_on_surface(path, surface, mos, modes, 0.05)
+    _png(path)
+    panels = [ax for ax in fig.axes if ax.get_title()]  # not the colour bar
+    assert len(panels) == len(modes.mode_id) == 8
+    length = float(np.ptp(surface.nodes_m[:, 0]))
+    for i, (ax, m, f, p) in enumerate(
+        zip(panels, modes.mode_id, modes.frequency_hz, modes.plane, strict=True)
+    ):
+        assert ax.get_title().startswith(f"{m}: f = {f:.3g} Hz, {p}")
+        assert ax.get_ylabel() == ("y (m)" if p == "yaw" else "z (m)")
+        undeformed, deformed = ax.collections
+        assert len(deformed.get_paths()) == len(undeformed.get_paths()) == surface.n_panels
+        # the largest displacement of the drawn (projected) nodes is 5 % of the length
+        lateral = 1 if p == "yaw" else 2
+        d = np.concatenate(
+            [
+                a.vertices - b.vertices
+                for a, b in zip(deformed.get_paths(), undeformed.get_paths(), strict=True)
+            ]
+        )
+        psi_in_plane = np.abs(psi[0][i][:, [0, lateral]]).max()
+        peak = np.linalg.norm(psi[0][i], axis=1).max()
+        assert np.abs(d).max() == pytest.approx(0.05 * length * psi_in_plane / peak, rel=1e-9)
+    assert panels[-1].get_xlabel() == "x (m)"
+    assert "(-)" in [ax for ax in fig.axes if not ax.get_title()][0].get_ylabel()
+    assert "5%" in fig._suptitle.get_text()

@@ -128,7 +128,7 @@ VEHICLE = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
 GAF_ON = {"identify_gaf", "stability", "rfa", "flutter_margin", "pole_sensitivity", "sweep"}
 GAF_ON |= {"sensitivity_summary", "aero_figures"}  # the figures read the forces and the GAF
 FORCED_RUNS_ON = {"cfd_unsteady", "subtract_steady", "project_forces"} | GAF_ON
-MODES_ON = {"select_modes", "modes_on_surface"} | FORCED_RUNS_ON
+MODES_ON = {"select_modes", "modes_on_surface", "modes_on_surface_figure"} | FORCED_RUNS_ON
 EVERYTHING = {"fe_modes", "surface_mesh", "cfd_steady"} | MODES_ON
 
 

@@ -42,3 +42,26 @@ rule aero_figures:
 rule all_aero_figures:
     input:
         expand("results/aero/{point}/figures/pulse.png", point=POINTS),
+
+
+rule modes_on_surface_figure:
+    input:
+        modes_on_surface="results/mesh/modes_on_surface.h5",
+        surface="results/mesh/surface.vtu",
+        modes="results/structure/modes.h5",
+    output:
+        report(
+            "results/mesh/modes_on_surface.png",
+            caption="../report/modes_on_surface.rst",
+            category="Structure",
+        ),
+    log:
+        "results/logs/mesh/modes_on_surface_figure.log",
+    conda:
+        "../envs/lvae.yaml"
+    params:
+        # the largest displacement drawn, as a share of the vehicle's length
+        scale_fraction=0.05,
+        code=CODE["figures"],
+    script:
+        "../../scripts/aero_figures.py"
