@@ -11,10 +11,12 @@ from __future__ import annotations
 
 GAF_ON = frozenset(
     {"identify_gaf", "stability", "rfa", "flutter_margin", "pole_sensitivity", "sweep"}
-    | {"sensitivity_summary"}
+    | {"sensitivity_summary", "aero_figures"}  # the figures read the forces and the GAF
 )
 FORCED_RUNS_ON = frozenset({"cfd_unsteady", "subtract_steady", "project_forces"}) | GAF_ON
-MODES_ON = frozenset({"select_modes", "modes_on_surface"}) | FORCED_RUNS_ON
+MODES_ON = (
+    frozenset({"select_modes", "modes_on_surface", "modes_on_surface_figure"}) | FORCED_RUNS_ON
+)
 EVERYTHING = frozenset({"fe_modes", "surface_mesh", "cfd_steady"}) | MODES_ON
 
 #: configuration value -> the rules a change of it reruns (its stage and what depends on it)
