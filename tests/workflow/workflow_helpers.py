@@ -18,9 +18,9 @@ SMALL = {
 #: the rules of each stage and of the stages after it (the reuse map, DESIGN.md section 6)
 CFD_RULES = ("cfd_steady", "cfd_unsteady", "subtract_steady", "project_forces", "identify_gaf")
 GAF_ON = {"identify_gaf", "stability", "rfa", "flutter_margin", "pole_sensitivity", "sweep"}
-GAF_ON |= {"sensitivity_summary"}
+GAF_ON |= {"sensitivity_summary", "aero_figures"}  # the figures read the forces and the GAF
 FORCED_RUNS_ON = {"cfd_unsteady", "subtract_steady", "project_forces"} | GAF_ON
-MODES_ON = {"select_modes", "modes_on_surface"} | FORCED_RUNS_ON
+MODES_ON = {"select_modes", "modes_on_surface", "modes_on_surface_figure"} | FORCED_RUNS_ON
 EVERYTHING = {"fe_modes", "surface_mesh", "cfd_steady"} | MODES_ON
 FLUTTER_ON = {"stability", "rfa", "flutter_margin", "pole_sensitivity", "sensitivity_summary"}
 FLUTTER_ON |= {"sweep"}
