@@ -162,6 +162,8 @@ def dependencies(path) -> list[str]:
     """The configuration values a change of which reruns the step that made ``path``."""
     a = load(path)
     step = a.attrs.get("step", "")
+    if Path(path).stem.endswith("_linearity"):  # the second-amplitude runs: the same script
+        step = f"{step}_second_amplitude"
     keys = depends_on(step)
     if not keys:
         raise ValueError(f"{path}: step {step!r} is not in the reuse map (scripts/reuse_map.py)")
@@ -200,10 +202,9 @@ def main(argv=None) -> int:
             df = frame(args.file, args.dataset)
             df.to_csv(args.output if args.output else sys.stdout, index=False)
         else:
-            a = load(args.file)
-            step = a.attrs.get("step")
-            print(f"{args.file}: made by step {step!r}; reruns when one of these changes:")
-            for key in dependencies(args.file):
+            keys = dependencies(args.file)
+            print(f"{args.file} reruns when one of these changes:")
+            for key in keys:
                 print(f"  {key}")
     except (OSError, ValueError) as exc:
         print(f"lvae-inspect: {str(exc).splitlines()[0]}", file=sys.stderr)

@@ -81,6 +81,8 @@ def test_bad_input_is_one_line(tmp_path, capsys):
     assert err.startswith("lvae-inspect: dataset = 'nope'") and err.count("\n") == 1
     assert main(["show", str(tmp_path / "missing.h5")]) == 1
     assert capsys.readouterr().err.count("\n") == 1
+    write_h5(tmp_path / "forces_linearity.h5", {"x": (np.zeros(2), "1")}, step="project_forces")
+    assert "stability.use_linearity" in dependencies(tmp_path / "forces_linearity.h5")
     write_h5(tmp_path / "odd.h5", {"x": (np.zeros(2), "1")}, step="not_a_rule")
     with pytest.raises(ValueError, match="step 'not_a_rule' is not in the reuse map"):
         dependencies(tmp_path / "odd.h5")

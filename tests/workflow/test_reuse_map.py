@@ -9,11 +9,7 @@ import pytest
 import yaml
 from workflow_helpers import (
     CFD_RULES,
-    EVERYTHING,
-    FLUTTER_ON,
-    FORCED_RUNS_ON,
-    GAF_ON,
-    MODES_ON,
+    REUSE_MAP,
     ROOT,
     SMALL,
     merged,
@@ -149,33 +145,39 @@ def _keys_reversed(v):
     "overlay,vehicle_edit,rerun",
     [
         # vehicle file content
-        ({}, _sections_mass, {"fe_modes"} | MODES_ON),  # structure: no mesh, no steady CFD
-        ({}, _ogive_radius, EVERYTHING),  # the shape: every stage
+        ({}, _sections_mass, REUSE_MAP["vehicle: structure"]),  # no mesh, no steady CFD
+        ({}, _ogive_radius, REUSE_MAP["vehicle: geometry"]),  # the shape: every stage
         ({}, _keys_reversed, set()),  # same content, another key order
-        # configuration, stage by stage
-        ({"mesh": {"n_circumferential": 20}}, None, EVERYTHING - {"fe_modes", "select_modes"}),
-        ({"selection": {"strain_energy_threshold": 0.25}}, None, MODES_ON),
-        ({"motion": {"amplitude": 0.3}}, None, FORCED_RUNS_ON),
-        ({"cfd": {"density_kg_m3": 0.9}}, None, {"cfd_steady"} | FORCED_RUNS_ON),
-        ({"gaf": {"max_decay": 0.02}}, None, GAF_ON),
-        ({"gaf": {"uncertainty": {"noise_coverage": 2.0}}}, None, GAF_ON),
-        ({"flutter": {"tolerance": 1e-11}}, None, FLUTTER_ON),
-        ({"flutter": {"rfa": {"n_lags": 3}}}, None, {"rfa", "pole_sensitivity"}),
+        # configuration, stage by stage: every entry of the reuse map
+        ({"mesh": {"n_circumferential": 20}}, None, REUSE_MAP["mesh"]),
+        ({"selection": {"strain_energy_threshold": 0.25}}, None, REUSE_MAP["selection"]),
+        ({"motion": {"amplitude": 0.3}}, None, REUSE_MAP["motion"]),
         (
-            {"flutter": {"margin": {"n_points": 21}}},
+            {"cfd": {"density_kg_m3": 0.9}},
             None,
-            {"flutter_margin", "sweep", "pole_sensitivity"},
+            REUSE_MAP["cfd (flight values, adapter and its options)"],
         ),
-        ({"sensitivity": {"uncertainty": {"samples": 30}}}, None, {"pole_sensitivity"}),
+        ({"gaf": {"max_decay": 0.02}}, None, REUSE_MAP["gaf"]),
+        ({"gaf": {"uncertainty": {"noise_coverage": 2.0}}}, None, REUSE_MAP["gaf.uncertainty"]),
+        ({"flutter": {"tolerance": 1e-11}}, None, REUSE_MAP["flutter.tolerance"]),
+        ({"flutter": {"rfa": {"n_lags": 3}}}, None, REUSE_MAP["flutter.rfa"]),
+        ({"flutter": {"margin": {"n_points": 21}}}, None, REUSE_MAP["flutter.margin"]),
         (
-            {"stability": {"use_linearity": True}},  # new forced runs at twice the amplitude
+            {"sensitivity": {"uncertainty": {"samples": 30}}},
             None,
-            {"cfd_unsteady_second_amplitude", "subtract_steady_second_amplitude"}
-            | {"project_forces_second_amplitude", "linearity_check", "stability", "rfa"}
-            | {"sensitivity_summary"},
+            REUSE_MAP["sensitivity.uncertainty"],
+        ),
+        (  # new forced runs at twice the amplitude
+            {"stability": {"use_linearity": True}},
+            None,
+            REUSE_MAP["stability.use_linearity"],
         ),
         # the Cp histories become temp files: what is there stays, nothing reruns
-        ({"storage": {"keep_cp_histories": False}}, None, set()),
+        (
+            {"storage": {"keep_cp_histories": False}},
+            None,
+            REUSE_MAP["storage.keep_cp_histories"],
+        ),
     ],
     ids=[
         "vehicle_structure",

@@ -7,6 +7,8 @@ import sys
 from collections import defaultdict
 from pathlib import Path
 
+from scripts.reuse_map import EVERYTHING, FORCED_RUNS_ON, GAF_ON, MODES_ON, REUSE_MAP  # noqa: F401
+
 ROOT = Path(__file__).resolve().parents[2]
 SMALL = {
     "mesh": {"axial_spacing_m": 0.5, "n_circumferential": 16, "nose_cells": 6},
@@ -15,15 +17,10 @@ SMALL = {
 }
 
 
-#: the rules of each stage and of the stages after it (the reuse map, DESIGN.md section 6)
+#: the rules of each stage and of the stages after it: the reuse map of scripts/reuse_map.py,
+#: which tests/workflow/test_reuse_map.py checks against Snakemake's dry runs
 CFD_RULES = ("cfd_steady", "cfd_unsteady", "subtract_steady", "project_forces", "identify_gaf")
-GAF_ON = {"identify_gaf", "stability", "rfa", "flutter_margin", "pole_sensitivity", "sweep"}
-GAF_ON |= {"sensitivity_summary", "aero_figures"}  # the figures read the forces and the GAF
-FORCED_RUNS_ON = {"cfd_unsteady", "subtract_steady", "project_forces"} | GAF_ON
-MODES_ON = {"select_modes", "modes_on_surface", "modes_on_surface_figure"} | FORCED_RUNS_ON
-EVERYTHING = {"fe_modes", "surface_mesh", "cfd_steady"} | MODES_ON
-FLUTTER_ON = {"stability", "rfa", "flutter_margin", "pole_sensitivity", "sensitivity_summary"}
-FLUTTER_ON |= {"sweep"}
+FLUTTER_ON = REUSE_MAP["flutter.tolerance"]
 
 
 def merged(base, over):
