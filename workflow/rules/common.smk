@@ -171,7 +171,8 @@ CODE = {
 
 def cp_history(path):
     """An output that is a Cp history: kept, or with storage.keep_cp_histories false a
-    temp() file, removed once the jobs that read it have run, made again when one reruns."""
+    temp() file, removed once the jobs that read it have run, made again when one reruns.
+    """
     return path if config["storage"]["keep_cp_histories"] else temp(path)
 
 
