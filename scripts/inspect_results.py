@@ -105,8 +105,8 @@ def tree(results="results", stage: str | None = None) -> pd.DataFrame:
 
 
 def frame(artefact: Artefact | str | Path, dataset: str) -> pd.DataFrame:
-    """A dataset as a table: one row per element, one index column per axis (the first axis
-    labelled by the file's axis dataset of that length, if any), ``value`` or ``re``/``im``."""
+    """A dataset as a table: one row per element, one index column per axis, the values of the
+    file's axis datasets of matching length (module docstring), ``value`` or ``re``/``im``."""
     art = artefact if isinstance(artefact, Artefact) else load(artefact)
     if dataset not in art.data:
         raise ValueError(f"dataset = {dataset!r}: not in {art.path}; use one of {sorted(art.data)}")
@@ -119,8 +119,6 @@ def frame(artefact: Artefact | str | Path, dataset: str) -> pd.DataFrame:
         for a in _AXES if d == 0 else ("mode_id",):
             if a != dataset and a in art.data and art.data[a].shape == (v.shape[d],):
                 out[a if d == 0 else f"mode_id_{d}"] = np.asarray(art.data[a])[idx[d]]
-                if d > 0 or a == "mode_id":
-                    break
     flat = v.reshape(-1)
     if np.iscomplexobj(flat):
         out |= {"re": flat.real, "im": flat.imag}
