@@ -91,9 +91,15 @@ def identified(modes, surface, psi, flight):
 
 
 def pytest_collection_modifyitems(config, items):
-    """Two lanes under pytest-xdist (``-n 2 --dist loadgroup``, pyproject's addopts): the SLURM
-    tests, which mostly wait for the scheduler and SLURM's time limits, in one worker, all
-    others in the other, so that every session fixture is built once."""
+    """Three lanes under pytest-xdist (``-n 3 --dist loadgroup``, pyproject's addopts): the SLURM
+    tests, which mostly wait for the scheduler, in one worker; the one that waits for SLURM's
+    time limit in a second; all others in the third, so that every session fixture is built
+    once. The two SLURM lanes use little CPU: the third keeps both cores busy."""
     for item in items:
-        lane = "slurm" if item.path.name == "test_slurm.py" else "main"
+        if item.path.name != "test_slurm.py":
+            lane = "main"
+        elif item.originalname.startswith("test_a_job_over_its_time_limit"):
+            lane = "slurm_time_limit"
+        else:
+            lane = "slurm"
         item.add_marker(pytest.mark.xdist_group(lane))

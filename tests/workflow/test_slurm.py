@@ -21,7 +21,7 @@ import time
 import numpy as np
 import pytest
 import yaml
-from workflow_helpers import ROOT, assert_same_h5, snakemake
+from workflow_helpers import ROOT, assert_same_h5, planned_jobs, snakemake
 
 
 def _slurm_node_state() -> str | None:
@@ -184,11 +184,12 @@ class SlowSurrogate(SurrogateAdapter):
 '''
 
 
-def test_a_job_over_its_time_limit_leaves_nothing_and_the_rerun_completes(runs, tmp_path):
+def test_a_job_over_its_time_limit_leaves_nothing_and_the_rerun_completes(tmp_path):
     """A forced run that outlives its SLURM time limit (1 min) is killed by SLURM (TIMEOUT):
     Snakemake reports the job failed and leaves neither its output nor a temporary file;
-    the same command, the run now within its limit, redoes it bit for bit as a local run."""
-    local, _, _ = runs
+    the same command, the run now within its limit, redoes it bit for bit as a local run.
+    Its own campaign (no shared fixture), so that this test, which mostly waits for the time
+    limit, runs in a lane of its own (tests/conftest.py)."""
     (tmp_path / "slow_surrogate.py").write_text(SLOW_ADAPTER)
     d = tmp_path / "campaign"
     args = _campaign(d)
@@ -196,13 +197,17 @@ def test_a_job_over_its_time_limit_leaves_nothing_and_the_rerun_completes(runs, 
     cfg["cfd"] = {"adapter": "slow_surrogate:SlowSurrogate"}
     (d / "small.yaml").write_text(yaml.safe_dump(cfg))
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(tmp_path), str(ROOT)])}
-    forced = sorted((local / "results/cfd").glob("*/mode_*/cp.h5"))[0].relative_to(local)
-    # what the forced run needs, locally (fast)
-    snakemake(*args, "--cores", "2", "--omit-from", "cfd_unsteady", "--", str(forced), env=env)
+    res = snakemake(*args, "-n", "all_cfd", env=env)
+    forced = sorted(planned_jobs(res.stdout + res.stderr)["cfd_unsteady"])[0]
+    # what the forced run needs, locally (fast); then the forced run itself, locally, in a copy
+    snakemake(*args, "--cores", "2", "--omit-from", "cfd_unsteady", "--", forced, env=env)
+    local = tmp_path / "local"
+    shutil.copytree(d, local, symlinks=True)
+    snakemake(*_campaign_args(local), "--cores", "1", "--", forced, env=env)
     slow = {**env, "SLOW_SURROGATE_S": "600"}
     limit = ["--set-resources", "cfd_unsteady:runtime=1"]
     t0 = time.monotonic()
-    res = snakemake(*args, *SLURM_ARGS, *limit, "--", str(forced), check=False, env=slow)
+    res = snakemake(*args, *SLURM_ARGS, *limit, "--", forced, check=False, env=slow)
     out = res.stdout + res.stderr
     assert res.returncode != 0, out[-3000:]
     assert "Error in rule cfd_unsteady" in out, out[-3000:]
@@ -212,9 +217,9 @@ def test_a_job_over_its_time_limit_leaves_nothing_and_the_rerun_completes(runs, 
     assert not (d / forced).exists()
     assert not list((d / "results").rglob("*.partial-*"))
     # the same command again, the run now short: done, bit for bit the local one
-    res = snakemake(*args, *SLURM_ARGS, *limit, "--", str(forced), env=env)
+    res = snakemake(*args, *SLURM_ARGS, *limit, "--", forced, env=env)
     assert "Nothing to be done" not in res.stdout + res.stderr
-    assert_same_h5(local / forced, d / forced, attrs=False, what=str(forced))
+    assert_same_h5(local / forced, d / forced, attrs=False, what=forced)
 
 
 SU2_MPI = os.environ.get("SU2_MPI_RUN")  # tests/conftest.py: $SU2_MPI_RUN or ../shared/su2-mpi
