@@ -5,6 +5,11 @@ import os
 import sys
 from pathlib import Path
 
+# one BLAS thread in each test process (before numpy is imported): the lanes share two cores,
+# and OpenBLAS's threads spinning against the other processes slow every step that solves
+# (benchmarks/parse_time.py); Snakemake gives each step job its own threads the same way
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 import pytest
 import yaml
 

@@ -6,6 +6,7 @@ import sys
 
 import pandas as pd
 import yaml
+from threadpoolctl import threadpool_limits
 
 from cfd_adapters import adapter_class
 from scripts.code_hash import code_hash, file_hash
@@ -116,8 +117,12 @@ MOTION = _checked(MotionLaw.from_params, config["motion"])
 LAW_CODE = MOTION.law_source_hash()
 _checked(parse_geometry, VEHICLE["geometry"])
 
-# mode ids are known at parse time (a beam eigen-solve takes milliseconds): a static DAG
-MODE_IDS = _checked(selected_mode_ids, VEHICLE["structure"], config["selection"])
+# mode ids are known at parse time (one beam eigen-solve): a static DAG. Snakemake parses this
+# file in every dry run and every SLURM job; on one BLAS thread, as the step jobs run (Snakemake
+# sets OPENBLAS_NUM_THREADS to a job's threads), since OpenBLAS's threads spinning against other
+# processes on the same cores made the solve many times slower (benchmarks/parse_time.py)
+with threadpool_limits(limits=1, user_api="blas"):
+    MODE_IDS = _checked(selected_mode_ids, VEHICLE["structure"], config["selection"])
 ADAPTER = config["cfd"]["adapter"]
 ADAPTER_CLASS = _checked(adapter_class, ADAPTER)
 ADAPTER_OPTIONS = config["cfd"]["options"].get(ADAPTER, {})
