@@ -178,15 +178,17 @@ def test_deleted_cp_histories_an_edited_projection_reruns_the_forced_runs(delete
 
 
 def test_deleted_cp_histories_are_made_again_by_all_cfd(small_run, tmp_path):
-    """`snakemake all_cfd` remakes exactly the deleted raw Cp histories (the same bit for
-    bit); being newer than the forces made from them, they then rerun the projection onward,
-    no CFD (Snakemake's mtime trigger)."""
+    """`snakemake all_cfd` remakes exactly the deleted raw Cp histories, those of one CFD point
+    (the same bit for bit), and no other; being newer than the forces made from them, they then
+    rerun the projection onward, no CFD (Snakemake's mtime trigger)."""
     d = tmp_path / "run"
     shutil.copytree(small_run, d, symlinks=True)
-    for p in _cp_histories(d):
+    point = sorted(p.name for p in (d / "results/cfd").iterdir() if p.is_dir())[0]
+    histories = [p for p in _cp_histories(d) if point in p.parts]
+    assert len(histories) == 8  # 4 modes, cp.h5 and dcp.h5
+    for p in histories:
         p.unlink()
-    deleted = [d / p.relative_to(small_run) for p in _cp_histories(small_run)]
-    deleted = [p for p in deleted if p.name == "cp.h5"]
+    deleted = [p for p in histories if p.name == "cp.h5"]
     cfg = tmp_path / "small.yaml"
     cfg.write_text(yaml.safe_dump(SMALL))
     base = ("--directory", str(d), "--configfile", str(cfg))
