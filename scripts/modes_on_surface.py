@@ -1,5 +1,10 @@
-"""Mode expansion from the beam axis to the aerodynamic surface (rigid cross-sections).
+"""Mode expansion from the beam axis to the aerodynamic surface, and the mapping stage's step.
 
+The step maps every selected mode onto the surface by the configured ``mapping`` method
+(:mod:`scripts.mode_mapping`: ``rigid_sections``, the default and this module's
+:func:`expand_rigid_sections`; ``rbf``; or a user's ``module:function``).
+
+Rigid cross-sections:
 Each cross-section moves as a rigid body with the axis (linearised kinematics): at the axial
 station x of a surface point p the axis translation u(x) and section rotation theta(x) are
 interpolated from the beam nodes and the point moves by ``d = u + theta x (p - (x, 0, 0))``.
@@ -9,9 +14,11 @@ Lateral translations use the beam's own cubic Hermite interpolation (nodal slope
 ``ux`` and ``rx`` are interpolated linearly. Stations outside the beam are clipped to its ends
 (the end section is extended rigidly).
 
-Snakemake step: inputs ``modes`` (modes.h5) and ``surface`` (.vtu); outputs ``h5``
-(results/mesh/modes_on_surface.h5: mode_id, psi_nodes_m, psi_centroids_m) and ``vtu`` (the
-surface with one point vector field per mode, for ParaView).
+Snakemake step: inputs ``modes`` (modes.h5) and ``surface`` (.vtu), params ``mapping`` (the
+checked ``mapping:`` settings of :meth:`scripts.mode_mapping.Mapping.rule_params`); outputs ``h5``
+(results/mesh/modes_on_surface.h5: mode_id, frequency_hz, psi_nodes_m, psi_centroids_m, and the FE
+grid points the mapping used, fe_points_m and fe_displacement_m) and ``vtu`` (the surface with one
+point vector field per mode, for ParaView).
 """
 
 import logging
@@ -92,13 +99,17 @@ def main(snakemake) -> None:
     from scripts.h5io import atomic_path, write_h5
     from scripts.logs import setup_logging
     from scripts.modal_data import Modes
+    from scripts.mode_mapping import Mapping, map_modes
 
     setup_logging(snakemake)
+    params = getattr(snakemake, "params", None)
+    mapping = Mapping.from_params(getattr(params, "mapping", None))
     modes = Modes.from_h5(snakemake.input.modes)
     surface = SurfaceMesh.read(snakemake.input.surface)
-    psi_nodes = expand_rigid_sections(modes.beam_x_m, modes.shapes, surface.nodes_m)
     centroids = surface.panel_geometry().centroid_m
-    psi_centroids = expand_rigid_sections(modes.beam_x_m, modes.shapes, centroids)
+    mapped = map_modes(mapping, modes, surface.nodes_m, centroids)
+    psi_nodes, psi_centroids = mapped.psi_nodes_m, mapped.psi_centroids_m
+    log.info("mapping: %s", mapped.description)
     ids = [str(i) for i in modes.mode_id]
     for i, mid in enumerate(ids):
         log.info(
@@ -114,12 +125,15 @@ def main(snakemake) -> None:
             "frequency_hz": (modes.frequency_hz, "Hz"),
             "psi_nodes_m": (psi_nodes, "m"),
             "psi_centroids_m": (psi_centroids, "m"),
+            "fe_points_m": (mapped.fe_points_m, "m"),
+            "fe_displacement_m": (mapped.fe_displacement_m, "m"),
         },
         step="modes_on_surface",
         params={
             "modes": str(snakemake.input.modes),
             "surface": str(snakemake.input.surface),
-            "expansion": "rigid cross-sections, Hermite lateral / linear axial and torsion",
+            "expansion": mapped.description,
+            "mapping": mapping.rule_params(),
         },
         compress=True,
     )

@@ -14,9 +14,8 @@ GAF_ON = frozenset(
     | {"sensitivity_summary", "aero_figures"}  # the figures read the forces and the GAF
 )
 FORCED_RUNS_ON = frozenset({"cfd_unsteady", "subtract_steady", "project_forces"}) | GAF_ON
-MODES_ON = (
-    frozenset({"select_modes", "modes_on_surface", "modes_on_surface_figure"}) | FORCED_RUNS_ON
-)
+MAPPING_ON = frozenset({"modes_on_surface", "modes_on_surface_figure"}) | FORCED_RUNS_ON
+MODES_ON = frozenset({"select_modes"}) | MAPPING_ON
 EVERYTHING = frozenset({"fe_modes", "surface_mesh", "cfd_steady"}) | MODES_ON
 
 #: configuration value -> the rules a change of it reruns (its stage and what depends on it)
@@ -25,6 +24,9 @@ REUSE_MAP: dict[str, frozenset[str]] = {
     "vehicle: geometry": EVERYTHING,
     "mesh": EVERYTHING - {"fe_modes", "select_modes"},
     "selection": MODES_ON,
+    # the spatial mapping of the modes onto the surface: the mapping, the CFD and everything
+    # after; not the surface mesh, the modes or the steady solve
+    "mapping": MAPPING_ON,
     "motion": FORCED_RUNS_ON,
     "cfd (flight values, adapter and its options)": frozenset({"cfd_steady"}) | FORCED_RUNS_ON,
     "gaf": GAF_ON,

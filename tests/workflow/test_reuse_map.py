@@ -152,6 +152,9 @@ def _keys_reversed(v):
         ({"mesh": {"n_circumferential": 20}}, None, REUSE_MAP["mesh"]),
         ({"selection": {"strain_energy_threshold": 0.25}}, None, REUSE_MAP["selection"]),
         ({"motion": {"amplitude": 0.3}}, None, REUSE_MAP["motion"]),
+        ({"mapping": {"method": "rbf"}}, None, REUSE_MAP["mapping"]),
+        # a key the method does not use (the rbf kernel under rigid_sections): nothing
+        ({"mapping": {"kernel": "wendland_c2"}}, None, set()),
         (
             {"cfd": {"density_kg_m3": 0.9}},
             None,
@@ -186,6 +189,8 @@ def _keys_reversed(v):
         "mesh",
         "selection",
         "motion",
+        "mapping",
+        "mapping_unused_key",
         "cfd_density",
         "gaf",
         "gaf_uncertainty",

@@ -10,6 +10,7 @@ import yaml
 from cfd_adapters import adapter_class
 from scripts.code_hash import code_hash, file_hash
 from scripts.config_check import validate as _validate
+from scripts.mode_mapping import Mapping
 from scripts.motion import MotionLaw
 from scripts.structure import selected_mode_ids
 from scripts.surface_mesh import parse_geometry
@@ -112,6 +113,10 @@ if CASES["case"].duplicated().any():
 
 # what the motion and the geometry can tell is checked before any job runs
 MOTION = _checked(MotionLaw.from_params, config["motion"])
+# the mapping of the modes onto the surface (a user's function is imported here); a user's
+# mapping reruns the mapping stage when its module's file changes
+MAPPING = _checked(Mapping.from_params, config["mapping"])
+MAPPING_CODE = MAPPING.source_hash()
 # a user's time law reruns the forced runs when its module's file changes
 LAW_CODE = MOTION.law_source_hash()
 _checked(parse_geometry, VEHICLE["geometry"])
@@ -145,7 +150,8 @@ def stage_code(*roots):
 CODE = {
     "structure": stage_code("scripts/fe_modes.py", "scripts/select_modes.py"),
     "su2_mesh": stage_code("cfd_adapters/su2_mesh.py"),
-    "mesh": stage_code("scripts/surface_mesh.py", "scripts/modes_on_surface.py"),
+    "mesh": stage_code("scripts/surface_mesh.py"),
+    "mapping": stage_code("scripts/modes_on_surface.py"),
     # the adapter is imported by name at run time (registry): its module is a root (a user's
     # adapter outside the project: its file's hash)
     "cfd": stage_code(

@@ -1,4 +1,5 @@
-# Aerodynamic surface and the modes expanded onto it (rigid cross-sections).
+# Aerodynamic surface and the modes mapped onto it (config mapping: rigid cross-sections, RBF
+# or a user's function), a stage of its own: results/mesh/modes_on_surface.h5/.vtu/.png.
 
 
 rule surface_mesh:
@@ -28,6 +29,8 @@ rule modes_on_surface:
     conda:
         "../envs/lvae.yaml"
     params:
-        code=CODE["mesh"],
+        mapping=MAPPING.rule_params(),
+        mapping_code=MAPPING_CODE,
+        code=CODE["mapping"],
     script:
         "../../scripts/modes_on_surface.py"
