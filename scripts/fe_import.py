@@ -38,6 +38,7 @@ from scripts.modal_data import N_RIGID, FEModes, dof_layout, mode_ids
 from scripts.mode_classification import finish_modes, group_masks
 from scripts.nastran_files import (
     PunchModes,
+    read_bulk_grids,
     read_f06_eigenvalues,
     read_grids,
     read_punch,
@@ -124,15 +125,16 @@ def _raw_nastran(structure: dict) -> dict[str, Any]:
             "punched grids"
         )
     pch = read_punch(resolve_path(structure["path"], "structure.path"))
-    grids = read_grids(resolve_path(structure["grids"], "structure.grids"))
-    missing = [int(g) for g in pch.grid_id if int(g) not in grids]
+    bulk = read_bulk_grids(resolve_path(structure["grids"], "structure.grids"))
+    missing = [int(g) for g in pch.grid_id if int(g) not in bulk.xyz]
     if missing:
         raise ValueError(
             f"structure.grids = {structure['grids']!r}: no GRID card for punched grids "
             f"{missing[:5]}; give the bulk-data file of the same model"
         )
-    xyz = np.stack([grids[int(g)] for g in pch.grid_id]) * lf
-    shapes = pch.shapes.copy()
+    xyz = np.stack([bulk.xyz[int(g)] for g in pch.grid_id]) * lf
+    # the punch gives each grid's displacements in its CD system: to the basic system
+    shapes = bulk.displacements_to_basic(pch.grid_id, pch.shapes)
     shapes[..., :3] *= lf
     mu = _punch_generalized_masses(structure, pch)
     freq = np.sign(pch.eigenvalue) * np.sqrt(np.abs(pch.eigenvalue)) / (2 * np.pi)

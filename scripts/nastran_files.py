@@ -248,57 +248,236 @@ def _nastran_real(text: str, where: str) -> float:
         raise ValueError(f"{where}: {text.strip()!r} is not a number") from None
 
 
-def read_grids(path: str | Path) -> dict[int, np.ndarray]:
-    """``GRID`` cards of a Nastran bulk-data file: {id: (x, y, z)} in the basic system.
+def _bulk_cards(path: Path) -> list[tuple[str, list[str], int]]:
+    """The cards of a bulk-data file as (NAME, data fields, line number of the first line).
 
-    Small field (8-column fields), large field (``GRID*``, 16-column fields with a ``*``
-    continuation) and free field (comma separated) are read; ``$`` comments are skipped;
-    ``INCLUDE`` is not followed (give the file holding the grids).
+    Small field (8-column fields 2-9 of each line), large field (``NAME*``: 16-column fields,
+    4 a line, ``*`` continuation) and free field (comma separated, 8 data fields a line); a
+    continuation is a line starting with ``+``, ``*``, ``,`` or a blank first field;
+    ``$`` comments are skipped, columns 73-80 (continuation markers) ignored."""
+    cards: list[tuple[str, list[str], int]] = []
+    for lineno, raw in enumerate(path.read_text(encoding="latin-1").splitlines(), start=1):
+        line = raw.split("$", 1)[0].rstrip()
+        if not line.strip():
+            continue
+        first = line[:1]
+        cont = first in "+*," or (first == " " and not line[:8].strip())
+        if "," in line:
+            tok = [t.strip() for t in line.split(",")]
+            name, data = tok[0], (tok[1:9] + [""] * 8)[:8]
+            if len(tok) > 10:  # one long free-field line: field 10 is a continuation marker
+                data += (tok[10:18] + [""] * 8)[:8]
+        elif line[:8].rstrip().endswith("*") or first == "*":
+            name = line[:8].strip()
+            data = [line[8 + 16 * k : 24 + 16 * k] for k in range(4)]
+        else:
+            name = line[:8].strip()
+            data = [line[8 + 8 * k : 16 + 8 * k] for k in range(8)]
+        if cont and cards:
+            cards[-1][1].extend(data)
+        elif not cont:
+            cards.append((name.upper().rstrip("*"), data, lineno))
+    return cards
+
+
+def _int_field(text: str, where: str, what: str, default: int = 0) -> int:
+    t = text.strip()
+    if not t:
+        return default
+    try:
+        return int(t)
+    except ValueError:
+        raise ValueError(f"{where}: {what} {t!r} is not an integer") from None
+
+
+@dataclass
+class CoordSystem:
+    """A Nastran coordinate system resolved to the basic one: ``kind`` "R" (rectangular),
+    "C" (cylindrical r, theta, z) or "S" (spherical r, theta from z, phi); ``origin`` and the
+    rectangular axes ``axes`` (3x3, columns e1 e2 e3) in the basic system."""
+
+    kind: str
+    origin: np.ndarray
+    axes: np.ndarray
+
+    def _rectangular(self, coords: np.ndarray) -> np.ndarray:
+        c = np.asarray(coords, dtype=float).reshape(-1, 3)
+        if self.kind == "R":
+            return c
+        if self.kind == "C":
+            th = np.deg2rad(c[:, 1])
+            return np.column_stack([c[:, 0] * np.cos(th), c[:, 0] * np.sin(th), c[:, 2]])
+        th, ph = np.deg2rad(c[:, 1]), np.deg2rad(c[:, 2])
+        return c[:, :1] * np.column_stack(
+            [np.sin(th) * np.cos(ph), np.sin(th) * np.sin(ph), np.cos(th)]
+        )
+
+    def to_basic(self, coords: np.ndarray) -> np.ndarray:
+        """Points given in this system's coordinates, (n, 3), in the basic system."""
+        return self.origin + self._rectangular(coords) @ self.axes.T
+
+    def component_axes(self, xyz_basic: np.ndarray) -> np.ndarray:
+        """(n, 3, 3): at each basic point, the unit vectors (columns) along which a vector's
+        components are given in this system (a grid's CD: e.g. r, theta, z for "C")."""
+        p = (np.asarray(xyz_basic, dtype=float).reshape(-1, 3) - self.origin) @ self.axes
+        n = p.shape[0]
+        if self.kind == "R":
+            return np.broadcast_to(self.axes, (n, 3, 3)).copy()
+        ph = np.arctan2(p[:, 1], p[:, 0])  # azimuth (theta of "C", phi of "S")
+        cp, sp = np.cos(ph), np.sin(ph)
+        z, o = np.zeros(n), np.ones(n)
+        if self.kind == "C":
+            local = np.stack(
+                [np.stack([cp, sp, z], -1), np.stack([-sp, cp, z], -1), np.stack([z, z, o], -1)],
+                axis=-1,
+            )
+        else:
+            th = np.arctan2(np.hypot(p[:, 0], p[:, 1]), p[:, 2])
+            ct, st = np.cos(th), np.sin(th)
+            local = np.stack(
+                [
+                    np.stack([st * cp, st * sp, ct], -1),
+                    np.stack([ct * cp, ct * sp, -st], -1),
+                    np.stack([-sp, cp, z], -1),
+                ],
+                axis=-1,
+            )
+        return self.axes @ local
+
+
+BASIC = CoordSystem("R", np.zeros(3), np.eye(3))
+
+
+def read_coord_systems(path: str | Path) -> dict[int, CoordSystem]:
+    """``CORD2R``, ``CORD2C`` and ``CORD2S`` cards of a bulk-data file, resolved to the basic
+    system through their reference systems (RID, chained to any depth); 0 is the basic system.
 
     Raises
     ------
     ValueError
-        A grid in a coordinate system other than the basic one (CP), no grid at all.
+        A ``CORD1*`` card (defined by grid points: not read), a reference to an undefined
+        system, a cycle of references, or three points that do not define axes.
     """
     path = Path(path)
-    lines = path.read_text(encoding="latin-1").splitlines()
-    grids: dict[int, np.ndarray] = {}
-    i = 0
-    while i < len(lines):
-        line = lines[i].split("$", 1)[0].rstrip()
-        i += 1
-        up = line.upper()
-        if not up.startswith("GRID"):
-            continue
-        where = f"{path.name} line {i}"
-        if "," in line:
-            f = [s.strip() for s in line.split(",")]
-            fields = (f + [""] * 9)[1:7]  # ID CP X1 X2 X3 CD
-        elif up.startswith("GRID*"):
-            f1 = [line[8 + 16 * k : 24 + 16 * k] for k in range(4)]  # ID CP X1 X2
-            nxt = lines[i] if i < len(lines) else ""
-            if nxt.startswith("*"):
-                f2 = [nxt[8 + 16 * k : 24 + 16 * k] for k in range(2)]  # X3 CD
-                i += 1
-            else:
-                f2 = ["", ""]
-            fields = f1 + f2
-        else:
-            fields = [line[8 + 8 * k : 16 + 8 * k] for k in range(6)]
-        try:
-            gid = int(fields[0])
-        except ValueError:
-            raise ValueError(f"{where}: GRID id {fields[0].strip()!r} is not an integer") from None
-        cp = fields[1].strip()
-        if cp not in ("", "0"):
+    raw: dict[int, tuple[str, int, np.ndarray, str]] = {}
+    for name, f, lineno in _bulk_cards(path):
+        where = f"{path.name} line {lineno}"
+        if name in ("CORD1R", "CORD1C", "CORD1S"):
             raise ValueError(
-                f"{where}: GRID {gid} has CP = {cp}; give the grid positions in the basic "
-                "system (CP blank or 0)"
+                f"{where}: {name} (a system defined by grid points) is not read; give it as "
+                f"CORD2{name[-1]} (origin, z-axis and xz-plane points)"
             )
-        grids[gid] = np.array([_nastran_real(fields[k], where) for k in (2, 3, 4)])
-    if not grids:
+        if name not in ("CORD2R", "CORD2C", "CORD2S"):
+            continue
+        cid = _int_field(f[0], where, f"{name} CID")
+        rid = _int_field(f[1], where, f"{name} RID")
+        vals = np.array([_nastran_real(v, where) for v in (f[2:11] + [""] * 9)[:9]])
+        if cid <= 0:
+            raise ValueError(f"{where}: {name} CID = {cid}; give a positive system id")
+        raw[cid] = (name[-1], rid, vals.reshape(3, 3), where)
+    out: dict[int, CoordSystem] = {0: BASIC}
+
+    def resolve(cid: int, chain: tuple[int, ...]) -> CoordSystem:
+        if cid in out:
+            return out[cid]
+        if cid in chain:
+            raise ValueError(
+                f"{path.name}: coordinate systems {list(chain)} refer to each other in a "
+                "cycle (RID); make one of them refer to the basic system"
+            )
+        kind, rid, abc, where = raw[cid]
+        if rid not in raw and rid != 0:
+            raise ValueError(
+                f"{where}: CORD2{kind} {cid} has RID = {rid}, which is not defined in "
+                f"{path.name}; add that CORD2R/C/S card"
+            )
+        ref = resolve(rid, (*chain, cid))
+        a, b, c = ref.to_basic(abc)
+        e3 = b - a
+        e1 = c - a
+        e2 = np.cross(e3, e1)
+        if np.linalg.norm(e3) == 0 or np.linalg.norm(e2) <= 1e-12 * np.linalg.norm(e3) * max(
+            np.linalg.norm(e1), 1e-300
+        ):
+            raise ValueError(
+                f"{where}: CORD2{kind} {cid}: points A, B, C are coincident or collinear; give "
+                "the origin A, a point B on the z axis and a point C in the xz plane"
+            )
+        e3 = e3 / np.linalg.norm(e3)
+        e2 = e2 / np.linalg.norm(e2)
+        out[cid] = CoordSystem(kind, a, np.column_stack([np.cross(e2, e3), e2, e3]))
+        return out[cid]
+
+    for cid in raw:
+        resolve(cid, ())
+    return out
+
+
+@dataclass
+class BulkGrids:
+    """The ``GRID`` cards of a bulk-data file resolved to the basic system: ``xyz`` {id: (x, y,
+    z) basic}, ``cd`` {id: displacement system id}, ``systems`` {id: CoordSystem}."""
+
+    xyz: dict[int, np.ndarray]
+    cd: dict[int, int]
+    systems: dict[int, CoordSystem]
+
+    def displacements_to_basic(self, grid_ids: np.ndarray, shapes: np.ndarray) -> np.ndarray:
+        """(n_modes, n_grids, 6) T1 T2 T3 R1 R2 R3 in each grid's CD system (as Nastran
+        prints them) -> the same in the basic system (translations and rotations alike)."""
+        out = np.array(shapes, dtype=float, copy=True)
+        ids = [int(g) for g in grid_ids]
+        for cd in sorted({self.cd[g] for g in ids} - {0}):
+            k = np.flatnonzero([self.cd[g] == cd for g in ids])
+            axes = self.systems[cd].component_axes(np.stack([self.xyz[ids[j]] for j in k]))
+            for sl in (slice(0, 3), slice(3, 6)):
+                out[:, k, sl] = np.einsum("gij,mgj->mgi", axes, out[:, k, sl])
+        return out
+
+
+def read_bulk_grids(path: str | Path) -> BulkGrids:
+    """``GRID`` cards (ID CP X1 X2 X3 CD) with their coordinate systems (CORD2R/C/S, chained
+    through RID) resolved: positions in the basic system and each grid's CD.
+
+    ``INCLUDE`` is not followed (give the file holding the grids and the systems).
+
+    Raises
+    ------
+    ValueError
+        A CP or CD system not defined in the file, no grid at all, a bad number.
+    """
+    path = Path(path)
+    systems = read_coord_systems(path)
+    xyz: dict[int, np.ndarray] = {}
+    cds: dict[int, int] = {}
+    for name, f, lineno in _bulk_cards(path):
+        if name != "GRID":
+            continue
+        where = f"{path.name} line {lineno}"
+        try:
+            gid = int(f[0])
+        except ValueError:
+            raise ValueError(f"{where}: GRID id {f[0].strip()!r} is not an integer") from None
+        cp = _int_field(f[1], where, f"GRID {gid} CP")
+        cd = _int_field(f[5], where, f"GRID {gid} CD")
+        for field_name, cid in (("CP", cp), ("CD", cd)):
+            if cid not in systems:
+                raise ValueError(
+                    f"{where}: GRID {gid} has {field_name} = {cid}, a coordinate system not "
+                    f"defined in {path.name}; add its CORD2R/C/S card (or give the file with it)"
+                )
+        local = np.array([_nastran_real(f[k], where) for k in (2, 3, 4)])
+        xyz[gid] = systems[cp].to_basic(local)[0]
+        cds[gid] = cd
+    if not xyz:
         raise ValueError(f"{path.name}: no GRID card found; give the bulk-data file with the grids")
-    return grids
+    return BulkGrids(xyz, cds, systems)
+
+
+def read_grids(path: str | Path) -> dict[int, np.ndarray]:
+    """``GRID`` cards of a Nastran bulk-data file: {id: (x, y, z)} in the basic system, each
+    grid's CP resolved through the CORD2R/C/S cards of the file (:func:`read_bulk_grids`)."""
+    return read_bulk_grids(path).xyz
 
 
 def read_f06_eigenvalues(path: str | Path) -> dict[int, tuple[float, float]]:

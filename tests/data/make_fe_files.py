@@ -12,6 +12,14 @@ free_beam_5node.bdf / .pch / .f06
     generalized masses are in the .f06 table. The degenerate pitch/yaw pairs are mixed by a
     30 degree rotation, as an eigensolver may return them.
 
+free_beam_5node_local.bdf / .pch
+    The same beam and modes as free_beam_5node, written in local coordinate systems: grid
+    positions (CP) and displacement output systems (CD) in a rotated CORD2R (10), a CORD2C (20)
+    defined in system 10 (a chained RID) and a CORD2S (30), as a Nastran model may have them.
+    Local coordinates and displacement components are computed here by explicit formulas for
+    these three systems (not by the reader's transformation code); the .f06 of free_beam_5node
+    holds the generalized masses of both. Imported, both files must give the same modes.
+
 vega_like_stick.bdf / .pch
     The Vega-like stick model of config/vehicles/vega_like.yaml at 1 element per metre (grids
     1..n along x from the nose; the payload grid 1001 at x = 7.5 m on springs of 1.179e7 N/m to
@@ -156,6 +164,107 @@ def make_free_beam() -> None:
     (HERE / "free_beam_5node.f06").write_text("\n".join(rows) + "\n")
 
 
+def _large(name: str, fields: list[str]) -> list[str]:
+    """A large-field card: 4 fields of 16 columns a line, ``*`` continuations."""
+    out = []
+    for k in range(0, len(fields), 4):
+        head = f"{name + '*':<8}" if k == 0 else f"{'*':<8}"
+        out.append(head + "".join(f"{v:>16}" for v in fields[k : k + 4]))
+    return out
+
+
+# the local systems of free_beam_5node_local, in the basic system (explicit, for the formulas
+# below): CORD2R 10 has e1 = +z, e2 = +x, e3 = +y, origin (0.5, 0, 0), so that
+# basic = (0.5 + b, c, a) for local (a, b, c); CORD2C 20 (RID 10) has its origin at basic
+# (0.5, -1, -0.5), e1 = +y, e2 = +z, e3 = +x; CORD2S 30 has its origin at (2, 0.3, -0.4),
+# e1 = (1, 0, -1)/sqrt 2, e2 = +y, e3 = (1, 0, 1)/sqrt 2.
+_S30_O = np.array([2.0, 0.3, -0.4])
+_S30_E = np.array([[1.0, 0.0, -1.0], [0.0, np.sqrt(2.0), 0.0], [1.0, 0.0, 1.0]]) / np.sqrt(2.0)
+LOCAL_CP = {1: 0, 2: 10, 3: 20, 4: 30, 5: 20}
+LOCAL_CD = {1: 10, 2: 20, 3: 30, 4: 0, 5: 20}
+
+
+def _local_position(cp: int, x: float) -> np.ndarray:
+    """Coordinates in system ``cp`` of the basic point (x, 0, 0)."""
+    if cp == 0:
+        return np.array([x, 0.0, 0.0])
+    if cp == 10:
+        return np.array([0.0, x - 0.5, 0.0])
+    if cp == 20:
+        rel = np.array([x - 0.5, 1.0, 0.5])  # basic, from the origin
+        l1, l2, l3 = rel[1], rel[2], rel[0]  # along e1 = y, e2 = z, e3 = x
+        return np.array([np.hypot(l1, l2), np.degrees(np.arctan2(l2, l1)), l3])
+    rel = np.array([x, 0.0, 0.0]) - _S30_O
+    loc = _S30_E @ rel
+    r = np.linalg.norm(loc)
+    return np.array([r, np.degrees(np.arccos(loc[2] / r)), np.degrees(np.arctan2(loc[1], loc[0]))])
+
+
+def _local_components(cd: int, x: float, v: np.ndarray) -> np.ndarray:
+    """Components in system ``cd``, at the basic point (x, 0, 0), of the basic vector ``v``."""
+    if cd == 0:
+        return v
+    if cd == 10:
+        return np.array([v[2], v[0], v[1]])
+    if cd == 20:
+        th = np.arctan2(0.5, 1.0)  # the grids' theta in system 20 (all at y = z = 0)
+        l1, l2, l3 = v[1], v[2], v[0]
+        return np.array([l1 * np.cos(th) + l2 * np.sin(th), -l1 * np.sin(th) + l2 * np.cos(th), l3])
+    loc = _S30_E @ v
+    p = _S30_E @ (np.array([x, 0.0, 0.0]) - _S30_O)
+    th = np.arccos(p[2] / np.linalg.norm(p))
+    ph = np.arctan2(p[1], p[0])
+    er = np.array([np.sin(th) * np.cos(ph), np.sin(th) * np.sin(ph), np.cos(th)])
+    et = np.array([np.cos(th) * np.cos(ph), np.cos(th) * np.sin(ph), -np.sin(th)])
+    ep = np.array([-np.sin(ph), np.cos(ph), 0.0])
+    return np.array([loc @ er, loc @ et, loc @ ep])
+
+
+def make_free_beam_local() -> None:
+    """free_beam_5node in local systems (see the module docstring)."""
+    from scripts.nastran_files import read_punch
+
+    basic = read_punch(HERE / "free_beam_5node.pch")
+    x = np.arange(5.0)
+    shapes = basic.shapes.copy()
+    for g in range(5):
+        cd = LOCAL_CD[g + 1]
+        for m in range(shapes.shape[0]):
+            shapes[m, g, :3] = _local_components(cd, x[g], basic.shapes[m, g, :3])
+            shapes[m, g, 3:] = _local_components(cd, x[g], basic.shapes[m, g, 3:])
+    write_punch(
+        HERE / "free_beam_5node_local.pch",
+        basic.grid_id,
+        shapes,
+        basic.eigenvalue,
+        basic.mode_number,
+        title="FREE BEAM, LOCAL SYSTEMS",
+    )
+    lines = [
+        "$ free_beam_5node in local coordinate systems (units: m); written by",
+        "$ tests/data/make_fe_files.py, not by Nastran. CP and CD in CORD2R 10, CORD2C 20",
+        "$ (defined in system 10) and CORD2S 30.",
+        "$ CORD2R 10 in small field: origin (0.5, 0, 0), z along +y, x along +z",
+        f"{'CORD2R':<8}{10:>8d}{0:>8d}{'0.5':>8}{'0.':>8}{'0.':>8}{'0.5':>8}{'1.':>8}{'0.':>8}+C10",
+        f"{'+C10':<8}{'0.5':>8}{'0.':>8}{'1.':>8}",
+        "$ CORD2C 20 in free field, A B C in system 10 coordinates",
+        "CORD2C,20,10,-0.5,0.,-1.,-0.5,1.,-1.,+C20",
+        "+C20,-0.5,0.,0.",
+        "$ CORD2S 30 in large field",
+        *_large(
+            "CORD2S",
+            ["30", "0", "2.", "0.3", "-0.4", "3.", "0.3", "0.6", "3.", "0.3", "-1.4"],
+        ),
+    ]
+    for g in range(5):
+        cp = LOCAL_CP[g + 1]
+        loc = _local_position(cp, x[g])
+        lines += _large(
+            "GRID", [str(g + 1), str(cp), *(f"{v:.9E}" for v in loc), str(LOCAL_CD[g + 1])]
+        )
+    (HERE / "free_beam_5node_local.bdf").write_text("\n".join(lines) + "\n")
+
+
 def vega_structure() -> dict:
     s = copy.deepcopy(yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text()))
     st = s["structure"]
@@ -185,4 +294,5 @@ def make_vega() -> None:
 
 if __name__ == "__main__":
     make_free_beam()
+    make_free_beam_local()
     make_vega()
