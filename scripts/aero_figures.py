@@ -22,6 +22,7 @@ above a script's first line.)
 
 import logging
 import math
+import textwrap
 
 import matplotlib
 
@@ -386,7 +387,8 @@ def plot_modes_on_surface(
     x0 + s Psi_m, seen normal to its bending plane (x-z for pitch and plane-less modes, x-y for
     yaw), with s such that the largest displacement is ``scale_fraction`` of the vehicle's
     length; panels coloured by |Psi_m| / max |Psi_m| at their centroids, the undeformed
-    outline in grey.
+    outline in grey, and the FE grid points the mapping used (when the file has them) moved by
+    the same s times their own displacement, as black crosses.
 
     ``surface``: :class:`cfd_adapters.contract.SurfaceMesh`; ``modes_on_surface``:
     :class:`scripts.artefacts.ModesOnSurface`; ``modes``: :class:`scripts.modal_data.Modes`
@@ -401,6 +403,9 @@ def plot_modes_on_surface(
     fig = Figure(figsize=(8.0, 1.0 + 1.45 * len(ids)), layout="constrained")
     axes = np.atleast_1d(fig.subplots(len(ids), 1, sharex=True, squeeze=False)[:, 0])
     cmap = matplotlib.colormaps["viridis"]
+    fe_points = modes_on_surface.fe_points_m
+    if fe_points is not None and modes_on_surface.fe_displacement_m is None:
+        fe_points = None
     for ax, i, m in zip(axes, range(len(ids)), ids, strict=True):
         lateral = 1 if plane.get(m) == "yaw" else 2
         psi = modes_on_surface.psi_nodes_m[i]
@@ -420,6 +425,19 @@ def plot_modes_on_surface(
         ax.add_collection(
             PolyCollection(polys, facecolors=cmap(c), edgecolors="none", linewidths=0, alpha=0.9)
         )
+        if fe_points is not None:
+            g = fe_points + s * modes_on_surface.fe_displacement_m[i]
+            ax.plot(
+                g[:, 0],
+                g[:, lateral],
+                "x",
+                color="k",
+                markersize=2.5,
+                markeredgewidth=0.6,
+                label=f"FE grid points used by the mapping ({len(g)}), displaced",
+            )
+            if i == 0:
+                ax.legend(loc="upper right", fontsize=6.5, frameon=False)
         ax.autoscale_view()
         ax.set_aspect("equal")
         ax.set_ylabel(f"{'yz'[lateral - 1]} (m)", fontsize=8)
@@ -440,12 +458,19 @@ def plot_modes_on_surface(
     fig.suptitle(
         title
         or (
-            "Modes on the aerodynamic surface (rigid cross-sections), displacement scaled to "
-            f"{scale_fraction:.0%} of the length {length:.3g} m; grey: undeformed"
+            f"Modes on the aerodynamic surface ({_wrapped(modes_on_surface.mapping)}),\n"
+            f"displacement scaled to {scale_fraction:.0%} of the length {length:.3g} m; "
+            "grey: undeformed"
         ),
         fontsize=9,
     )
     return _save(fig, path)
+
+
+def _wrapped(mapping: str) -> str:
+    """The mapping's description for a title (rigid cross-sections for files without one)."""
+    text = mapping or "rigid cross-sections"
+    return text if len(text) <= 70 else "\n".join(textwrap.wrap(text, 90))
 
 
 def main_modes_on_surface(snakemake) -> None:

@@ -219,11 +219,23 @@ class ModesOnSurface:
     mode_ids: np.ndarray
     psi_nodes_m: np.ndarray  # (n, n_nodes, 3)
     psi_centroids_m: np.ndarray  # (n, n_panels, 3)
+    # the FE grid points the mapping used and their displacements (None in older files)
+    fe_points_m: np.ndarray | None = None  # (n_grid, 3)
+    fe_displacement_m: np.ndarray | None = None  # (n, n_grid, 3)
+    mapping: str = ""  # how the modes were mapped (scripts/mode_mapping.py)
 
     @classmethod
     def from_h5(cls, path) -> ModesOnSurface:
-        d, _ = read_h5(path)
-        return cls(d["mode_id"], d["psi_nodes_m"], d["psi_centroids_m"])
+        d, a = read_h5(path)
+        params = json.loads(a.get("params_json", "{}") or "{}")
+        return cls(
+            d["mode_id"],
+            d["psi_nodes_m"],
+            d["psi_centroids_m"],
+            d.get("fe_points_m"),
+            d.get("fe_displacement_m"),
+            str(params.get("expansion", "")),
+        )
 
     def index(self, mode_id: str) -> int:
         ids = list(self.mode_ids)

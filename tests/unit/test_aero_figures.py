@@ -242,3 +242,29 @@ def test_modes_on_surface_figure(tmp_path, modes, surface, psi):
     assert panels[-1].get_xlabel() == "x (m)"
     assert "(-)" in [ax for ax in fig.axes if not ax.get_title()][0].get_ylabel()
     assert "5%" in fig._suptitle.get_text()
+
+
+def test_modes_on_surface_figure_shows_the_fe_grid_points(tmp_path, modes, surface, psi):
+    """With the grid points of the mapping in the file, each panel draws them moved by the same
+    scale factor times their own displacement; the title names the mapping."""
+    from scripts.aero_figures import plot_modes_on_surface
+    from scripts.artefacts import ModesOnSurface
+
+    x = modes.beam_x_m
+    grid = np.column_stack([x, np.zeros_like(x), np.zeros_like(x)])
+    mos = ModesOnSurface(
+        np.asarray(modes.mode_id), psi[0], psi[1], grid, modes.shapes[..., :3], "rbf test"
+    )
+    path = tmp_path / "m.png"
+    fig = plot_modes_on_surface(path, surface, mos, modes, 0.05)
+    _png(path)
+    panels = [ax for ax in fig.axes if ax.get_title()]
+    length = float(np.ptp(surface.nodes_m[:, 0]))
+    for i, (ax, p) in enumerate(zip(panels, modes.plane, strict=True)):
+        (line,) = ax.lines
+        lateral = 1 if p == "yaw" else 2
+        s = 0.05 * length / np.linalg.norm(psi[0][i], axis=1).max()
+        np.testing.assert_allclose(line.get_xdata(), x + s * modes.shapes[i, :, 0])
+        np.testing.assert_allclose(line.get_ydata(), s * modes.shapes[i, :, lateral])
+    assert "FE grid points" in panels[0].get_legend().get_texts()[0].get_text()
+    assert "(rbf test)" in fig._suptitle.get_text()
