@@ -40,6 +40,7 @@ from scripts.nastran_files import (
     PunchModes,
     read_bulk_grids,
     read_f06_eigenvalues,
+    read_f06_strain_energy,
     read_grids,
     read_punch,
     write_punch,
@@ -95,7 +96,11 @@ def source_files(structure: dict) -> list[str]:
     src = structure_source(structure)
     if src == "beam":
         return []
-    keys = ["path", "grids", "eigenvalues_f06"] if src == "nastran_punch" else ["path"]
+    keys = (
+        ["path", "grids", "eigenvalues_f06", "strain_energy_f06"]
+        if src == "nastran_punch"
+        else ["path"]
+    )
     return [
         str(resolve_path(structure[k], f"structure.{k}"))
         for k in keys
@@ -469,6 +474,13 @@ def _external_strain_energy(
     ``1 - sum k du^2 / omega^2`` of the ``internal_springs``, or 1 (everything external)."""
     se = raw.get("strain_energy_external_fraction")
     springs = structure.get("internal_springs") or []
+    if structure.get("strain_energy_f06") is not None:
+        if springs:
+            raise ValueError(
+                "structure.internal_springs is given with structure.strain_energy_f06; remove "
+                "one of them (the .f06 strain energies include the springs)"
+            )
+        return _ese_external_fraction(structure, numbers)
     if se is not None:
         if springs:
             raise ValueError(
@@ -489,6 +501,45 @@ def _external_strain_energy(
             "and structure.units"
         )
     return 1.0 - np.minimum(ratio, 1.0)
+
+
+def _ese_external_fraction(structure: dict, numbers: np.ndarray) -> np.ndarray:
+    """``1 - sum_internal E_e / E_total`` per elastic mode from the ``.f06`` element strain
+    energies (ESE) and ``structure.internal_elements`` (the elements of the internal structure:
+    payload adapters, equipment springs)."""
+    key = "strain_energy_f06"
+    field = f"structure.{key}"
+    internal = structure.get("internal_elements")
+    if not internal:
+        raise ValueError(
+            f"structure.internal_elements = {internal!r}: with {field} list the element ids of "
+            "the internal structure (payload springs, adapters), e.g. [2001, 2002, 2003]"
+        )
+    table = read_f06_strain_energy(resolve_path(structure[key], field))
+    absent = [int(n) for n in numbers if int(n) not in table]
+    if absent:
+        raise ValueError(
+            f"{field} = {structure[key]!r}: modes {absent[:5]} have no strain-energy table; "
+            "give the .f06 of the same run (ESE = ALL)"
+        )
+    ids = {int(e) for e in internal}
+    known = set().union(*(set(table[int(n)][1]) for n in numbers))
+    unknown = sorted(ids - known)
+    if unknown:
+        raise ValueError(
+            f"structure.internal_elements: elements {unknown[:5]} are not in the strain-energy "
+            f"tables of {structure[key]!r}; list element ids of the model"
+        )
+    out = np.empty(len(numbers))
+    for k, n in enumerate(numbers):
+        total, per_element = table[int(n)]
+        if not total > 0:
+            raise ValueError(
+                f"{field}: mode {int(n)} has total strain energy {total!r}; an elastic mode "
+                "must have a positive one (rigid modes in the table?)"
+            )
+        out[k] = 1.0 - sum(per_element.get(e, 0.0) for e in ids) / total
+    return out
 
 
 def _spring_strain_energy(
@@ -549,6 +600,7 @@ __all__ = [
     "check_against_geometry",
     "import_fe_modes",
     "read_f06_eigenvalues",
+    "read_f06_strain_energy",
     "read_grids",
     "read_neutral",
     "read_punch",

@@ -515,6 +515,76 @@ def read_f06_eigenvalues(path: str | Path) -> dict[int, tuple[float, float]]:
     return out
 
 
+_ESE_HEAD = "E L E M E N T   S T R A I N   E N E R G I E S"
+
+
+def read_f06_strain_energy(path: str | Path) -> dict[int, tuple[float, dict[int, float]]]:
+    """{MODE: (total strain energy, {element id: strain energy})} from the
+    ``E L E M E N T   S T R A I N   E N E R G I E S`` tables of a Nastran ``.f06`` (case
+    control ``ESE = ALL`` in a SOL 103 run), one table per mode and element type::
+
+        ELEMENT-TYPE = BAR        * TOTAL ENERGY OF ALL ELEMENTS IN PROBLEM     =   1.234E+03
+        MODE               7      * TOTAL ENERGY OF ALL ELEMENTS IN SET      -1 =   1.234E+03
+
+           ELEMENT-ID   STRAIN-ENERGY  PERCENT OF TOTAL  STRAIN-ENERGY-DENSITY
+                   12   2.291087E+02        18.5579            2.291087E+00
+
+    The total is the problem's (all element types); without it, the sum of the rows read.
+    ``TYPE = ... SUBTOTAL`` lines and page headers are skipped.
+
+    Raises
+    ------
+    ValueError
+        No table, or a table without its ``MODE`` number (e.g. a static subcase).
+    """
+    path = Path(path)
+    out: dict[int, tuple[float, dict[int, float]]] = {}
+    totals: dict[int, float] = {}
+    mode: int | None = None
+    pending_total: float | None = None
+    inside = False
+    for lineno, line in enumerate(path.read_text(encoding="latin-1").splitlines(), start=1):
+        if _ESE_HEAD in line:
+            inside, mode, pending_total = True, None, None
+            continue
+        if not inside:
+            continue
+        up = line.upper()
+        m = re.search(r"TOTAL ENERGY OF ALL ELEMENTS IN PROBLEM\s*=\s*(\S+)", up)
+        mm = re.match(r"\s*MODE\s+(\d+)", up)
+        if mm:
+            mode = int(mm.group(1))
+            out.setdefault(mode, (0.0, {}))
+            if pending_total is not None:
+                totals[mode] = pending_total
+        if m:
+            pending_total = _float(m.group(1), f"{path.name} line {lineno}")
+            if mode is not None:
+                totals[mode] = pending_total
+            continue
+        tok = line.split()
+        if not tok or mm or "ELEMENT-ID" in up or up.strip().startswith("TYPE ="):
+            continue
+        if len(tok) == 4 and tok[0].isdigit():
+            if mode is None:
+                raise ValueError(
+                    f"{path.name} line {lineno}: a strain-energy table without its MODE number; "
+                    "give the .f06 of a SOL 103 run with ESE = ALL"
+                )
+            out[mode][1][int(tok[0])] = _float(tok[1], f"{path.name} line {lineno}")
+            continue
+        inside = False  # the table ended (page header or another output)
+        pending_total = None
+    if not out:
+        raise ValueError(
+            f"{path.name}: no ELEMENT STRAIN ENERGIES table; give the .f06 of the SOL 103 run "
+            "with ESE = ALL in its case control, or remove structure.strain_energy_f06"
+        )
+    return {
+        k: (totals.get(k, float(sum(e.values()))), e) for k, (_, e) in sorted(out.items())
+    }
+
+
 def write_punch(
     path: str | Path,
     grid_ids: np.ndarray,

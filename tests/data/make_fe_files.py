@@ -20,10 +20,12 @@ free_beam_5node_local.bdf / .pch
     these three systems (not by the reader's transformation code); the .f06 of free_beam_5node
     holds the generalized masses of both. Imported, both files must give the same modes.
 
-vega_like_stick.bdf / .pch
+vega_like_stick.bdf / .pch / _ese.f06
     The Vega-like stick model of config/vehicles/vega_like.yaml at 1 element per metre (grids
     1..n along x from the nose; the payload grid 1001 at x = 7.5 m on springs of 1.179e7 N/m to
-    the beam grid there), NORM = MASS, modes up to 60 Hz.
+    the beam grid there), NORM = MASS, modes up to 60 Hz. The _ese.f06 holds the element strain
+    energies of the elastic modes (ESE = ALL): CBAR 1..n-1 and the payload's CELAS2 springs
+    2001-2003 (x, y, z), from the element matrices of scripts.beam_model.
 """
 
 from __future__ import annotations
@@ -290,6 +292,74 @@ def make_vega() -> None:
         *[_grid(1001 + p, float(x)) for p, x in enumerate(model.payload_x_m)],
     ]
     (HERE / "vega_like_stick.bdf").write_text("\n".join(lines) + "\n")
+    write_ese_f06(HERE / "vega_like_stick_ese.f06", model, lam, phi, dm)
+
+
+def element_strain_energies(model, phi, dm) -> tuple[np.ndarray, np.ndarray]:
+    """0.5 phi^T K_e phi of every beam element (CBAR 1..n-1: bending in both planes, axial,
+    torsion, the matrices of scripts.beam_model) and of every payload spring (CELAS2 2001-2003
+    for x, y, z of payload 1), per mode: (n_modes, n_elements), (n_modes, 3 n_payloads)."""
+    from scripts.beam_model import _BAR_K, PITCH_SIGN, _hermite_matrices
+
+    beam = dm["beam"]
+    le_all = np.diff(model.node_x_m)
+    bars = np.zeros((phi.shape[1], le_all.size))
+    for e, le in enumerate(le_all):
+        a, b = beam[e], beam[e + 1]
+        kb, _ = _hermite_matrices(le, model.element_EI_Nm2[e], 1.0)
+        parts = [
+            (np.array([a[1], a[5], b[1], b[5]]), kb),
+            (np.array([a[2], a[4], b[2], b[4]]), kb * np.outer(PITCH_SIGN, PITCH_SIGN)),
+            (np.array([a[0], b[0]]), model.element_EA_N[e] / le * _BAR_K),
+            (np.array([a[3], b[3]]), model.element_GJ_Nm2[e] / le * _BAR_K),
+        ]
+        for dofs, k in parts:
+            v = phi[dofs]
+            bars[:, e] += 0.5 * np.einsum("im,ij,jm->m", v, k, v)
+    springs = []
+    for p in range(model.n_payloads):
+        du = phi[dm["payload"][p]] - phi[beam[model.payload_node[p], :3]]  # (3, n_modes)
+        k3 = np.array(
+            [model.payload_axial_N_m[p], model.payload_lateral_N_m[p], model.payload_lateral_N_m[p]]
+        )
+        springs.append(0.5 * k3[:, None] * du**2)
+    return bars, np.concatenate(springs).T
+
+
+def write_ese_f06(path: Path, model, lam, phi, dm) -> None:
+    """The ELEMENT STRAIN ENERGIES tables of a SOL 103 .f06 (ESE = ALL), one per mode and
+    element type (BAR, ELAS2), in the layout scripts.nastran_files.read_f06_strain_energy
+    reads. Rigid-body modes (zero energy) are left out, as their percentages are undefined."""
+    bars, springs = element_strain_energies(model, phi, dm)
+    rows = []
+    page = 20
+    for m in range(6, lam.size):
+        total = bars[m].sum() + springs[m].sum()
+        for kind, ids, e in (
+            ("BAR", np.arange(1, bars.shape[1] + 1), bars[m]),
+            ("ELAS2", 2001 + np.arange(springs.shape[1]), springs[m]),
+        ):
+            page += 1
+            rows += [
+                f"1    VEGA-LIKE STICK MODEL{'':>52}PAGE {page:>5d}",
+                "0",
+                f"{'':>43}E L E M E N T   S T R A I N   E N E R G I E S",
+                " ",
+                f"    ELEMENT-TYPE = {kind:<12}* TOTAL ENERGY OF ALL ELEMENTS IN PROBLEM     ="
+                f"{total:>14.6E}",
+                f"    MODE{m + 1:>16d}   * TOTAL ENERGY OF ALL ELEMENTS IN SET      -1 ="
+                f"{total:>14.6E}",
+                " ",
+                "       ELEMENT-ID   STRAIN-ENERGY  PERCENT OF TOTAL  STRAIN-ENERGY-DENSITY",
+            ]
+            rows += [
+                f"{int(i):>17d}{v:>16.6E}{100 * v / total:>15.4f}{v:>20.6E}"
+                for i, v in zip(ids, e, strict=True)
+            ]
+            rows.append(
+                f"{'':>10}TYPE = {kind:<8}SUBTOTAL{e.sum():>16.6E}{100 * e.sum() / total:>15.4f}"
+            )
+    path.write_text("\n".join(rows) + "\n")
 
 
 if __name__ == "__main__":

@@ -119,6 +119,11 @@ properties:
       path: {type: string, description: "the punch (.pch) or neutral (.h5) file, relative to the working or workflow directory"}
       grids: {type: string, description: "nastran_punch: bulk-data file with the GRID cards"}
       eigenvalues_f06: {type: string, description: "nastran_punch: .f06 whose REAL EIGENVALUES table gives the generalized masses"}
+      strain_energy_f06: {type: string, description: "nastran_punch: .f06 with the ELEMENT STRAIN ENERGIES tables (ESE = ALL) of the modes: the selection's external strain-energy fraction, with internal_elements"}
+      internal_elements:
+        type: array
+        items: {type: integer}
+        description: "nastran_punch with strain_energy_f06: element ids of the internal structure (payload springs, adapters, equipment)"
       generalized_mass:
         description: "nastran_punch: 'mass' (EIGRL NORM = MASS, default) or one value per punched mode"
         anyOf:

@@ -1,7 +1,9 @@
-"""Nastran coordinate systems (CORD2R/C/S on GRID CP and CD, chained through RID), resolved to
-the basic system: closed-form points and vectors, and the same beam written in basic and in
-local systems (tests/data/free_beam_5node_local.*, written by tests/data/make_fe_files.py, not
-by Nastran) imported to the same modes."""
+"""Nastran models as users have them. Coordinate systems (CORD2R/C/S on GRID CP and CD,
+chained through RID) resolved to the basic system: closed-form points and vectors, and the same
+beam written in basic and in local systems (tests/data/free_beam_5node_local.*) imported to the
+same modes. Element strain energies (ESE) of the .f06 used by the selection
+(tests/data/vega_like_stick_ese.f06). The test files are written by tests/data/make_fe_files.py
+in Nastran's card layouts, not by Nastran."""
 
 from __future__ import annotations
 
@@ -133,3 +135,85 @@ def test_same_beam_in_local_systems_gives_the_same_modes_in_basic():
     raw_b = read_punch(DATA / "free_beam_5node.pch").shapes
     raw_l = read_punch(DATA / "free_beam_5node_local.pch").shapes
     assert np.abs(raw_l - raw_b).max() > 0.5 * np.abs(raw_b).max()
+
+
+# --------------------------------------------------------------------------------------------
+# element strain energies (ESE) of the .f06 in the selection
+# --------------------------------------------------------------------------------------------
+
+ROOT = DATA.parents[1]
+
+
+def _vega_nastran_structure() -> dict:
+    import yaml
+
+    v = yaml.safe_load((ROOT / "config/vehicles/vega_like_nastran.yaml").read_text())
+    s = v["structure"]
+    for k in ("path", "grids"):
+        s[k] = str(ROOT / s[k])
+    return s
+
+
+def test_ese_tables_are_read():
+    from scripts.nastran_files import read_f06_strain_energy
+
+    t = read_f06_strain_energy(DATA / "vega_like_stick_ese.f06")
+    pch = read_punch(DATA / "vega_like_stick.pch")
+    assert sorted(t) == [int(n) for n in pch.mode_number[6:]]  # the elastic modes
+    for n, lam in zip(pch.mode_number[6:], pch.eigenvalue[6:], strict=True):
+        total, per_element = t[int(n)]
+        # unit modal mass: the total strain energy of a mode is omega^2 / 2
+        assert total == pytest.approx(0.5 * lam, rel=1e-6)
+        assert sum(per_element.values()) == pytest.approx(total, rel=1e-5)
+        assert {2001, 2002, 2003} <= set(per_element)
+
+
+def test_ese_external_fraction_matches_the_springs_and_the_stick_model():
+    """From the .f06 element strain energies with the payload's CELAS2 springs as the internal
+    structure, the external fraction is the one of the exact spring formula and of the stick
+    model's own K_external / K split."""
+    from scripts.structure import compute_fe_modes
+
+    springs = import_fe_modes(_vega_nastran_structure())
+    s = _vega_nastran_structure()
+    s.pop("internal_springs")
+    s["strain_energy_f06"] = str(DATA / "vega_like_stick_ese.f06")
+    s["internal_elements"] = [2001, 2002, 2003]
+    ese = import_fe_modes(s)
+    assert list(ese.mode_id) == list(springs.mode_id)
+    np.testing.assert_allclose(
+        ese.strain_energy_external_fraction, springs.strain_energy_external_fraction, atol=2e-6
+    )
+    import yaml
+
+    v = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
+    v["structure"].pop("thrust", None)
+    v["structure"]["elements_per_metre"] = 1
+    stick = compute_fe_modes(v["structure"])
+    n = ese.n_modes
+    np.testing.assert_allclose(
+        ese.strain_energy_external_fraction, stick.strain_energy_external_fraction[:n], atol=2e-6
+    )
+    assert ese.strain_energy_external_fraction.min() < 0.9  # the springs do matter somewhere
+
+
+@pytest.mark.parametrize(
+    "edit,message",
+    [
+        ({"internal_elements": None}, "structure.internal_elements = None: with"),
+        ({"internal_elements": [77]}, "elements [77] are not in the strain-energy tables"),
+        (
+            {"internal_springs": [{"grid": 1001, "to_grid": 9, "stiffness_N_m": 1.0}]},
+            "structure.internal_springs is given with structure.strain_energy_f06",
+        ),
+    ],
+)
+def test_ese_bad_input_is_one_line(edit, message):
+    s = _vega_nastran_structure()
+    s.pop("internal_springs")
+    s["strain_energy_f06"] = str(DATA / "vega_like_stick_ese.f06")
+    s["internal_elements"] = [2001, 2002, 2003]
+    s.update(edit)
+    with pytest.raises(ValueError, match=re.escape(message)) as err:
+        import_fe_modes(s)
+    assert "\n" not in str(err.value)
