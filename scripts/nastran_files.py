@@ -580,9 +580,7 @@ def read_f06_strain_energy(path: str | Path) -> dict[int, tuple[float, dict[int,
             f"{path.name}: no ELEMENT STRAIN ENERGIES table; give the .f06 of the SOL 103 run "
             "with ESE = ALL in its case control, or remove structure.strain_energy_f06"
         )
-    return {
-        k: (totals.get(k, float(sum(e.values()))), e) for k, (_, e) in sorted(out.items())
-    }
+    return {k: (totals.get(k, float(sum(e.values()))), e) for k, (_, e) in sorted(out.items())}
 
 
 def write_punch(
