@@ -206,6 +206,22 @@ CASES = [
         "motion.law = 'numpy:sinc': calling it with the time samples and motion.parameters "
         "failed (TypeError",
     ),
+    # the mapping of the modes onto the surface
+    (
+        "mapping_method_unknown",
+        config("mapping={method: splines}"),
+        "mapping.method = 'splines': use rigid_sections, rbf or module:function",
+    ),
+    (
+        "mapping_kernel_unknown",
+        config("mapping={method: rbf, kernel: gauss}"),
+        "config.mapping.kernel = 'gauss': 'gauss' is not one of",
+    ),
+    (
+        "mapping_function_that_does_not_import",
+        config("mapping={method: nosuchmodule:f}"),
+        "mapping.method = 'nosuchmodule:f': cannot import it (ModuleNotFoundError",
+    ),
     # the vehicle file
     (
         "vehicle_not_yaml",
