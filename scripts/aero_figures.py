@@ -458,7 +458,7 @@ def plot_modes_on_surface(
     fig.suptitle(
         title
         or (
-            f"Modes on the aerodynamic surface ({_wrapped(modes_on_surface.mapping)}),\n"
+            f"{_wrapped(modes_on_surface.mapping)}\n"
             f"displacement scaled to {scale_fraction:.0%} of the length {length:.3g} m; "
             "grey: undeformed"
         ),
@@ -468,9 +468,10 @@ def plot_modes_on_surface(
 
 
 def _wrapped(mapping: str) -> str:
-    """The mapping's description for a title (rigid cross-sections for files without one)."""
-    text = mapping or "rigid cross-sections"
-    return text if len(text) <= 70 else "\n".join(textwrap.wrap(text, 90))
+    """The title's first line(s): the mapping (rigid cross-sections for files without one),
+    wrapped to the figure's width."""
+    text = f"Modes on the aerodynamic surface ({mapping or 'rigid cross-sections'}),"
+    return "\n".join(textwrap.wrap(text, 95))
 
 
 def main_modes_on_surface(snakemake) -> None:
