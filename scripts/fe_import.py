@@ -21,8 +21,11 @@ yaw modes; each mode is classified (axial, torsion, bending pitch/yaw) by its ki
 split and named ``m<FE mode number>_<plane or kind>``. The classification weights are a lumped
 approximation of the mass (tributary length of each beam grid, ``classification_radius_m``
 squared on the torsion rotation, or the neutral file's ``node_mass``): an FE result file carries
-no mass matrix. The external strain-energy fraction of the selection criterion comes from the
-neutral file's ``strain_energy_external_fraction``, or from ``internal_springs`` (translational
+no mass matrix. Grid positions and punched displacements in local coordinate systems (GRID CP
+and CD) are converted to the basic system. The external strain-energy fraction of the selection
+criterion comes from the ``.f06`` element strain energies (``strain_energy_f06`` with
+``internal_elements``), the neutral file's ``strain_energy_external_fraction``, or from
+``internal_springs`` (translational
 springs, N/m, of the internal structure: ``1 - sum k du^2 / omega^2`` for a unit-mass mode,
 exact), or is 1 (everything external).
 """
