@@ -4,10 +4,12 @@ Nastran SOL 103 eigenvectors punched with ``DISPLACEMENT(PUNCH) = ALL`` (real fo
 grid positions from the ``GRID`` cards of the bulk data with their position (CP) and displacement
 (CD) coordinate systems (``CORD2R/C/S``, chained through RID, :func:`read_bulk_grids`), and
 optionally the generalized masses from the ``REAL EIGENVALUES`` table and the element strain
-energies from the ``ELEMENT STRAIN ENERGIES`` tables of the ``.f06``. pyNastran is not used: its last
-release (1.4.1) pins numpy < 2 and does not install with this project's numpy, and it reads
-OP2/F06, not eigenvector punch files. The layouts read here are the ones Nastran's output
-processor writes (NASTRAN-95 ``OFPPUN``; MSC and NX write the same cards)::
+energies from the ``ELEMENT STRAIN ENERGIES`` tables of the ``.f06``.
+
+pyNastran is not used: its last release (1.4.1) pins numpy < 2 and does not install with this
+project's numpy, and it reads OP2/F06, not eigenvector punch files. The layouts read here are
+the ones Nastran's output processor writes (NASTRAN-95 ``OFPPUN``; MSC and NX write the same
+cards)::
 
     $TITLE   = ...                                     (10H$TITLE   =,15A4,2X,I8)
     $EIGENVECTOR                                       (12H$EIGENVECTOR,60X,I8)
