@@ -21,8 +21,11 @@ yaw modes; each mode is classified (axial, torsion, bending pitch/yaw) by its ki
 split and named ``m<FE mode number>_<plane or kind>``. The classification weights are a lumped
 approximation of the mass (tributary length of each beam grid, ``classification_radius_m``
 squared on the torsion rotation, or the neutral file's ``node_mass``): an FE result file carries
-no mass matrix. The external strain-energy fraction of the selection criterion comes from the
-neutral file's ``strain_energy_external_fraction``, or from ``internal_springs`` (translational
+no mass matrix. Grid positions and punched displacements in local coordinate systems (GRID CP
+and CD) are converted to the basic system. The external strain-energy fraction of the selection
+criterion comes from the ``.f06`` element strain energies (``strain_energy_f06`` with
+``internal_elements``), the neutral file's ``strain_energy_external_fraction``, or from
+``internal_springs`` (translational
 springs, N/m, of the internal structure: ``1 - sum k du^2 / omega^2`` for a unit-mass mode,
 exact), or is 1 (everything external).
 """
@@ -38,7 +41,9 @@ from scripts.modal_data import N_RIGID, FEModes, dof_layout, mode_ids
 from scripts.mode_classification import finish_modes, group_masks
 from scripts.nastran_files import (
     PunchModes,
+    read_bulk_grids,
     read_f06_eigenvalues,
+    read_f06_strain_energy,
     read_grids,
     read_punch,
     write_punch,
@@ -94,7 +99,11 @@ def source_files(structure: dict) -> list[str]:
     src = structure_source(structure)
     if src == "beam":
         return []
-    keys = ["path", "grids", "eigenvalues_f06"] if src == "nastran_punch" else ["path"]
+    keys = (
+        ["path", "grids", "eigenvalues_f06", "strain_energy_f06"]
+        if src == "nastran_punch"
+        else ["path"]
+    )
     return [
         str(resolve_path(structure[k], f"structure.{k}"))
         for k in keys
@@ -124,15 +133,16 @@ def _raw_nastran(structure: dict) -> dict[str, Any]:
             "punched grids"
         )
     pch = read_punch(resolve_path(structure["path"], "structure.path"))
-    grids = read_grids(resolve_path(structure["grids"], "structure.grids"))
-    missing = [int(g) for g in pch.grid_id if int(g) not in grids]
+    bulk = read_bulk_grids(resolve_path(structure["grids"], "structure.grids"))
+    missing = [int(g) for g in pch.grid_id if int(g) not in bulk.xyz]
     if missing:
         raise ValueError(
             f"structure.grids = {structure['grids']!r}: no GRID card for punched grids "
             f"{missing[:5]}; give the bulk-data file of the same model"
         )
-    xyz = np.stack([grids[int(g)] for g in pch.grid_id]) * lf
-    shapes = pch.shapes.copy()
+    xyz = np.stack([bulk.xyz[int(g)] for g in pch.grid_id]) * lf
+    # the punch gives each grid's displacements in its CD system: to the basic system
+    shapes = bulk.displacements_to_basic(pch.grid_id, pch.shapes)
     shapes[..., :3] *= lf
     mu = _punch_generalized_masses(structure, pch)
     freq = np.sign(pch.eigenvalue) * np.sqrt(np.abs(pch.eigenvalue)) / (2 * np.pi)
@@ -467,6 +477,13 @@ def _external_strain_energy(
     ``1 - sum k du^2 / omega^2`` of the ``internal_springs``, or 1 (everything external)."""
     se = raw.get("strain_energy_external_fraction")
     springs = structure.get("internal_springs") or []
+    if structure.get("strain_energy_f06") is not None:
+        if springs:
+            raise ValueError(
+                "structure.internal_springs is given with structure.strain_energy_f06; remove "
+                "one of them (the .f06 strain energies include the springs)"
+            )
+        return _ese_external_fraction(structure, numbers)
     if se is not None:
         if springs:
             raise ValueError(
@@ -487,6 +504,45 @@ def _external_strain_energy(
             "and structure.units"
         )
     return 1.0 - np.minimum(ratio, 1.0)
+
+
+def _ese_external_fraction(structure: dict, numbers: np.ndarray) -> np.ndarray:
+    """``1 - sum_internal E_e / E_total`` per elastic mode from the ``.f06`` element strain
+    energies (ESE) and ``structure.internal_elements`` (the elements of the internal structure:
+    payload adapters, equipment springs)."""
+    key = "strain_energy_f06"
+    field = f"structure.{key}"
+    internal = structure.get("internal_elements")
+    if not internal:
+        raise ValueError(
+            f"structure.internal_elements = {internal!r}: with {field} list the element ids of "
+            "the internal structure (payload springs, adapters), e.g. [2001, 2002, 2003]"
+        )
+    table = read_f06_strain_energy(resolve_path(structure[key], field))
+    absent = [int(n) for n in numbers if int(n) not in table]
+    if absent:
+        raise ValueError(
+            f"{field} = {structure[key]!r}: modes {absent[:5]} have no strain-energy table; "
+            "give the .f06 of the same run (ESE = ALL)"
+        )
+    ids = {int(e) for e in internal}
+    known = set().union(*(set(table[int(n)][1]) for n in numbers))
+    unknown = sorted(ids - known)
+    if unknown:
+        raise ValueError(
+            f"structure.internal_elements: elements {unknown[:5]} are not in the strain-energy "
+            f"tables of {structure[key]!r}; list element ids of the model"
+        )
+    out = np.empty(len(numbers))
+    for k, n in enumerate(numbers):
+        total, per_element = table[int(n)]
+        if not total > 0:
+            raise ValueError(
+                f"{field}: mode {int(n)} has total strain energy {total!r}; an elastic mode "
+                "must have a positive one (rigid modes in the table?)"
+            )
+        out[k] = 1.0 - sum(per_element.get(e, 0.0) for e in ids) / total
+    return out
 
 
 def _spring_strain_energy(
@@ -547,6 +603,7 @@ __all__ = [
     "check_against_geometry",
     "import_fe_modes",
     "read_f06_eigenvalues",
+    "read_f06_strain_energy",
     "read_grids",
     "read_neutral",
     "read_punch",
