@@ -153,11 +153,18 @@ class FlightCondition:
 
 @dataclass(frozen=True)
 class PrescribedMotion:
-    """Surface motion x = x0 + field * q(t), with q sampled on the solver's time grid."""
+    """Surface motion x = x0 + sum_m field_m q_m(t), with q sampled on the solver's time grid.
 
-    field_m: np.ndarray  # (n_nodes, 3): displacement per unit q at the surface nodes
+    One input (a forced run per mode): ``field_m`` (n_nodes, 3) and ``q`` (n_steps,), the surface
+    at x0 + field q(t). Several inputs moved at once (``motion.excitation: simultaneous``):
+    ``field_m`` (n_inputs, n_nodes, 3) and ``q`` (n_steps, n_inputs). :attr:`fields` and
+    :attr:`q_inputs` give both cases in the second form, :meth:`displacement` the surface
+    displacement of every step.
+    """
+
+    field_m: np.ndarray  # (n_nodes, 3) or (n_inputs, n_nodes, 3): displacement per unit q
     time_s: np.ndarray  # (n_steps,), uniform
-    q: np.ndarray  # (n_steps,)
+    q: np.ndarray  # (n_steps,) or (n_steps, n_inputs)
 
     def __post_init__(self):
         t = np.asarray(self.time_s)
@@ -166,7 +173,15 @@ class PrescribedMotion:
         dt = np.diff(t)
         if not np.allclose(dt, dt[0], rtol=1e-9, atol=0.0) or dt[0] <= 0:
             raise ValueError("motion.time_s is not a uniform increasing grid: resample it")
-        if np.shape(self.q) != t.shape:
+        f_shape = np.shape(self.field_m)
+        if len(f_shape) == 3:
+            want = (t.size, f_shape[0])
+            if np.shape(self.q) != want:
+                raise ValueError(
+                    f"motion.q has shape {np.shape(self.q)} for {f_shape[0]} fields and "
+                    f"{t.size} time steps: give q as (n_steps, n_inputs) = {want}"
+                )
+        elif np.shape(self.q) != t.shape:
             raise ValueError(
                 f"motion.q has shape {np.shape(self.q)} but time_s has {t.shape}: sample q on "
                 "the time grid"
@@ -175,6 +190,34 @@ class PrescribedMotion:
     @property
     def dt_s(self) -> float:
         return float(self.time_s[1] - self.time_s[0])
+
+    @property
+    def n_inputs(self) -> int:
+        return 1 if np.ndim(self.field_m) == 2 else int(np.shape(self.field_m)[0])
+
+    @property
+    def fields(self) -> np.ndarray:
+        """(n_inputs, n_nodes, 3) displacement fields per unit q (one input: a leading 1)."""
+        f = np.asarray(self.field_m, dtype=float)
+        return f[None] if f.ndim == 2 else f
+
+    @property
+    def q_inputs(self) -> np.ndarray:
+        """(n_steps, n_inputs) modal coordinates (one input: a trailing 1)."""
+        q = np.asarray(self.q, dtype=float)
+        return q[:, None] if q.ndim == 1 else q
+
+    def check_nodes(self, n_nodes: int) -> None:
+        """A one-line error unless every field has one 3-D displacement per surface node."""
+        if self.fields.shape[1:] != (n_nodes, 3):
+            raise ValueError(
+                f"motion.field_m has shape {np.shape(self.field_m)}, the surface has "
+                f"{n_nodes} nodes: give one 3-D displacement per surface node (per input)"
+            )
+
+    def displacement(self, step: int) -> np.ndarray:
+        """(n_nodes, 3) surface displacement sum_m field_m q_m at one time step."""
+        return np.tensordot(self.q_inputs[step], self.fields, axes=1)
 
 
 @dataclass

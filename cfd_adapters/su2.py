@@ -520,17 +520,14 @@ class SU2Adapter(CFDAdapter):
         motion: PrescribedMotion,
         steady: SteadySolution,
     ) -> UnsteadySolution:
-        """Cp per panel per time step of the dual-time run, the wall at ``field_m * q(t)``.
+        """Cp per panel per time step of the dual-time run, the wall at ``field_m * q(t)`` (or
+        ``sum_m field_m[m] q_m(t)`` when the motion carries several inputs).
 
         The restart comes from this adapter's steady folder of the same mesh and flight point
         (re-solved when missing). ``converged`` is False when a step ends more than
         ``unsteady.residual_tolerance`` decades above ``unsteady.residual_minval``.
         """
-        if motion.field_m.shape != (surface.n_nodes, 3):
-            raise ValueError(
-                f"motion.field_m has shape {motion.field_m.shape}, the surface has "
-                f"{surface.n_nodes} nodes: give one 3-D displacement per surface node"
-            )
+        motion.check_nodes(surface.n_nodes)
         self._check_su2()
         mesh = self.mesh_path(surface)
         self.check_mesh(mesh, surface)
@@ -546,7 +543,7 @@ class SU2Adapter(CFDAdapter):
             self._freestream(flight),
             **self._common(surface, flight),
             time_step_s=motion.dt_s,
-            n_steps=q.size,
+            n_steps=q.shape[0],
             inner_iter=u["inner_iter"],
             residual_minval=u["residual_minval"],
             restart_iter=u["restart_iter"],

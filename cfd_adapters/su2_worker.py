@@ -225,8 +225,8 @@ class UnsteadyJob:
     dynamic_pressure_pa: float
     divergence_orders: float
     residual_minval: float
-    q: np.ndarray  # (n_steps,)
-    field_m: np.ndarray  # (n_nodes, 3)
+    q: np.ndarray  # (n_steps,), or (n_steps, n_inputs) with several fields
+    field_m: np.ndarray  # (n_nodes, 3), or (n_inputs, n_nodes, 3): x = x0 + sum_m field_m q_m
     nodes_m: np.ndarray  # (n_nodes, 3)
     blocks: tuple[tuple[str, np.ndarray], ...]
 
@@ -257,7 +257,8 @@ class UnsteadyJob:
 
 
 def run_unsteady_solver(pysu2, job: UnsteadyJob, comm=None) -> dict[str, np.ndarray] | None:
-    """The dual-time loop with the wall at ``field_m * q[n]`` in step ``n``.
+    """The dual-time loop with the wall at ``field_m * q[n]`` in step ``n`` (several fields:
+    ``sum_m field_m[m] * q[n, m]``).
 
     Returns
     -------
@@ -287,10 +288,13 @@ def run_unsteady_solver(pysu2, job: UnsteadyJob, comm=None) -> dict[str, np.ndar
             say(f"rank {rank} of {size}: {xyz.shape[0]} wall vertices, {int(owned.sum())} owned")
         if total == 0:
             raise missing_marker(job.wall_marker, driver.GetMarkerIndices())
-        disp = field_at_points(job.nodes_m, job.field_m, xyz)
+        if np.ndim(job.field_m) == 3:  # several inputs: (n_inputs, n_vertices, 3)
+            disp = np.stack([field_at_points(job.nodes_m, f, xyz) for f in job.field_m])
+        else:
+            disp = field_at_points(job.nodes_m, job.field_m, xyz)
         ip = driver.GetPrimitiveIndices()["PRESSURE"]
         own_idx = np.flatnonzero(owned).tolist()
-        n_steps = int(job.q.size)
+        n_steps = int(np.shape(job.q)[0])
         p_wall = np.empty((n_steps, len(own_idx)))
         residual = np.empty(n_steps)
         min_volume = np.empty(n_steps)
@@ -302,7 +306,10 @@ def run_unsteady_solver(pysu2, job: UnsteadyJob, comm=None) -> dict[str, np.ndar
             for n in range(n_steps):
                 it = job.restart_iter + n  # the time iteration of this step: counted here
                 t_step = time.perf_counter()
-                d = (disp * job.q[n]).tolist()
+                if disp.ndim == 3:
+                    d = np.tensordot(job.q[n], disp, axes=1).tolist()
+                else:
+                    d = (disp * job.q[n]).tolist()
                 for i, di in enumerate(d):
                     driver.SetMarkerCustomDisplacement(im, i, di)
                 if size > 1:

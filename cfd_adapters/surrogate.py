@@ -385,6 +385,8 @@ class SurrogateAdapter(CFDAdapter):
         motion: PrescribedMotion,
         steady: SteadySolution,
     ) -> UnsteadySolution:
+        if np.ndim(motion.field_m) == 3:
+            return self._unsteady_superposed(surface, flight, motion, steady)
         if motion.field_m.shape != (surface.n_nodes, 3):
             raise ValueError(
                 f"motion.field_m has shape {motion.field_m.shape}, the surface has "
@@ -404,6 +406,18 @@ class SurrogateAdapter(CFDAdapter):
         qdd[-1] = (2 * q[-1] - 5 * q[-2] + 4 * q[-3] - q[-4]) / dt**2
         cp = np.stack([q, qd, qdd], axis=1) @ np.stack([p0, p1, p2])
         cp += steady.cp[None, :]
+        return UnsteadySolution(time_s=np.asarray(motion.time_s), cp=cp, converged=True)
+
+    def _unsteady_superposed(self, surface, flight, motion, steady) -> UnsteadySolution:
+        """Several inputs moved at once, x = x0 + sum_m Psi_m q_m(t). Both theories are linear
+        in the surface motion, so the unsteady pressure is the sum of each input's, each computed
+        by the single-input route (vectorised over panels and steps; the loop is over inputs)."""
+        motion.check_nodes(surface.n_nodes)
+        zero = SteadySolution(cp=np.zeros_like(steady.cp))
+        cp = np.array(steady.cp, dtype=float)[None, :].repeat(motion.time_s.size, axis=0)
+        for f, q in zip(motion.fields, motion.q_inputs.T, strict=True):
+            one = PrescribedMotion(field_m=f, time_s=motion.time_s, q=q)
+            cp += self.unsteady(surface, flight, one, zero).cp
         return UnsteadySolution(time_s=np.asarray(motion.time_s), cp=cp, converged=True)
 
     # ----------------------------------------------------------- verification
