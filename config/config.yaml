@@ -36,6 +36,11 @@ motion:
   time_step_s: 2.5e-4
   record_s: 0.2
   parameters: {}
+  # per_mode: one forced run per mode (the paper's method); simultaneous: all modes in one run
+  # per CFD point, mode m's pulse at m * pulse_spacing_s (null: record_s), the record cut into
+  # the modes' windows (README, Excitation)
+  excitation: per_mode
+  pulse_spacing_s: null
 gaf:
   k_max: 1.1
   frequency_resolution_rad_s: 1.0

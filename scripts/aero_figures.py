@@ -468,6 +468,7 @@ def main_modes_on_surface(snakemake) -> None:
 def main(snakemake) -> None:
     from pathlib import Path
 
+    from scripts.identify_gaf import forced_runs
     from scripts.logs import setup_logging
     from scripts.modal_data import Modes
     from scripts.motion import MotionLaw, gaussian_pulse_spectrum
@@ -475,7 +476,7 @@ def main(snakemake) -> None:
     setup_logging(snakemake)
     p = snakemake.params
     out = snakemake.output
-    runs = [ModalForces.from_h5(f) for f in snakemake.input.forces]
+    runs = forced_runs(snakemake.input.forces)
     gaf = GAF.from_h5(snakemake.input.gaf)
     modes = Modes.from_h5(snakemake.input.modes)
     planes = {str(i): str(pl) for i, pl in zip(modes.mode_id, modes.plane, strict=True)}

@@ -63,6 +63,13 @@ class UnsteadyCp:
     adapter: tuple[str, str]
     inner_residual: np.ndarray | None = None
     kind: str = "cp"  # "cp" raw adapter output, "dcp" steady part removed
+    # all modes in one run (motion.excitation: simultaneous): mode_id lists the driving modes
+    # joined by ",", q is (n_steps, n_inputs) and input m moves on steps [m w, (m + 1) w]
+    window_steps: int | None = None
+
+    @property
+    def driving_modes(self) -> list[str]:
+        return self.mode_id.split(",")
 
     def to_h5(self, path, params: dict) -> None:
         ds = {
@@ -73,6 +80,9 @@ class UnsteadyCp:
         if self.inner_residual is not None:
             ds["inner_residual"] = (self.inner_residual, "1")
         step = "cfd_unsteady" if self.kind == "cp" else "subtract_steady"
+        attrs = {"mode_id": self.mode_id, "flight": self.flight, "kind": self.kind}
+        if self.window_steps is not None:
+            attrs["window_steps"] = int(self.window_steps)
         write_h5(
             path,
             ds,
@@ -80,7 +90,7 @@ class UnsteadyCp:
             params=params,
             adapter=self.adapter,
             compress=True,
-            attrs={"mode_id": self.mode_id, "flight": self.flight, "kind": self.kind},
+            attrs=attrs,
         )
 
     @classmethod
@@ -96,6 +106,7 @@ class UnsteadyCp:
             (a["adapter"], a["adapter_version"]),
             d.get("inner_residual"),
             kind,
+            int(a["window_steps"]) if "window_steps" in a else None,
         )
 
 
@@ -110,8 +121,18 @@ class ModalForces:
     force_m3: np.ndarray  # (n_steps, n)
     adapter: tuple[str, str]
     flight: dict
+    # all modes in one run: driving_mode lists them joined by ",", q is (n_steps, n_inputs)
+    # and input m moves on steps [m w, (m + 1) w] (UnsteadyCp.window_steps)
+    window_steps: int | None = None
+
+    @property
+    def driving_modes(self) -> list[str]:
+        return self.driving_mode.split(",")
 
     def to_h5(self, path, params: dict) -> None:
+        attrs = {"driving_mode": self.driving_mode, "flight": self.flight}
+        if self.window_steps is not None:
+            attrs["window_steps"] = int(self.window_steps)
         write_h5(
             path,
             {
@@ -123,7 +144,7 @@ class ModalForces:
             step="project_forces",
             params=params,
             adapter=self.adapter,
-            attrs={"driving_mode": self.driving_mode, "flight": self.flight},
+            attrs=attrs,
         )
 
     @classmethod
@@ -137,6 +158,7 @@ class ModalForces:
             d["force_per_dynamic_pressure"],
             (a["adapter"], a["adapter_version"]),
             json.loads(a["flight"]),
+            int(a["window_steps"]) if "window_steps" in a else None,
         )
 
 

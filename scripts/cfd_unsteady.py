@@ -1,4 +1,6 @@
-"""Step: one unsteady CFD run per mode, the surface moved as x = x0 + Psi_m q_m(t)."""
+"""Step: one unsteady CFD run per mode, the surface moved as x = x0 + Psi_m q_m(t); or, with
+``motion.excitation: simultaneous``, one run of all modes, x = x0 + sum_m Psi_m q_m(t), each mode's
+pulse in its own time window (scripts.motion.Excitation)."""
 
 import logging
 
@@ -12,7 +14,7 @@ from cfd_adapters import (
     make_adapter,
 )
 from scripts.artefacts import ModesOnSurface, SteadyCp, UnsteadyCp
-from scripts.motion import MotionLaw
+from scripts.motion import Excitation, MotionLaw
 
 log = logging.getLogger(__name__)
 
@@ -40,11 +42,75 @@ def run_unsteady(
     return adapter, motion, sol
 
 
+def run_simultaneous(
+    surface: SurfaceMesh,
+    flight: FlightCondition,
+    fields_m: np.ndarray,
+    law: MotionLaw,
+    excitation: Excitation,
+    steady_cp: np.ndarray,
+    adapter_name: str,
+    options: dict,
+):
+    """Drive the adapter once with every field (n_inputs, n_nodes, 3), input m's pulse shifted
+    by m pulse spacings."""
+    n_in = fields_m.shape[0]
+    t = excitation.time_grid(law, n_in)
+    motion = PrescribedMotion(field_m=fields_m, time_s=t, q=excitation.q(law, n_in))
+    adapter = make_adapter(adapter_name, options)
+    sol = adapter.unsteady(surface, flight, motion, SteadySolution(cp=steady_cp))
+    if not sol.converged:
+        raise RuntimeError(
+            f"unsteady {adapter_name} run: inner iterations did not converge; no cp.h5 written"
+        )
+    if sol.cp.shape != (t.size, surface.n_panels) or not np.all(np.isfinite(sol.cp)):
+        raise RuntimeError(f"unsteady {adapter_name} run returned a bad Cp history (NaN or shape)")
+    return adapter, motion, sol
+
+
+def main_simultaneous(snakemake) -> None:
+    p = snakemake.params
+    flight = FlightCondition(**p.flight)
+    surface = SurfaceMesh.read(snakemake.input.surface)
+    modes = ModesOnSurface.from_h5(snakemake.input.modes)
+    ids = list(p.mode_ids)
+    fields = modes.psi_nodes_m[[modes.index(m) for m in ids]]
+    steady = SteadyCp.from_h5(snakemake.input.steady)
+    law = MotionLaw.from_params(p.motion)
+    exc = Excitation.from_params({**p.motion, **p.excitation})
+    adapter, motion, sol = run_simultaneous(
+        surface, flight, fields, law, exc, steady.cp, p.adapter, p.adapter_options
+    )
+    log.info(
+        "modes %s in one run: %d steps of %.3g s, one pulse every %d steps",
+        ",".join(ids),
+        motion.time_s.size,
+        motion.dt_s,
+        exc.window_steps(law),
+    )
+    UnsteadyCp(
+        ",".join(ids),
+        sol.time_s,
+        motion.q,
+        sol.cp,
+        flight.as_dict(),
+        (adapter.name, adapter.version),
+        sol.inner_residual,
+        window_steps=exc.window_steps(law),
+    ).to_h5(
+        snakemake.output[0],
+        params={"motion": p.motion, "excitation": p.excitation, "flight": p.flight},
+    )
+
+
 def main(snakemake) -> None:
     from scripts.logs import setup_logging
 
     setup_logging(snakemake, capture_console=True)
     p = snakemake.params
+    if "mode_ids" in p.keys():
+        main_simultaneous(snakemake)
+        return
     flight = FlightCondition(**p.flight)
     surface = SurfaceMesh.read(snakemake.input.surface)
     modes = ModesOnSurface.from_h5(snakemake.input.modes)

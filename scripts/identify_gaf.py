@@ -22,6 +22,14 @@ response it drives) is what the identification cannot explain, and it enters twi
 
 Both assume the prescribed motion has ended before the tail (the default Gaussian pulse has:
 q / C < 1e-100 there), so that everything in the tail is response, noise or drift.
+
+All modes in one run (``motion.excitation: simultaneous``): input m is the pulse shifted by m
+windows of w steps (scripts.motion.Excitation), so the response of the linear system is
+e_n(t) = sum_m h_nm * q_m. :func:`separate_inputs` cuts the record into the inputs' windows; in
+window m only q_m moves, and what else the window holds is the tail of the responses to the
+earlier inputs, which has decayed by the end of their windows (the same ``max_decay`` check, per
+window, and the truncation uncertainty, which measures exactly that tail). Each window is then a
+record of one input, identified by the same FFT ratio: the GAF artefact is the same.
 """
 
 import logging
@@ -72,6 +80,47 @@ def identification_uncertainty(
     only_tail[-n_tail:] = tail
     trunc = np.abs(np.fft.rfft(only_tail, n_fft, axis=0)) * (n_t / n_tail) / qabs
     return noise, trunc
+
+
+def separate_inputs(run: ModalForces, max_overlap: float = 1e-9) -> list[ModalForces]:
+    """The records of each input of a run of several (``window_steps`` set); a per-mode run as
+    it is. Window m is steps [m w, (m + 1) w] with its time from 0, the same grid as a per-mode
+    record of w + 1 samples. A window in which another input moves (more than ``max_overlap``
+    of the window's own peak) cannot be separated: a one-line error."""
+    if run.window_steps is None:
+        return [run]
+    w = int(run.window_steps)
+    ids = run.driving_modes
+    q = np.asarray(run.q, dtype=float)
+    if q.ndim != 2 or q.shape[1] != len(ids) or q.shape[0] < len(ids) * w + 1:
+        raise ValueError(
+            f"GAF: run of modes {run.driving_mode} has q of shape {q.shape} for {len(ids)} inputs "
+            f"in windows of {w} steps; rerun the forced run"
+        )
+    out = []
+    for m, mid in enumerate(ids):
+        win = slice(m * w, (m + 1) * w + 1)
+        qw = q[win]
+        own = np.abs(qw[:, m]).max()
+        other = np.abs(np.delete(qw, m, axis=1)).max() if len(ids) > 1 else 0.0
+        if not own > 0 or other > max_overlap * own:
+            raise ValueError(
+                f"GAF: in the window of mode {mid} other inputs move ({other:.1e} of its peak "
+                f"{own:.3g} > {max_overlap:g}); the inputs cannot be separated: lengthen "
+                "motion.pulse_spacing_s"
+            )
+        # every window on the run's first w + 1 instants: the grid of a per-mode record
+        t = run.time_s[: w + 1] - run.time_s[0]
+        out.append(
+            ModalForces(mid, run.mode_ids, t, qw[:, m], run.force_m3[win], run.adapter, run.flight)
+        )
+    return out
+
+
+def forced_runs(paths) -> list[ModalForces]:
+    """The forced-motion records of every driving mode from forces.h5 files: one per mode, or
+    the inputs of one simultaneous run separated (:func:`separate_inputs`)."""
+    return [one for p in paths for one in separate_inputs(ModalForces.from_h5(p))]
 
 
 def identify_gaf(
@@ -174,7 +223,7 @@ def main(snakemake) -> None:
 
     setup_logging(snakemake)
     p = snakemake.params
-    runs = [ModalForces.from_h5(f) for f in snakemake.input.forces]
+    runs = forced_runs(snakemake.input.forces)
     gaf = identify_gaf(
         runs,
         p.reference_length_m,

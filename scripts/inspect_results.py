@@ -34,7 +34,7 @@ import numpy as np
 import pandas as pd
 
 from scripts.h5io import read_h5, units_of
-from scripts.reuse_map import depends_on
+from scripts.reuse_map import SIMULTANEOUS_RULES, depends_on
 
 #: 1-D datasets that label the first axis of the others, in order of preference
 _AXES = ("time_s", "omega_rad_s", "k", "mode_id")
@@ -162,6 +162,8 @@ def dependencies(path) -> list[str]:
     step = a.attrs.get("step", "")
     if Path(path).stem.endswith("_linearity"):  # the second-amplitude runs: the same script
         step = f"{step}_second_amplitude"
+    if Path(path).parent.name == "simultaneous":  # the one run of all modes: the same scripts
+        step = {v: k for k, v in SIMULTANEOUS_RULES.items()}.get(step, step)
     keys = depends_on(step)
     if not keys:
         raise ValueError(f"{path}: step {step!r} is not in the reuse map (scripts/reuse_map.py)")

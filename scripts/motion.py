@@ -160,3 +160,96 @@ class MotionLaw:
         w = 2.0 * math.pi * np.fft.rfftfreq(n, self.time_step_s)
         band = w <= omega_max_rad_s
         return float(qf[band].min() / qf.max())
+
+
+#: how the forced runs move the modes (``motion.excitation``): one run per mode (the paper's),
+#: or all modes in one run by time-shifted pulses (README, Excitation)
+EXCITATIONS = ("per_mode", "simultaneous", "mirror_pairs")
+#: the configuration keys of the excitation, apart from the time law's own
+EXCITATION_KEYS = ("excitation", "pulse_spacing_s")
+#: largest |q_l| of another input inside an input's window, relative to that input's peak
+MAX_INPUT_OVERLAP = 1e-9
+
+
+def law_params(motion: dict) -> dict:
+    """The time law's keys of ``motion`` (without the excitation's): what a forced run of one
+    mode depends on, so that the excitation settings never rerun the per-mode runs."""
+    return {k: v for k, v in motion.items() if k not in EXCITATION_KEYS}
+
+
+@dataclass(frozen=True)
+class Excitation:
+    """All inputs in one run: input m is the law's pulse shifted by m * spacing.
+
+    Input m moves on its window of steps [m n, (m + 1) n] (n = spacing / dt) and rests outside
+    it; its samples there are exactly those of a per-mode run with ``record_s = spacing``. The
+    run has n_inputs * n + 1 steps. The inputs are then separated by cutting the record into
+    those windows (``scripts.identify_gaf.separate_inputs``): exact as long as the other inputs
+    rest inside a window (checked to ``MAX_INPUT_OVERLAP``) and the response to an input has
+    decayed by the end of its window (the GAF's ``max_decay`` check, per window).
+    """
+
+    kind: str
+    spacing_s: float
+
+    @classmethod
+    def from_params(cls, motion: dict) -> Excitation:
+        kind = motion.get("excitation", "per_mode")
+        if kind not in EXCITATIONS:
+            raise ValueError(f"motion.excitation = {kind!r}: use one of {', '.join(EXCITATIONS)}")
+        if kind == "mirror_pairs":
+            raise ValueError(
+                "motion.excitation = 'mirror_pairs': not implemented yet; use per_mode or "
+                "simultaneous"
+            )
+        law = MotionLaw.from_params(law_params(motion))
+        spacing = motion.get("pulse_spacing_s")
+        spacing = law.record_s if spacing is None else float(spacing)
+        exc = cls(kind, spacing)
+        if kind == "simultaneous":
+            exc.validate(law)
+        return exc
+
+    def validate(self, law: MotionLaw) -> None:
+        s = self.spacing_s
+        if not (math.isfinite(s) and s > 0):
+            raise ValueError(f"motion.pulse_spacing_s = {s!r}: must be > 0")
+        n = round(s / law.time_step_s)
+        if n < 4 or abs(n * law.time_step_s - s) > 1e-9 * s:
+            raise ValueError(
+                f"motion.pulse_spacing_s = {s!r}: not a whole number (>= 4) of time steps "
+                f"{law.time_step_s!r} s; give a multiple of motion.time_step_s"
+            )
+        if law.law == "gaussian" and s < law.window_s:
+            raise ValueError(
+                f"motion.pulse_spacing_s = {s!r}: shorter than the pulse window "
+                f"T = {law.window_s}; give at least T plus the decay of the response"
+            )
+        q = law.q(self.window_time(law))
+        peak = np.abs(q).max()
+        ends = max(abs(q[0]), abs(q[-1])) / peak if peak > 0 else 1.0
+        if ends > MAX_INPUT_OVERLAP:
+            raise ValueError(
+                f"motion.pulse_spacing_s = {s!r}: the pulse is at {ends:.1e} of its peak at the "
+                f"ends of its window (> {MAX_INPUT_OVERLAP:g}), so the inputs overlap; lengthen "
+                "the spacing or narrow the pulse (motion.kappa)"
+            )
+
+    def window_steps(self, law: MotionLaw) -> int:
+        """Steps between two inputs' pulses (each input's window has this + 1 samples)."""
+        return int(round(self.spacing_s / law.time_step_s))
+
+    def window_time(self, law: MotionLaw) -> np.ndarray:
+        return law.time_step_s * np.arange(self.window_steps(law) + 1)
+
+    def time_grid(self, law: MotionLaw, n_inputs: int) -> np.ndarray:
+        return law.time_step_s * np.arange(n_inputs * self.window_steps(law) + 1)
+
+    def q(self, law: MotionLaw, n_inputs: int) -> np.ndarray:
+        """(n_steps, n_inputs): input m is the law's samples on its window, zero elsewhere."""
+        n = self.window_steps(law)
+        window = law.q(self.window_time(law))
+        out = np.zeros((n_inputs * n + 1, n_inputs))
+        for m in range(n_inputs):  # one slice per input (a handful), no loop over steps
+            out[m * n : (m + 1) * n + 1, m] = window
+        return out

@@ -53,6 +53,50 @@ def project_pressure_on_modes(
     return -(dcp @ g[0] + q[:, None] * (dcp @ g[1]) + (q**2)[:, None] * (dcp @ g[2]))
 
 
+def project_simultaneous(
+    surface: SurfaceMesh,
+    dcp: np.ndarray,
+    q: np.ndarray,
+    driving_fields_m: np.ndarray,
+    psi_centroids_m: np.ndarray,
+) -> np.ndarray:
+    """Eq. 10 for a run of several inputs at once, x = x0 + sum_m Psi_m q_m(t).
+
+    The area vector of a panel is a quadratic form of the vector q: a0 + sum_m a1_m q_m +
+    sum_m a2_mm q_m^2 + sum_{m<l} a2_ml q_m q_l, with a1_m and a2_mm from x0 +- Psi_m (as
+    :func:`area_vector_polynomial`) and the cross terms from x0 + Psi_m + Psi_l. Exact for any
+    inputs (with time-shifted pulses the cross products q_m q_l are negligible, not neglected).
+
+    Parameters
+    ----------
+    dcp : (n_steps, n_panels); q : (n_steps, n_inputs); driving_fields_m : (n_inputs, n_nodes,
+    3); psi_centroids_m : (n_modes, n_panels, 3).
+
+    Returns
+    -------
+    (n_steps, n_modes) generalized force per unit dynamic pressure, m^3.
+    """
+    x0 = surface.nodes_m
+    n_in = driving_fields_m.shape[0]
+    polys = [area_vector_polynomial(surface, f) for f in driving_fields_m]
+    a0 = polys[0][0]
+    terms = [a0] + [p[1] for p in polys] + [p[2] for p in polys]
+    coef = (
+        [np.ones(q.shape[0])] + [q[:, m] for m in range(n_in)] + [q[:, m] ** 2 for m in range(n_in)]
+    )
+    for m in range(n_in):
+        for k in range(m + 1, n_in):
+            both = panel_area_vectors(
+                x0 + driving_fields_m[m] + driving_fields_m[k], surface.blocks
+            )
+            cross = both - a0 - polys[m][1] - polys[k][1] - polys[m][2] - polys[k][2]
+            terms.append(cross)
+            coef.append(q[:, m] * q[:, k])
+    g = np.einsum("jpk,npk->pjn", np.stack(terms), psi_centroids_m)  # (n_panels, n_terms, n)
+    proj = (dcp @ g.reshape(g.shape[0], -1)).reshape(dcp.shape[0], len(terms), -1)
+    return -np.einsum("tj,tjn->tn", np.stack(coef, axis=1), proj)
+
+
 def main(snakemake) -> None:
     from scripts.logs import setup_logging
 
@@ -60,14 +104,25 @@ def main(snakemake) -> None:
     surface = SurfaceMesh.read(snakemake.input.surface)
     modes = ModesOnSurface.from_h5(snakemake.input.modes)
     run = UnsteadyCp.from_h5(snakemake.input.dcp)
-    m = modes.index(run.mode_id)
-    f = project_pressure_on_modes(
-        surface, run.cp, run.q, modes.psi_nodes_m[m], modes.psi_centroids_m
-    )
+    if run.window_steps is None:
+        m = modes.index(run.mode_id)
+        f = project_pressure_on_modes(
+            surface, run.cp, run.q, modes.psi_nodes_m[m], modes.psi_centroids_m
+        )
+    else:  # all modes in one run
+        fields = modes.psi_nodes_m[[modes.index(m) for m in run.driving_modes]]
+        f = project_simultaneous(surface, run.cp, run.q, fields, modes.psi_centroids_m)
     log.info("mode %s: max |e_n / q_D| = %s m^3", run.mode_id, np.abs(f).max(axis=0))
-    ModalForces(run.mode_id, modes.mode_ids, run.time_s, run.q, f, run.adapter, run.flight).to_h5(
-        snakemake.output[0], params={}
-    )
+    ModalForces(
+        run.mode_id,
+        modes.mode_ids,
+        run.time_s,
+        run.q,
+        f,
+        run.adapter,
+        run.flight,
+        run.window_steps,
+    ).to_h5(snakemake.output[0], params={})
 
 
 if "snakemake" in globals():

@@ -14,6 +14,14 @@ GAF_ON = frozenset(
     | {"sensitivity_summary", "aero_figures"}  # the figures read the forces and the GAF
 )
 FORCED_RUNS_ON = frozenset({"cfd_unsteady", "subtract_steady", "project_forces"}) | GAF_ON
+#: with motion.excitation: simultaneous, the one run of all modes per point takes the place of
+#: the per-mode runs: each of its rules depends on what the per-mode rule it replaces does
+SIMULTANEOUS_RULES = {
+    "cfd_simultaneous": "cfd_unsteady",
+    "subtract_steady_simultaneous": "subtract_steady",
+    "project_forces_simultaneous": "project_forces",
+}
+SIMULTANEOUS_ON = frozenset(SIMULTANEOUS_RULES) | GAF_ON
 MODES_ON = (
     frozenset({"select_modes", "modes_on_surface", "modes_on_surface_figure"}) | FORCED_RUNS_ON
 )
@@ -42,9 +50,19 @@ REUSE_MAP: dict[str, frozenset[str]] = {
     ),
     # the Cp histories become temp files (or stay): nothing reruns (README, Storage)
     "storage.keep_cp_histories": frozenset(),
+    # per_mode -> simultaneous: one run of all modes per point, its projection and what follows
+    # (and back: the per-mode runs); the steady runs and everything before them stay
+    "motion.excitation": SIMULTANEOUS_ON,
+    # the spacing of the simultaneous pulses: nothing for the per-mode runs
+    "motion.pulse_spacing_s (per_mode)": frozenset(),
 }
 
 
 def depends_on(step: str) -> list[str]:
-    """The configuration values whose change reruns ``step`` (a rule name), in table order."""
-    return [key for key, rules in REUSE_MAP.items() if step in rules]
+    """The configuration values whose change reruns ``step`` (a rule name), in table order; a
+    rule of the simultaneous excitation depends on what the per-mode rule it replaces does (and
+    on motion.excitation, which with simultaneous includes the pulse spacing)."""
+    own = [key for key, rules in REUSE_MAP.items() if step in rules]
+    if step in SIMULTANEOUS_RULES:
+        return [k for k in depends_on(SIMULTANEOUS_RULES[step]) if k not in own] + own
+    return own

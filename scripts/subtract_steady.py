@@ -18,7 +18,15 @@ def subtract_steady(run: UnsteadyCp, steady: SteadyCp) -> UnsteadyCp:
         )
     dcp = run.cp - steady.cp[None, :]
     return UnsteadyCp(
-        run.mode_id, run.time_s, run.q, dcp, run.flight, run.adapter, run.inner_residual, "dcp"
+        run.mode_id,
+        run.time_s,
+        run.q,
+        dcp,
+        run.flight,
+        run.adapter,
+        run.inner_residual,
+        "dcp",
+        run.window_steps,
     )
 
 

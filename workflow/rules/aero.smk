@@ -1,4 +1,5 @@
 # Aerodynamic post-processing: steady subtraction, projection on the modes (Eq. 10), GAF (Eq. 12).
+# With motion.excitation: simultaneous the GAF comes from the one run of all modes per point.
 
 
 rule subtract_steady:
@@ -34,9 +35,32 @@ rule project_forces:
         "../../scripts/project_forces.py"
 
 
+# the one forced run of all modes (motion.excitation: simultaneous), subtracted and projected
+# on every mode as a per-mode run; identify_gaf separates the inputs
+use rule subtract_steady as subtract_steady_simultaneous with:
+    input:
+        cp="results/cfd/{point}/simultaneous/cp.h5",
+        steady="results/cfd/{point}/steady.h5",
+    output:
+        cp_history("results/aero/{point}/simultaneous/dcp.h5"),
+    log:
+        "results/logs/aero/{point}/simultaneous_dcp.log",
+
+
+use rule project_forces as project_forces_simultaneous with:
+    input:
+        dcp="results/aero/{point}/simultaneous/dcp.h5",
+        surface="results/mesh/surface.vtu",
+        modes="results/mesh/modes_on_surface.h5",
+    output:
+        "results/aero/{point}/simultaneous/forces.h5",
+    log:
+        "results/logs/aero/{point}/simultaneous_forces.log",
+
+
 rule identify_gaf:
     input:
-        forces=expand("results/aero/{{point}}/mode_{mode}/forces.h5", mode=MODE_IDS),
+        forces=forces_of_point,
     output:
         "results/aero/{point}/gaf.h5",
     log:

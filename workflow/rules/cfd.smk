@@ -1,4 +1,5 @@
-# CFD through the configured adapter: one steady solve per point, one forced run per mode.
+# CFD through the configured adapter: one steady solve per point, one forced run per mode
+# (motion.excitation: per_mode) or one forced run of all modes (simultaneous).
 
 
 rule cfd_steady:
@@ -45,7 +46,7 @@ rule cfd_unsteady:
     params:
         flight=flight_of_point,
         mode_id=lambda wildcards: wildcards.mode,
-        motion=config["motion"],
+        motion=MOTION_LAW,
         law_code=LAW_CODE,
         adapter=ADAPTER,
         adapter_options=workflow_adapter_options(ADAPTER, ADAPTER_OPTIONS),
@@ -63,7 +64,7 @@ use rule cfd_unsteady as cfd_unsteady_second_amplitude with:
         flight=flight_of_point,
         mode_id=lambda wildcards: wildcards.mode,
         motion={
-            **config["motion"],
+            **MOTION_LAW,
             "amplitude": config["motion"]["amplitude"]
             * config["gaf"]["linearity"]["amplitude_factor"],
         },
@@ -73,6 +74,34 @@ use rule cfd_unsteady as cfd_unsteady_second_amplitude with:
         code=CODE["cfd"],
 
 
+# all modes in one run: mode m's pulse shifted by m pulse spacings (scripts/motion.py Excitation)
+use rule cfd_unsteady as cfd_simultaneous with:
+    output:
+        cp_history("results/cfd/{point}/simultaneous/cp.h5"),
+    log:
+        "results/logs/cfd/{point}/simultaneous.log",
+    resources:
+        mem_mb=cfd_resources("unsteady")["mem_mb"],
+        runtime=simultaneous_runtime_min(),
+        tasks=cfd_resources("unsteady")["mpi_tasks"],
+    params:
+        flight=flight_of_point,
+        mode_id=",".join(MODE_IDS),
+        mode_ids=MODE_IDS,
+        motion=MOTION_LAW,
+        excitation=EXCITATION_PARAMS,
+        law_code=LAW_CODE,
+        adapter=ADAPTER,
+        adapter_options=workflow_adapter_options(ADAPTER, ADAPTER_OPTIONS),
+        code=CODE["cfd"],
+
+
 rule all_cfd:
     input:
-        expand("results/cfd/{point}/mode_{mode}/cp.h5", point=POINTS, mode=MODE_IDS),
+        (
+            expand("results/cfd/{point}/simultaneous/cp.h5", point=POINTS)
+            if SIMULTANEOUS
+            else expand(
+                "results/cfd/{point}/mode_{mode}/cp.h5", point=POINTS, mode=MODE_IDS
+            )
+        ),

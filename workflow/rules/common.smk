@@ -10,7 +10,7 @@ import yaml
 from cfd_adapters import adapter_class
 from scripts.code_hash import code_hash, file_hash
 from scripts.config_check import validate as _validate
-from scripts.motion import MotionLaw
+from scripts.motion import EXCITATION_KEYS, Excitation, MotionLaw, law_params
 from scripts.structure import selected_mode_ids
 from scripts.surface_mesh import parse_geometry
 
@@ -112,6 +112,17 @@ if CASES["case"].duplicated().any():
 
 # what the motion and the geometry can tell is checked before any job runs
 MOTION = _checked(MotionLaw.from_params, config["motion"])
+# the time law alone: what a per-mode forced run depends on (not the excitation's keys)
+MOTION_LAW = law_params(config["motion"])
+# per_mode (one forced run per mode) or simultaneous (all modes in one run per CFD point)
+EXCITATION = _checked(Excitation.from_params, config["motion"])
+EXCITATION_PARAMS = {k: config["motion"][k] for k in EXCITATION_KEYS}
+SIMULTANEOUS = EXCITATION.kind == "simultaneous"
+if SIMULTANEOUS and config["stability"]["use_linearity"]:
+    _stop(
+        "stability.use_linearity = true with motion.excitation = 'simultaneous': not "
+        "implemented yet; use motion.excitation: per_mode for the linearity check"
+    )
 # a user's time law reruns the forced runs when its module's file changes
 LAW_CODE = MOTION.law_source_hash()
 _checked(parse_geometry, VEHICLE["geometry"])
@@ -229,6 +240,23 @@ def case_variant(wildcards):
 
 def cfd_resources(kind):
     return ADAPTER_CLASS.resources(kind, **ADAPTER_OPTIONS)
+
+
+def simultaneous_runtime_min():
+    """Runtime of the one run of all modes: a per-mode run's, times its steps over a record's."""
+    steps = len(MODE_IDS) * EXCITATION.window_steps(MOTION) + 1
+    factor = steps / MOTION.time_grid().size
+    return int(-(-cfd_resources("unsteady")["runtime_min"] * factor // 1))
+
+
+def forces_of_point(wildcards):
+    """The forces.h5 the GAF of a CFD point is identified from: one per mode, or the one
+    simultaneous run of all modes (motion.excitation)."""
+    if SIMULTANEOUS:
+        return [f"results/aero/{wildcards.point}/simultaneous/forces.h5"]
+    return expand(
+        f"results/aero/{wildcards.point}/mode_{{mode}}/forces.h5", mode=MODE_IDS
+    )
 
 
 def gaf_of_case(wildcards):

@@ -3,7 +3,7 @@
 
 rule aero_figures:
     input:
-        forces=expand("results/aero/{{point}}/mode_{mode}/forces.h5", mode=MODE_IDS),
+        forces=forces_of_point,
         gaf="results/aero/{point}/gaf.h5",
         modes="results/structure/modes.h5",
     output:
@@ -29,7 +29,7 @@ rule aero_figures:
         "../envs/lvae.yaml"
     params:
         point=lambda wildcards: wildcards.point,
-        motion=config["motion"],
+        motion=MOTION_LAW,
         gaf={
             k: config["gaf"][k]
             for k in ("min_pulse_floor", "frequency_resolution_rad_s")

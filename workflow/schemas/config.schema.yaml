@@ -66,6 +66,16 @@ properties:
       time_step_s: {type: number, exclusiveMinimum: 0, default: 2.5e-4, description: CFD time step}
       record_s: {type: number, exclusiveMinimum: 0, default: 0.2, description: length of the record}
       parameters: {type: object, default: {}, description: keyword arguments of a user law}
+      excitation:
+        type: string
+        enum: [per_mode, simultaneous, mirror_pairs]
+        default: per_mode
+        description: "per_mode: one forced run per mode (the paper's); simultaneous: all modes in one run, mode m's pulse shifted by m pulse_spacing_s (README, Excitation); mirror_pairs: not implemented yet"
+      pulse_spacing_s:
+        type: [number, "null"]
+        exclusiveMinimum: 0
+        default: null
+        description: "simultaneous: time between two modes' pulses, each mode's record (null: record_s)"
   gaf:
     type: object
     additionalProperties: false
