@@ -4,10 +4,10 @@ import numpy as np
 
 from cfd_adapters.surrogate import SurrogateAdapter
 from scripts.artefacts import ModalForces
-from scripts.cfd_unsteady import run_unsteady
-from scripts.identify_gaf import identify_gaf
-from scripts.motion import MotionLaw
-from scripts.project_forces import project_pressure_on_modes
+from scripts.cfd_unsteady import run_simultaneous, run_unsteady
+from scripts.identify_gaf import identify_gaf, separate_inputs
+from scripts.motion import Excitation, MotionLaw
+from scripts.project_forces import project_pressure_on_modes, project_simultaneous
 
 DEFAULT_MOTION = dict(
     law="gaussian", amplitude=0.325, window_s=0.05, kappa=0.1, time_step_s=2.5e-4, record_s=0.2
@@ -42,3 +42,37 @@ def surrogate_runs(modes, surface, psi, flight, motion=DEFAULT_MOTION):
             )
         )
     return runs, adapter
+
+
+def simultaneous_run(modes, surface, psi, flight, motion=DEFAULT_MOTION, spacing_s=None):
+    """(run, adapter): the generalized forces of one forced run of all modes (ModalForces with
+    ``window_steps``), mode m's pulse shifted by m spacings (motion.excitation: simultaneous)."""
+    adapter = SurrogateAdapter()
+    law = MotionLaw.from_params(motion)
+    exc = Excitation.from_params(
+        {**motion, "excitation": "simultaneous", "pulse_spacing_s": spacing_s}
+    )
+    steady = adapter.steady(surface, flight)
+    _, mot, sol = run_simultaneous(surface, flight, psi[0], law, exc, steady.cp, "surrogate", {})
+    e = project_simultaneous(surface, sol.cp - steady.cp, mot.q, psi[0], psi[1])
+    ids = [str(m) for m in modes.mode_id]
+    run = ModalForces(
+        ",".join(ids),
+        np.asarray(modes.mode_id),
+        mot.time_s,
+        mot.q,
+        e,
+        (adapter.name, adapter.version),
+        flight.as_dict(),
+        exc.window_steps(law),
+    )
+    return run, adapter
+
+
+def identify_simultaneous_gaf(modes, surface, psi, flight, motion=DEFAULT_MOTION, spacing_s=None):
+    """(GAF, adapter) from one run of all modes, its inputs separated (separate_inputs)."""
+    run, adapter = simultaneous_run(modes, surface, psi, flight, motion, spacing_s)
+    gaf = identify_gaf(
+        separate_inputs(run), flight.reference_length_m, flight.speed_m_s, 1.1, 1.0, 1e-3, 1e-2
+    )
+    return gaf, adapter

@@ -178,6 +178,13 @@ def _keys_reversed(v):
             None,
             REUSE_MAP["storage.keep_cp_histories"],
         ),
+        # all modes in one run per point: that run and what follows, no steady CFD
+        ({"motion": {"excitation": "simultaneous"}}, None, REUSE_MAP["motion.excitation"]),
+        (
+            {"motion": {"pulse_spacing_s": 0.1}},
+            None,
+            REUSE_MAP["motion.pulse_spacing_s (per_mode)"],
+        ),
     ],
     ids=[
         "vehicle_structure",
@@ -195,6 +202,8 @@ def _keys_reversed(v):
         "sensitivity",
         "stability_linearity",
         "storage_lean",
+        "excitation_simultaneous",
+        "pulse_spacing_per_mode",
     ],
 )
 def test_a_changed_value_reruns_its_stage_and_dependents_only(
@@ -215,7 +224,8 @@ def test_a_changed_value_reruns_its_stage_and_dependents_only(
     jobs = planned_jobs(res.stdout + res.stderr)
     assert set(jobs) == rerun, sorted(jobs)
     full = _full_job_table(small_run)
-    for rule in {r for r in rerun if "linearity" not in r and "second_amplitude" not in r}:
+    extra = ("linearity", "second_amplitude", "simultaneous")  # not in the per-mode campaign
+    for rule in {r for r in rerun if not any(e in r for e in extra)}:
         assert sorted(jobs[rule]) == sorted(full[rule]), rule
 
 

@@ -1,0 +1,305 @@
+"""Simultaneous excitation (all modes in one forced run) against one forced run per mode, in the
+same process: GAF entry differences over the band 0 < k <= 1.1, the poles' damping, and the
+cost, printed as ratios against the per-mode runs measured in the same run.
+
+    .venv/bin/python benchmarks/excitation.py             # the surrogate, default mesh, 8 modes
+    .venv/bin/python benchmarks/excitation.py --su2       # and the real SU2 coarse case, 2 modes
+
+The surrogate part uses the default campaign's mesh, modes and motion; the simultaneous run at
+the per-mode record as pulse spacing (0.2 s, the default) and at the pulse window (0.05 s).
+The SU2 part is the coarse case of tests/workflow/test_su2_workflow.py (about 9,500 tetrahedra,
+2 modes, pulse window 0.03 s, record 0.07 s = 281 steps, 25 inner iterations); SU2 is found as
+the tests find it (``$SU2_RUN`` or ``../shared/su2/bin``), and each run starts in a fresh work
+folder so that no cached run is reused. Costs are the adapter's wall time (the forced runs);
+on a shared machine they carry its load, and the ratio is the figure to read.
+"""
+
+import argparse
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
+
+from surrogate_chain import DEFAULT_MOTION  # noqa: E402
+
+from cfd_adapters import make_adapter  # noqa: E402
+from cfd_adapters.contract import FlightCondition  # noqa: E402
+from scripts.artefacts import ModalForces  # noqa: E402
+from scripts.case_system import Variant, solve_system, system_for  # noqa: E402
+from scripts.cfd_unsteady import run_simultaneous, run_unsteady  # noqa: E402
+from scripts.identify_gaf import identify_gaf, separate_inputs  # noqa: E402
+from scripts.modes_on_surface import expand_rigid_sections  # noqa: E402
+from scripts.motion import Excitation, MotionLaw  # noqa: E402
+from scripts.project_forces import project_pressure_on_modes, project_simultaneous  # noqa: E402
+from scripts.structure import build_beam_model, free_free_modes, select_modes  # noqa: E402
+from scripts.surface_mesh import build_surface_mesh  # noqa: E402
+
+FLIGHT = dict(
+    mach=0.855, alpha_deg=1.0, speed_m_s=287.03, density_kg_m3=0.842, reference_length_m=2.526
+)
+SU2_MOTION = dict(law="gaussian", amplitude=0.325, window_s=0.03, kappa=0.18)
+SU2_MOTION |= dict(time_step_s=2.5e-4, record_s=0.07)
+SU2_OPTIONS = {
+    "volume_mesh": {"farfield_body_lengths": 4, "growth": 0.5},
+    "steady": {"max_iter": 400, "residual_minval": -8},
+    "unsteady": {"inner_iter": 25, "residual_minval": -6},
+}
+
+
+def _case(n_modes, mesh):
+    veh = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
+    modes = select_modes(
+        free_free_modes(build_beam_model(veh["structure"])), n_modes, strain_energy_threshold=0.2
+    )
+    surface = build_surface_mesh(veh["geometry"], *mesh)
+    psi = tuple(
+        expand_rigid_sections(modes.beam_x_m, modes.shapes, x)
+        for x in (surface.nodes_m, surface.panel_geometry().centroid_m)
+    )
+    return modes, surface, psi
+
+
+def _gaf(runs, flight, max_decay):
+    return identify_gaf(
+        runs, flight.reference_length_m, flight.speed_m_s, 1.1, 1.0, 1e-3, max_decay
+    )
+
+
+def per_mode(adapter_name, options, modes, surface, psi, flight, motion, steady_cp, max_decay):
+    """(GAF, wall seconds of the forced runs, seconds of all)."""
+    law = MotionLaw.from_params(motion)
+    runs, t_cfd = [], 0.0
+    t0 = time.perf_counter()
+    for j, mid in enumerate(modes.mode_id):
+        t1 = time.perf_counter()
+        ad, mot, sol = run_unsteady(
+            surface, flight, psi[0][j], law, steady_cp, adapter_name, options
+        )
+        t_cfd += time.perf_counter() - t1
+        e = project_pressure_on_modes(surface, sol.cp - steady_cp, mot.q, psi[0][j], psi[1])
+        runs.append(
+            ModalForces(
+                mid,
+                np.asarray(modes.mode_id),
+                mot.time_s,
+                mot.q,
+                e,
+                (ad.name, ad.version),
+                flight.as_dict(),
+            )
+        )
+    gaf = _gaf(runs, flight, max_decay)
+    return gaf, t_cfd, time.perf_counter() - t0
+
+
+def simultaneous(
+    adapter_name, options, modes, surface, psi, flight, motion, steady_cp, spacing, max_decay
+):
+    """(GAF, wall seconds of the forced run, seconds of all, number of steps)."""
+    law = MotionLaw.from_params(motion)
+    exc = Excitation.from_params(
+        {**motion, "excitation": "simultaneous", "pulse_spacing_s": spacing}
+    )
+    t0 = time.perf_counter()
+    ad, mot, sol = run_simultaneous(
+        surface, flight, psi[0], law, exc, steady_cp, adapter_name, options
+    )
+    t_cfd = time.perf_counter() - t0
+    e = project_simultaneous(surface, sol.cp - steady_cp, mot.q, psi[0], psi[1])
+    ids = ",".join(str(m) for m in modes.mode_id)
+    run = ModalForces(
+        ids,
+        np.asarray(modes.mode_id),
+        mot.time_s,
+        mot.q,
+        e,
+        (ad.name, ad.version),
+        flight.as_dict(),
+        exc.window_steps(law),
+    )
+    gaf = _gaf(separate_inputs(run), flight, max_decay)
+    return gaf, t_cfd, time.perf_counter() - t0, mot.time_s.size
+
+
+def compare(g_sim, g_ref, modes, flight, floor=1e-6):
+    """Per entry: max over the band of |E_sim - E_ref| / max |E_ref|; and the poles."""
+    band = (g_ref.k > 0) & (g_ref.k <= 1.1)
+    size = np.abs(g_ref.E[band]).max(axis=0)
+    above = size > floor * size.max()
+    rel = np.abs(g_sim.E[band] - g_ref.E[band]).max(axis=0) / np.where(above, size, np.inf)
+    variant = Variant.from_params(
+        {"density_kg_m3": flight.density_kg_m3, "speed_m_s": flight.speed_m_s}
+    )
+    s_sim = np.array([p.s for p in solve_system(system_for(g_sim, modes, variant))])
+    s_ref = np.array([p.s for p in solve_system(system_for(g_ref, modes, variant))])
+    return rel, above, size, s_sim, s_ref
+
+
+def print_entries(rel, above, size, ids):
+    n = len(ids)
+    print("  per entry: max over 0 < k <= 1.1 of |E_sim - E_per_mode| / max |E_per_mode|")
+    print("  " + " " * 22 + "".join(f"{c:>11}" for c in ids))
+    for i in range(n):
+        cells = "".join(
+            f"{rel[i, j]:11.2e}" if above[i, j] else f"{'(zero)':>11}" for j in range(n)
+        )
+        print(f"  {ids[i]:>20}  {cells}")
+    print(f"  largest |E_per_mode| over the band: {size.max():.4g} m^3")
+
+
+def print_poles(s_sim, s_ref, ids):
+    print("  poles (g-method):          Re s per_mode   Re s simult.   rel. diff Re s   Im s diff")
+    for i, mid in enumerate(ids):
+        d = abs(s_sim[i].real - s_ref[i].real) / abs(s_ref[i].real)
+        print(
+            f"  {mid:>20}  {s_ref[i].real:14.6e} {s_sim[i].real:14.6e} {d:14.2e} "
+            f"{abs(s_sim[i].imag - s_ref[i].imag):12.2e}"
+        )
+
+
+def surrogate():
+    modes, surface, psi = _case(8, (0.15, 32, 12))
+    flight = FlightCondition(**FLIGHT)
+    ad = make_adapter("surrogate", {})
+    steady = ad.steady(surface, flight).cp
+    ids = [str(m) for m in modes.mode_id]
+    g_ref, c_ref, t_ref = per_mode(
+        "surrogate", {}, modes, surface, psi, flight, DEFAULT_MOTION, steady, 1e-2
+    )
+    band = (g_ref.k > 0) & (g_ref.k <= 1.1)
+    exact = ad.frequency_response(surface, flight, psi[0], 1j * g_ref.omega_rad_s[band])
+    ex_size = np.abs(exact).max(axis=0)
+    ex_above = ex_size > 1e-6 * ex_size.max()
+    n_ref = len(ids) * MotionLaw.from_params(DEFAULT_MOTION).time_grid().size
+    print("== surrogate (slender_body), default mesh, 8 modes, record 0.2 s, dt 2.5e-4 s ==")
+    err_ref = (np.abs(g_ref.E[band] - exact).max(0) / ex_size)[ex_above].max()
+    print(f"per_mode: {len(ids)} runs, {n_ref} steps in all; GAF vs exact E: {err_ref:.2e}")
+    for spacing in (None, 0.05):
+        g, c, t, n = simultaneous(
+            "surrogate", {}, modes, surface, psi, flight, DEFAULT_MOTION, steady, spacing, 1e-2
+        )
+        rel, above, size, s_sim, s_ref = compare(g, g_ref, modes, flight)
+        err = (np.abs(g.E[band] - exact).max(0) / ex_size)[ex_above].max()
+        label = f"{spacing:g} s" if spacing else "0.2 s (= record_s, the default)"
+        print(
+            f"\n-- simultaneous, pulse spacing {label}: 1 run, {n} steps ({n / n_ref:.3f} of "
+            f"per_mode's) --"
+        )
+        print(
+            f"  largest entry difference (entries above 1e-6 of the largest): "
+            f"{rel[above].max():.2e}; GAF vs exact E: {err:.2e}"
+        )
+        print_poles(s_sim, s_ref, ids)
+        dz = np.abs(s_sim.real - s_ref.real) / np.abs(s_ref.real)
+        print(f"  largest relative difference of Re s: {dz.max():.2e}")
+        print(
+            f"  cost: forced runs {c:.2f} s vs per_mode {c_ref:.2f} s (ratio {c / c_ref:.3f}); "
+            f"runs + projection + GAF {t:.2f} s vs {t_ref:.2f} s (ratio {t / t_ref:.3f})"
+        )
+
+
+def su2(spacings):
+    from cfd_adapters.su2 import SU2Adapter
+
+    shared = ROOT.parent / "shared" / "su2" / "bin"
+    if "SU2_RUN" not in os.environ and shared.is_dir():
+        os.environ["SU2_RUN"] = str(shared)
+    if "SU2_RUN" in os.environ:  # the worker processes import pysu2 from there
+        b = os.environ["SU2_RUN"]
+        sys.path.insert(0, b)
+        os.environ["PYTHONPATH"] = os.pathsep.join(
+            p for p in (b, os.environ.get("PYTHONPATH")) if p
+        )
+    modes, surface, psi = _case(2, (1.0, 12, 4))
+    flight = FlightCondition(**FLIGHT)
+    ids = [str(m) for m in modes.mode_id]
+    with tempfile.TemporaryDirectory(prefix="lvae-excitation-") as tmp:
+        steady_opts = {**SU2_OPTIONS, "work_dir": f"{tmp}/steady"}
+        t0 = time.perf_counter()
+        steady = SU2Adapter(**steady_opts).steady(surface, flight)
+        t_steady = time.perf_counter() - t0
+        print("\n== SU2 8.1 coarse case (about 9,500 tetrahedra), 2 modes, record 0.07 s ==")
+        print(f"steady solve {t_steady:.1f} s (shared by both; not in the ratios)")
+
+        def opts(name):  # a fresh work folder per forced run, the steady restart copied in
+            import shutil
+
+            shutil.copytree(f"{tmp}/steady", f"{tmp}/{name}")
+            return {**SU2_OPTIONS, "work_dir": f"{tmp}/{name}"}
+
+        # per-mode runs, each in its own folder: nothing cached from another run
+        law = MotionLaw.from_params(SU2_MOTION)
+        runs, c_ref = [], 0.0
+        for j, mid in enumerate(modes.mode_id):
+            t1 = time.perf_counter()
+            ad, mot, sol = run_unsteady(
+                surface, flight, psi[0][j], law, steady.cp, "su2", opts(f"mode{j}")
+            )
+            c_ref += time.perf_counter() - t1
+            e = project_pressure_on_modes(surface, sol.cp - steady.cp, mot.q, psi[0][j], psi[1])
+            runs.append(
+                ModalForces(
+                    mid,
+                    np.asarray(modes.mode_id),
+                    mot.time_s,
+                    mot.q,
+                    e,
+                    (ad.name, ad.version),
+                    flight.as_dict(),
+                )
+            )
+        g_ref = _gaf(runs, flight, 0.1)
+        n_ref = len(ids) * law.time_grid().size
+        print(
+            f"per_mode: {len(ids)} runs, {n_ref} steps in all, forced runs {c_ref:.1f} s; "
+            f"decay at the end of the records {g_ref.decay.max():.2e}"
+        )
+        for spacing in spacings:
+            g, c, _, n = simultaneous(
+                "su2",
+                opts(f"sim{spacing}"),
+                modes,
+                surface,
+                psi,
+                flight,
+                SU2_MOTION,
+                steady.cp,
+                spacing,
+                0.1,
+            )
+            rel, above, size, s_sim, s_ref = compare(g, g_ref, modes, flight)
+            label = f"{spacing:g} s" if spacing else "0.07 s (= record_s)"
+            print(f"\n-- simultaneous, pulse spacing {label}: 1 run, {n} steps --")
+            print_entries(rel, above, size, ids)
+            print_poles(s_sim, s_ref, ids)
+            print(f"  decay at the end of the windows {g.decay.max():.2e}")
+            print(f"  cost: forced run {c:.1f} s vs per_mode {c_ref:.1f} s: ratio {c / c_ref:.3f}")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--su2", action="store_true", help="also the real SU2 coarse case")
+    ap.add_argument("--no-surrogate", action="store_true", help="skip the surrogate part")
+    ap.add_argument(
+        "--su2-spacing",
+        type=float,
+        nargs="*",
+        default=[None],
+        help="pulse spacings of the SU2 simultaneous runs (s; default: the record, 0.07)",
+    )
+    a = ap.parse_args()
+    if not a.no_surrogate:
+        surrogate()
+    if a.su2:
+        su2(a.su2_spacing)
+
+
+if __name__ == "__main__":
+    main()
