@@ -142,20 +142,22 @@ def compare(g_sim, g_ref, modes, flight, floor=1e-6):
     return rel, above, size, s_sim, s_ref
 
 
-def print_entries(rel, above, size, ids):
+def print_entries(rel, above, size, ids, a="E_sim", b="E_per_mode"):
     n = len(ids)
-    print("  per entry: max over 0 < k <= 1.1 of |E_sim - E_per_mode| / max |E_per_mode|")
+    print(f"  per entry: max over 0 < k <= 1.1 of |{a} - {b}| / max |{b}|")
     print("  " + " " * 22 + "".join(f"{c:>11}" for c in ids))
     for i in range(n):
         cells = "".join(
             f"{rel[i, j]:11.2e}" if above[i, j] else f"{'(zero)':>11}" for j in range(n)
         )
         print(f"  {ids[i]:>20}  {cells}")
-    print(f"  largest |E_per_mode| over the band: {size.max():.4g} m^3")
+    print(f"  largest |{b}| over the band: {size.max():.4g} m^3")
 
 
-def print_poles(s_sim, s_ref, ids):
-    print("  poles (g-method):          Re s per_mode   Re s simult.   rel. diff Re s   Im s diff")
+def print_poles(s_sim, s_ref, ids, a="per_mode", b="simult."):
+    print(
+        f"  poles (g-method):    {'Re s ' + a:>20} {'Re s ' + b:>14}   rel. diff Re s   Im s diff"
+    )
     for i, mid in enumerate(ids):
         d = abs(s_sim[i].real - s_ref[i].real) / abs(s_ref[i].real)
         print(
@@ -205,9 +207,7 @@ def surrogate():
         )
 
 
-def su2(spacings):
-    from cfd_adapters.su2 import SU2Adapter
-
+def _su2_environment():
     shared = ROOT.parent / "shared" / "su2" / "bin"
     if "SU2_RUN" not in os.environ and shared.is_dir():
         os.environ["SU2_RUN"] = str(shared)
@@ -217,16 +217,22 @@ def su2(spacings):
         os.environ["PYTHONPATH"] = os.pathsep.join(
             p for p in (b, os.environ.get("PYTHONPATH")) if p
         )
+
+
+def su2_runs(spacings, reference_record_s, save=None):
+    """The SU2 forced runs: per-mode at the case's record, per-mode at a longer record (the
+    reference the truncation of both is judged against) and one simultaneous run per spacing.
+    Returns {name: (ModalForces list or one run, wall seconds)}; ``save``: an .npz of them."""
+    from cfd_adapters.su2 import SU2Adapter
+
+    _su2_environment()
     modes, surface, psi = _case(2, (1.0, 12, 4))
     flight = FlightCondition(**FLIGHT)
-    ids = [str(m) for m in modes.mode_id]
+    out = {}
     with tempfile.TemporaryDirectory(prefix="lvae-excitation-") as tmp:
-        steady_opts = {**SU2_OPTIONS, "work_dir": f"{tmp}/steady"}
         t0 = time.perf_counter()
-        steady = SU2Adapter(**steady_opts).steady(surface, flight)
-        t_steady = time.perf_counter() - t0
-        print("\n== SU2 8.1 coarse case (about 9,500 tetrahedra), 2 modes, record 0.07 s ==")
-        print(f"steady solve {t_steady:.1f} s (shared by both; not in the ratios)")
+        steady = SU2Adapter(**{**SU2_OPTIONS, "work_dir": f"{tmp}/steady"}).steady(surface, flight)
+        out["steady"] = (None, time.perf_counter() - t0)
 
         def opts(name):  # a fresh work folder per forced run, the steady restart copied in
             import shutil
@@ -234,53 +240,141 @@ def su2(spacings):
             shutil.copytree(f"{tmp}/steady", f"{tmp}/{name}")
             return {**SU2_OPTIONS, "work_dir": f"{tmp}/{name}"}
 
-        # per-mode runs, each in its own folder: nothing cached from another run
+        for name, record in (("per_mode", None), ("reference", reference_record_s)):
+            if record is None or record > 0:
+                motion = SU2_MOTION if record is None else {**SU2_MOTION, "record_s": record}
+                law = MotionLaw.from_params(motion)
+                runs, cost = [], 0.0
+                for j, mid in enumerate(modes.mode_id):
+                    t1 = time.perf_counter()
+                    ad, mot, sol = run_unsteady(
+                        surface, flight, psi[0][j], law, steady.cp, "su2", opts(f"{name}{j}")
+                    )
+                    cost += time.perf_counter() - t1
+                    e = project_pressure_on_modes(
+                        surface, sol.cp - steady.cp, mot.q, psi[0][j], psi[1]
+                    )
+                    runs.append(
+                        ModalForces(
+                            mid,
+                            np.asarray(modes.mode_id),
+                            mot.time_s,
+                            mot.q,
+                            e,
+                            (ad.name, ad.version),
+                            flight.as_dict(),
+                        )
+                    )
+                out[name] = (runs, cost)
         law = MotionLaw.from_params(SU2_MOTION)
-        runs, c_ref = [], 0.0
-        for j, mid in enumerate(modes.mode_id):
-            t1 = time.perf_counter()
-            ad, mot, sol = run_unsteady(
-                surface, flight, psi[0][j], law, steady.cp, "su2", opts(f"mode{j}")
-            )
-            c_ref += time.perf_counter() - t1
-            e = project_pressure_on_modes(surface, sol.cp - steady.cp, mot.q, psi[0][j], psi[1])
-            runs.append(
-                ModalForces(
-                    mid,
-                    np.asarray(modes.mode_id),
-                    mot.time_s,
-                    mot.q,
-                    e,
-                    (ad.name, ad.version),
-                    flight.as_dict(),
-                )
-            )
-        g_ref = _gaf(runs, flight, 0.1)
-        n_ref = len(ids) * law.time_grid().size
-        print(
-            f"per_mode: {len(ids)} runs, {n_ref} steps in all, forced runs {c_ref:.1f} s; "
-            f"decay at the end of the records {g_ref.decay.max():.2e}"
-        )
         for spacing in spacings:
-            g, c, _, n = simultaneous(
-                "su2",
-                opts(f"sim{spacing}"),
-                modes,
-                surface,
-                psi,
-                flight,
-                SU2_MOTION,
-                steady.cp,
-                spacing,
-                0.1,
+            exc = Excitation.from_params(
+                {**SU2_MOTION, "excitation": "simultaneous", "pulse_spacing_s": spacing}
+            )
+            t1 = time.perf_counter()
+            ad, mot, sol = run_simultaneous(
+                surface, flight, psi[0], law, exc, steady.cp, "su2", opts(f"sim{spacing}")
+            )
+            cost = time.perf_counter() - t1
+            e = project_simultaneous(surface, sol.cp - steady.cp, mot.q, psi[0], psi[1])
+            run = ModalForces(
+                ",".join(str(m) for m in modes.mode_id),
+                np.asarray(modes.mode_id),
+                mot.time_s,
+                mot.q,
+                e,
+                (ad.name, ad.version),
+                flight.as_dict(),
+                exc.window_steps(law),
+            )
+            out[f"simultaneous {spacing:g}"] = ([run], cost)
+    if save:
+        arrays = {}
+        for name, (runs, cost) in out.items():
+            arrays[f"{name}|cost"] = cost
+            for k, r in enumerate(runs or []):
+                for field in ("time_s", "q", "force_m3"):
+                    arrays[f"{name}|{k}|{field}"] = getattr(r, field)
+                arrays[f"{name}|{k}|window"] = -1 if r.window_steps is None else r.window_steps
+        np.savez(save, **arrays)
+    return out, modes, flight
+
+
+def load_su2_runs(path):
+    """The runs saved by :func:`su2_runs` (``--save``), to analyse again without SU2."""
+    modes, _, _ = _case(2, (1.0, 12, 4))
+    flight = FlightCondition(**FLIGHT)
+    ids = np.asarray(modes.mode_id)
+    out = {}
+    with np.load(path) as z:
+        names = sorted({k.split("|")[0] for k in z.files})
+        for name in names:
+            runs = []
+            k = 0
+            while f"{name}|{k}|q" in z.files:
+                w = int(z[f"{name}|{k}|window"])
+                runs.append(
+                    ModalForces(
+                        ",".join(map(str, ids)) if w >= 0 else str(ids[k]),
+                        ids,
+                        z[f"{name}|{k}|time_s"],
+                        z[f"{name}|{k}|q"],
+                        z[f"{name}|{k}|force_m3"],
+                        ("su2", "saved"),
+                        flight.as_dict(),
+                        None if w < 0 else w,
+                    )
+                )
+                k += 1
+            out[name] = (runs or None, float(z[f"{name}|cost"]))
+    return out, modes, flight
+
+
+def su2_report(out, modes, flight):
+    ids = [str(m) for m in modes.mode_id]
+    print("\n== SU2 8.1 coarse case (about 9,500 tetrahedra), 2 modes, record 0.07 s ==")
+    print(f"steady solve {out['steady'][1]:.1f} s (shared by all runs; not in the ratios)")
+    runs, c_ref = out["per_mode"]
+    g_ref = _gaf(runs, flight, 0.1)
+    n_ref = sum(r.time_s.size for r in runs)
+    print(
+        f"per_mode: {len(runs)} runs, {n_ref} steps in all, forced runs {c_ref:.1f} s; decay at "
+        f"the end of the records {g_ref.decay.max():.2e}"
+    )
+    g_long = None
+    if "reference" in out:
+        long_runs, c_long = out["reference"]
+        g_long = _gaf(long_runs, flight, 0.1)
+        rec = long_runs[0].time_s[-1]
+        print(
+            f"reference: per_mode with record {rec:.3g} s ({c_long:.1f} s), decay "
+            f"{g_long.decay.max():.2e}"
+        )
+        rel, above, size, s_a, s_b = compare(g_ref, g_long, modes, flight)
+        print(f"\n-- per_mode (record 0.07 s) against the reference (record {rec:.3g} s) --")
+        print_entries(rel, above, size, ids, "E_per_mode", "E_reference")
+        print_poles(s_a, s_b, ids, "reference", "per_mode")
+    for name, (runs, cost) in out.items():
+        if not name.startswith("simultaneous"):
+            continue
+        n = runs[0].time_s.size
+        for tail in ("none", "free_decay"):
+            g = _gaf(separate_inputs(runs[0], tail=tail), flight, 0.1)
+            print(
+                f"\n-- {name} s, tail {tail}: 1 run, {n} steps ({n / n_ref:.3f} of per_mode's) --"
             )
             rel, above, size, s_sim, s_ref = compare(g, g_ref, modes, flight)
-            label = f"{spacing:g} s" if spacing else "0.07 s (= record_s)"
-            print(f"\n-- simultaneous, pulse spacing {label}: 1 run, {n} steps --")
             print_entries(rel, above, size, ids)
             print_poles(s_sim, s_ref, ids)
+            if g_long is not None:
+                rel, above, size, s_sim, s_long = compare(g, g_long, modes, flight)
+                print("  against the reference:")
+                print_entries(rel, above, size, ids, "E_sim", "E_reference")
+                print_poles(s_sim, s_long, ids, "reference", "simult.")
             print(f"  decay at the end of the windows {g.decay.max():.2e}")
-            print(f"  cost: forced run {c:.1f} s vs per_mode {c_ref:.1f} s: ratio {c / c_ref:.3f}")
+        print(
+            f"  cost: forced run {cost:.1f} s vs per_mode {c_ref:.1f} s: ratio {cost / c_ref:.3f}"
+        )
 
 
 def main():
@@ -291,14 +385,24 @@ def main():
         "--su2-spacing",
         type=float,
         nargs="*",
-        default=[None],
-        help="pulse spacings of the SU2 simultaneous runs (s; default: the record, 0.07)",
+        default=[0.07, 0.05],
+        help="pulse spacings of the SU2 simultaneous runs (s; default: the record 0.07, and 0.05)",
     )
+    ap.add_argument(
+        "--su2-reference-record",
+        type=float,
+        default=0.14,
+        help="record of the per-mode reference runs (s; 0: none)",
+    )
+    ap.add_argument("--save", type=Path, help="save the SU2 runs' forces (.npz)")
+    ap.add_argument("--load", type=Path, help="report SU2 runs saved with --save, no SU2 run")
     a = ap.parse_args()
     if not a.no_surrogate:
         surrogate()
-    if a.su2:
-        su2(a.su2_spacing)
+    if a.load:
+        su2_report(*load_su2_runs(a.load))
+    elif a.su2:
+        su2_report(*su2_runs(a.su2_spacing, a.su2_reference_record, a.save))
 
 
 if __name__ == "__main__":

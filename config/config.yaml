@@ -46,6 +46,9 @@ gaf:
   frequency_resolution_rad_s: 1.0
   min_pulse_floor: 1.0e-3
   max_decay: 1.0e-2
+  # motion.excitation simultaneous only: none cuts the record into the modes' windows as it is;
+  # free_decay first removes each mode's response tail from the later windows (docs/excitation.md)
+  simultaneous_tail: none
   # target all_linearity: every forced run again at amplitude x factor, GAFs compared
   linearity:
     amplitude_factor: 2.0

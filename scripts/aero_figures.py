@@ -476,7 +476,7 @@ def main(snakemake) -> None:
     setup_logging(snakemake)
     p = snakemake.params
     out = snakemake.output
-    runs = forced_runs(snakemake.input.forces)
+    runs = forced_runs(snakemake.input.forces, p.gaf.get("simultaneous_tail", "none"))
     gaf = GAF.from_h5(snakemake.input.gaf)
     modes = Modes.from_h5(snakemake.input.modes)
     planes = {str(i): str(pl) for i, pl in zip(modes.mode_id, modes.plane, strict=True)}

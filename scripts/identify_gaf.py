@@ -38,6 +38,7 @@ import math
 import numpy as np
 
 from scripts.artefacts import GAF, ModalForces
+from scripts.motion import MAX_INPUT_OVERLAP
 
 log = logging.getLogger(__name__)
 
@@ -82,13 +83,59 @@ def identification_uncertainty(
     return noise, trunc
 
 
-def separate_inputs(run: ModalForces, max_overlap: float = 1e-9) -> list[ModalForces]:
+def free_decay_tail(
+    y: np.ndarray, n_ahead: int, max_order: int = 12, rtol: float = 1e-6
+) -> np.ndarray:
+    """Continue a free decay ``y`` (n, n_out) by ``n_ahead`` samples: a sum of damped
+    exponentials z_k^t common to all outputs (matrix pencil on the outputs' stacked Hankel
+    matrices, the order where the singular values fall below ``rtol`` of the largest, at most
+    ``max_order``), amplitudes per output by least squares; growing terms (|z| >= 1) dropped.
+    The free response of a linear system after its input has stopped is such a sum (its
+    transfer function is rational), so this is the response's memory beyond the data."""
+    n, n_out = y.shape
+    rows = max(2, n // 3)
+    cols = n - rows
+    if cols < 2 or not np.any(y):
+        return np.zeros((n_ahead, n_out))
+    hank = np.concatenate(
+        [np.lib.stride_tricks.sliding_window_view(y[:, j], rows + 1).T for j in range(n_out)],
+        axis=1,
+    )  # (rows + 1, n_out * (cols))
+    u, sv, _ = np.linalg.svd(hank[:-1], full_matrices=False)
+    order = int(min(max_order, np.sum(sv > rtol * sv[0])))
+    if order == 0:
+        return np.zeros((n_ahead, n_out))
+    up = u[:, :order]
+    # the pencil reduced to the signal subspace: z = eig(U^H Y1 pinv(U^H Y0))
+    a = up.conj().T @ hank[1:]
+    b = up.conj().T @ hank[:-1]
+    z = np.linalg.eigvals(a @ np.linalg.pinv(b))
+    z = z[np.abs(z) < 1.0]
+    if z.size == 0:
+        return np.zeros((n_ahead, n_out))
+    k = np.arange(n + n_ahead)
+    vand = z[None, :] ** k[:, None]
+    amp, *_ = np.linalg.lstsq(vand[:n], y.astype(complex), rcond=None)
+    return (vand[n:] @ amp).real
+
+
+def separate_inputs(
+    run: ModalForces, max_overlap: float = MAX_INPUT_OVERLAP, tail: str = "none"
+) -> list[ModalForces]:
     """The records of each input of a run of several (``window_steps`` set); a per-mode run as
     it is. Window m is steps [m w, (m + 1) w] with its time from 0, the same grid as a per-mode
     record of w + 1 samples. A window in which another input moves (more than ``max_overlap``
-    of the window's own peak) cannot be separated: a one-line error."""
+    of the window's own peak) cannot be separated: a one-line error.
+
+    ``tail="free_decay"``: before window m + 1 is cut, the response to input m after its pulse
+    (where |q_m| < 1e-6 of its peak, to the window's end) is continued as a free decay
+    (:func:`free_decay_tail`) through the rest of the record and subtracted from it, so that the
+    tail of one input's response does not fall into the next input's column. Window m itself
+    stays as a per-mode record of the same length (its tail is cut, as there)."""
     if run.window_steps is None:
         return [run]
+    if tail not in ("none", "free_decay"):
+        raise ValueError(f"GAF: tail = {tail!r}: use none or free_decay")
     w = int(run.window_steps)
     ids = run.driving_modes
     q = np.asarray(run.q, dtype=float)
@@ -97,6 +144,7 @@ def separate_inputs(run: ModalForces, max_overlap: float = 1e-9) -> list[ModalFo
             f"GAF: run of modes {run.driving_mode} has q of shape {q.shape} for {len(ids)} inputs "
             f"in windows of {w} steps; rerun the forced run"
         )
+    force = np.array(run.force_m3, dtype=float)
     out = []
     for m, mid in enumerate(ids):
         win = slice(m * w, (m + 1) * w + 1)
@@ -112,15 +160,20 @@ def separate_inputs(run: ModalForces, max_overlap: float = 1e-9) -> list[ModalFo
         # every window on the run's first w + 1 instants: the grid of a per-mode record
         t = run.time_s[: w + 1] - run.time_s[0]
         out.append(
-            ModalForces(mid, run.mode_ids, t, qw[:, m], run.force_m3[win], run.adapter, run.flight)
+            ModalForces(mid, run.mode_ids, t, qw[:, m], force[win].copy(), run.adapter, run.flight)
         )
+        rest = force.shape[0] - win.stop
+        if tail == "free_decay" and rest > 0:
+            moving = np.flatnonzero(np.abs(qw[:, m]) >= 1e-6 * own)
+            start = m * w + int(moving[-1]) + 1
+            force[win.stop :] -= free_decay_tail(force[start : win.stop], rest)
     return out
 
 
-def forced_runs(paths) -> list[ModalForces]:
+def forced_runs(paths, tail: str = "none") -> list[ModalForces]:
     """The forced-motion records of every driving mode from forces.h5 files: one per mode, or
-    the inputs of one simultaneous run separated (:func:`separate_inputs`)."""
-    return [one for p in paths for one in separate_inputs(ModalForces.from_h5(p))]
+    the inputs of one simultaneous run separated (:func:`separate_inputs`, ``tail``)."""
+    return [one for p in paths for one in separate_inputs(ModalForces.from_h5(p), tail=tail)]
 
 
 def identify_gaf(
@@ -223,7 +276,7 @@ def main(snakemake) -> None:
 
     setup_logging(snakemake)
     p = snakemake.params
-    runs = forced_runs(snakemake.input.forces)
+    runs = forced_runs(snakemake.input.forces, p.gaf.get("simultaneous_tail", "none"))
     gaf = identify_gaf(
         runs,
         p.reference_length_m,

@@ -167,8 +167,10 @@ class MotionLaw:
 EXCITATIONS = ("per_mode", "simultaneous", "mirror_pairs")
 #: the configuration keys of the excitation, apart from the time law's own
 EXCITATION_KEYS = ("excitation", "pulse_spacing_s")
-#: largest |q_l| of another input inside an input's window, relative to that input's peak
-MAX_INPUT_OVERLAP = 1e-9
+#: largest |q_l| of another input inside an input's window, relative to that input's peak: the
+#: start-from-rest tolerance of a per-mode run (a Gaussian pulse of window T in a window of at
+#: least T is at most q(0)/C there: 1.4e-11 with the defaults)
+MAX_INPUT_OVERLAP = MAX_START_RATIO
 
 
 def law_params(motion: dict) -> dict:

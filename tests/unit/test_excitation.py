@@ -16,7 +16,7 @@ from surrogate_chain import (
 from cfd_adapters.contract import PrescribedMotion, panel_area_vectors
 from cfd_adapters.surrogate import SurrogateAdapter
 from scripts.case_system import Variant, solve_system, system_for
-from scripts.identify_gaf import separate_inputs
+from scripts.identify_gaf import free_decay_tail, separate_inputs
 from scripts.motion import Excitation, MotionLaw
 from scripts.project_forces import project_pressure_on_modes, project_simultaneous
 
@@ -128,7 +128,7 @@ def test_windows_are_the_per_mode_records(modes, surface, psi, flight):
     parts = separate_inputs(run)
     assert [p.driving_mode for p in parts] == [str(m) for m in modes.mode_id]
     assert all(p.time_s[0] == 0 and p.time_s.size == 201 for p in parts)
-    run.q[10, 1] = 1e-3  # another input moving in the first window
+    run.q[10, 1] = 1e-2  # another input moving in the first window
     with pytest.raises(ValueError, match="cannot be separated"):
         separate_inputs(run)
 
@@ -140,8 +140,8 @@ def test_windows_are_the_per_mode_records(modes, surface, psi, flight):
         ({"excitation": "together"}, "use one of per_mode"),
         ({"excitation": "simultaneous", "pulse_spacing_s": 0.04}, "shorter than the pulse"),
         ({"excitation": "simultaneous", "pulse_spacing_s": 0.0501}, "whole number"),
-        (
-            {"excitation": "simultaneous", "pulse_spacing_s": 0.05, "kappa": 0.19},
+        (  # a user's law that never rests: every window holds the other inputs
+            {"excitation": "simultaneous", "law": "numpy:ones_like", "pulse_spacing_s": 0.1},
             "the inputs overlap",
         ),
     ],
@@ -149,3 +149,18 @@ def test_windows_are_the_per_mode_records(modes, surface, psi, flight):
 def test_bad_excitation_is_refused(extra, match):
     with pytest.raises(ValueError, match=match):
         Excitation.from_params({**DEFAULT_MOTION, **extra})
+
+
+def test_free_decay_tail_continues_damped_exponentials():
+    """Two outputs sharing two damped modes (a decaying oscillation and a real decay): continued
+    from 160 samples over 440 to the closed form's precision, and to the noise's order with
+    noise; an input still rising (a growing term) is not continued."""
+    t = 2.5e-4 * np.arange(600)
+    osc, dec = np.exp(-30 * t) * np.cos(2 * np.pi * 60 * t), np.exp(-80 * t)
+    osc_q = np.exp(-30 * t) * np.sin(2 * np.pi * 60 * t)
+    y = np.stack([osc + 0.3 * dec, -0.5 * osc_q + 0.1 * dec], axis=1)
+    assert np.abs(free_decay_tail(y[:160], 440) - y[160:]).max() < 1e-10
+    noisy = y + 1e-4 * np.random.default_rng(0).standard_normal(y.shape)
+    assert np.abs(free_decay_tail(noisy[:160], 440) - y[160:]).max() < 1e-3
+    grow = np.exp(40 * t)[:, None]
+    assert np.abs(free_decay_tail(grow[:160], 10)).max() < 1e-6 * grow[159, 0]

@@ -32,7 +32,11 @@ rule aero_figures:
         motion=MOTION_LAW,
         gaf={
             k: config["gaf"][k]
-            for k in ("min_pulse_floor", "frequency_resolution_rad_s")
+            for k in (
+                "min_pulse_floor",
+                "frequency_resolution_rad_s",
+                "simultaneous_tail",
+            )
         },
         code=CODE["figures"],
     script:

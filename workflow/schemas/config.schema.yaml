@@ -85,6 +85,11 @@ properties:
       frequency_resolution_rad_s: {type: number, exclusiveMinimum: 0, default: 1.0, description: omega step after zero padding}
       min_pulse_floor: {type: number, exclusiveMinimum: 0, default: 1.0e-3, description: smallest admissible |Q|/max|Q| in the band}
       max_decay: {type: number, exclusiveMinimum: 0, default: 1.0e-2, description: largest admissible |e(t_end)|/max|e|}
+      simultaneous_tail:
+        type: string
+        enum: [none, free_decay]
+        default: none
+        description: "motion.excitation simultaneous: free_decay continues each mode's response after its pulse as damped exponentials and removes it from the later windows (docs/excitation.md); none cuts the windows as they are"
       linearity:
         type: object
         additionalProperties: false
