@@ -219,20 +219,21 @@ def _su2_environment():
         )
 
 
-def su2_runs(spacings, reference_record_s, save=None):
+def su2_runs(spacings, reference_record_s, save=None, reuse=None):
     """The SU2 forced runs: per-mode at the case's record, per-mode at a longer record (the
     reference the truncation of both is judged against) and one simultaneous run per spacing.
-    Returns {name: (ModalForces list or one run, wall seconds)}; ``save``: an .npz of them."""
+    Returns {name: (ModalForces list or one run, wall seconds)}; ``save``: an .npz of them;
+    ``reuse``: the runs of such a file are kept and only the others run."""
     from cfd_adapters.su2 import SU2Adapter
 
     _su2_environment()
     modes, surface, psi = _case(2, (1.0, 12, 4))
     flight = FlightCondition(**FLIGHT)
-    out = {}
+    out = load_su2_runs(reuse)[0] if reuse else {}
     with tempfile.TemporaryDirectory(prefix="lvae-excitation-") as tmp:
         t0 = time.perf_counter()
         steady = SU2Adapter(**{**SU2_OPTIONS, "work_dir": f"{tmp}/steady"}).steady(surface, flight)
-        out["steady"] = (None, time.perf_counter() - t0)
+        out.setdefault("steady", (None, time.perf_counter() - t0))
 
         def opts(name):  # a fresh work folder per forced run, the steady restart copied in
             import shutil
@@ -241,7 +242,7 @@ def su2_runs(spacings, reference_record_s, save=None):
             return {**SU2_OPTIONS, "work_dir": f"{tmp}/{name}"}
 
         for name, record in (("per_mode", None), ("reference", reference_record_s)):
-            if record is None or record > 0:
+            if name not in out and (record is None or record > 0):
                 motion = SU2_MOTION if record is None else {**SU2_MOTION, "record_s": record}
                 law = MotionLaw.from_params(motion)
                 runs, cost = [], 0.0
@@ -268,6 +269,8 @@ def su2_runs(spacings, reference_record_s, save=None):
                 out[name] = (runs, cost)
         law = MotionLaw.from_params(SU2_MOTION)
         for spacing in spacings:
+            if f"simultaneous {spacing:g}" in out:
+                continue
             exc = Excitation.from_params(
                 {**SU2_MOTION, "excitation": "simultaneous", "pulse_spacing_s": spacing}
             )
@@ -396,13 +399,16 @@ def main():
     )
     ap.add_argument("--save", type=Path, help="save the SU2 runs' forces (.npz)")
     ap.add_argument("--load", type=Path, help="report SU2 runs saved with --save, no SU2 run")
+    ap.add_argument(
+        "--reuse", type=Path, help="keep the SU2 runs of this --save file, run the rest"
+    )
     a = ap.parse_args()
     if not a.no_surrogate:
         surrogate()
     if a.load:
         su2_report(*load_su2_runs(a.load))
     elif a.su2:
-        su2_report(*su2_runs(a.su2_spacing, a.su2_reference_record, a.save))
+        su2_report(*su2_runs(a.su2_spacing, a.su2_reference_record, a.save, a.reuse))
 
 
 if __name__ == "__main__":

@@ -4,6 +4,7 @@ A scripted communicator stands for ``MPI.COMM_WORLD`` (mpi4py is not needed): it
 collective calls as if the other ranks held the rest of the wall.
 """
 
+import dataclasses
 import importlib.util
 import itertools
 import shutil
@@ -145,3 +146,20 @@ def test_stand_in_rejects_unknown_options(fake, run_dir):
     with pytest.raises(RuntimeError, match="Unrecognized option"):
         fake.CSinglezoneDriver(str(run_dir / "bad.cfg"), 1, 0)
     assert fake.CSinglezoneDriver(str(run_dir / "unsteady.cfg"), 1, 0).GetTimeIter() == 0
+
+
+def test_several_fields_move_the_wall_by_their_sum(fake, surface, run_dir):
+    """x = x0 + sum_m field_m q_m(t): the wall displacement of every step is the sum, so the
+    stand-in's pressure (linear in the displacement and its velocity) is that of F1 + F2 / 2
+    when q2 = q1 / 2, and the last step's displacement is q1 F1 + q2 F2."""
+    one = _job(surface, run_dir)
+    f1, f2 = np.zeros((2, surface.n_nodes, 3))
+    f1[:, 2], f2[:, 1] = 0.01, 0.02
+    q = np.stack([np.linspace(0.0, 1.0, 5), np.linspace(0.0, 0.5, 5)], axis=1)
+    two = dataclasses.replace(one, field_m=np.stack([f1, f2]), q=q)
+    out = run_unsteady_solver(fake, two, 0)
+    drv = fake.DRIVERS[-1]
+    assert np.allclose(drv.disp, [0.0, 0.01, 0.01])  # 1.0 * F1 + 0.5 * F2, every wall vertex
+    same = dataclasses.replace(one, field_m=f1 + 0.5 * f2, q=q[:, 0])
+    ref = run_unsteady_solver(fake, same, 0)
+    np.testing.assert_allclose(out["cp"], ref["cp"], rtol=0, atol=1e-14)
