@@ -36,11 +36,19 @@ motion:
   time_step_s: 2.5e-4
   record_s: 0.2
   parameters: {}
+  # per_mode: one forced run per mode (the paper's method); simultaneous: all modes in one run
+  # per CFD point, mode m's pulse at m * pulse_spacing_s (null: record_s), the record cut into
+  # the modes' windows (README, Excitation)
+  excitation: per_mode
+  pulse_spacing_s: null
 gaf:
   k_max: 1.1
   frequency_resolution_rad_s: 1.0
   min_pulse_floor: 1.0e-3
   max_decay: 1.0e-2
+  # motion.excitation simultaneous only: none cuts the record into the modes' windows as it is;
+  # free_decay first removes each mode's response tail from the later windows (docs/excitation.md)
+  simultaneous_tail: none
   # target all_linearity: every forced run again at amplitude x factor, GAFs compared
   linearity:
     amplitude_factor: 2.0
