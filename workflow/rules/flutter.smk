@@ -29,9 +29,27 @@ rule flutter_margin:
     output:
         margin="results/stability/{case}/margin.csv",
         sweep="results/stability/{case}/margin_sweep.csv",
-        vg="results/stability/{case}/vg.png",
-        vf="results/stability/{case}/vf.png",
-        rootlocus="results/stability/{case}/rootlocus.png",
+        vg=report(
+            "results/stability/{case}/vg.png",
+            caption="../report/margin_vg.rst",
+            category="Flutter margin",
+            subcategory="{case}",
+            labels={"figure": "V-g"},
+        ),
+        vf=report(
+            "results/stability/{case}/vf.png",
+            caption="../report/margin_vf.rst",
+            category="Flutter margin",
+            subcategory="{case}",
+            labels={"figure": "V-f"},
+        ),
+        rootlocus=report(
+            "results/stability/{case}/rootlocus.png",
+            caption="../report/margin_rootlocus.rst",
+            category="Flutter margin",
+            subcategory="{case}",
+            labels={"figure": "root locus"},
+        ),
     log:
         "results/logs/stability/{case}_margin.log",
     conda:
@@ -71,15 +89,35 @@ rule external_gaf_stability:
     output:
         poles="results/external/{name}/poles.csv",
         eigenvectors="results/external/{name}/eigenvectors.csv",
-        eigenvectors_png="results/external/{name}/eigenvectors.png",
+        eigenvectors_png=report(
+            "results/external/{name}/eigenvectors.png",
+            caption="../report/external.rst",
+            category="External GAF",
+            labels={"GAF": "{name}", "figure": "eigenvectors"},
+        ),
         methods="results/external/{name}/methods.csv",
         rfa="results/external/{name}/rfa.h5",
         rfa_poles="results/external/{name}/rfa_poles.csv",
         margin="results/external/{name}/margin.csv",
         sweep="results/external/{name}/margin_sweep.csv",
-        vg="results/external/{name}/vg.png",
-        vf="results/external/{name}/vf.png",
-        rootlocus="results/external/{name}/rootlocus.png",
+        vg=report(
+            "results/external/{name}/vg.png",
+            caption="../report/external.rst",
+            category="External GAF",
+            labels={"GAF": "{name}", "figure": "V-g"},
+        ),
+        vf=report(
+            "results/external/{name}/vf.png",
+            caption="../report/external.rst",
+            category="External GAF",
+            labels={"GAF": "{name}", "figure": "V-f"},
+        ),
+        rootlocus=report(
+            "results/external/{name}/rootlocus.png",
+            caption="../report/external.rst",
+            category="External GAF",
+            labels={"GAF": "{name}", "figure": "root locus"},
+        ),
     log:
         "results/logs/external/{name}.log",
     conda:

@@ -8,10 +8,17 @@ rule sensitivity_summary:
     output:
         summary="results/sensitivity/summary.csv",
         ranking="results/sensitivity/ranking.csv",
-        figures=expand(
-            "results/sensitivity/{case}_vs_reference.png",
-            case=[c for c in CASE_ROWS if c != REFERENCE_CASE],
-        ),
+        figures=[
+            report(
+                f"results/sensitivity/{c}_vs_reference.png",
+                caption="../report/sensitivity_case.rst",
+                category="Sensitivity",
+                subcategory="cases against the reference",
+                labels={"case": c},
+            )
+            for c in CASE_ROWS
+            if c != REFERENCE_CASE
+        ],
     log:
         "results/logs/sensitivity/summary.log",
     conda:

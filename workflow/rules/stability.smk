@@ -14,9 +14,17 @@ rule stability:
             "results/stability/{case}/poles.png",
             caption="../report/poles.rst",
             category="Stability",
+            subcategory="{case}",
+            labels={"figure": "poles"},
         ),
         h5="results/stability/{case}/poles.h5",
-        eigenvectors_png="results/stability/{case}/eigenvectors.png",
+        eigenvectors_png=report(
+            "results/stability/{case}/eigenvectors.png",
+            caption="../report/eigenvectors.rst",
+            category="Stability",
+            subcategory="{case}",
+            labels={"figure": "eigenvectors"},
+        ),
     log:
         "results/logs/stability/{case}.log",
     conda:
