@@ -158,6 +158,9 @@ class GAF:
     # sources "noise" (pulse floor) and "truncation" (decay) from the identification, and
     # "linearity" (the amplitude check) when the stability stage adds it
     E_uncertainty: dict[str, np.ndarray] | None = None
+    # the driving modes of the columns when only some modes were driven (a mesh study's GAF:
+    # E is (n_omega, n, n_columns)); None: one column per mode, E square
+    driving_mode_ids: np.ndarray | None = None
 
     @property
     def k(self) -> np.ndarray:
@@ -176,6 +179,8 @@ class GAF:
             ds["decay"] = (self.decay, "1 (max |e(t_end)| / max |e|)")
         for source, dE in (self.E_uncertainty or {}).items():
             ds[f"E_uncertainty/{source}"] = (dE, "m^3 (bound on |delta E| per entry, omega)")
+        if self.driving_mode_ids is not None:
+            ds["driving_mode_id"] = (self.driving_mode_ids, "1 (driving mode of each column of E)")
         write_h5(
             path,
             ds,
@@ -205,7 +210,17 @@ class GAF:
             d.get("pulse_floor"),
             d.get("decay"),
             {k.split("/", 1)[1]: v for k, v in d.items() if k.startswith("E_uncertainty/")} or None,
+            d.get("driving_mode_id"),
         )
+
+    def entry(self, n, m) -> np.ndarray:
+        """E_nm(i omega) (n_omega,): the force on mode ``n`` from the motion of mode ``m``."""
+        rows = [str(i) for i in self.mode_ids]
+        cols = rows if self.driving_mode_ids is None else [str(i) for i in self.driving_mode_ids]
+        for mode, ids, what in ((n, rows, "projection"), (m, cols, "driving")):
+            if str(mode) not in ids:
+                raise KeyError(f"GAF: {mode} is not a {what} mode of this GAF ({ids})")
+        return self.E[:, rows.index(str(n)), cols.index(str(m))]
 
     def uncertainty_subset(self, idx) -> dict[str, np.ndarray] | None:
         """The uncertainty components on the modes ``idx`` (rows and columns)."""

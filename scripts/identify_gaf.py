@@ -85,14 +85,23 @@ def identify_gaf(
     store_factor: float = 1.25,
     tail_fraction: float = 0.1,
     noise_coverage: float = 3.0,
+    driving_modes: list[str] | None = None,
 ) -> GAF:
     """Assemble E(i omega) column by column from one run per driving mode, with its measured
-    uncertainty (:func:`identification_uncertainty`)."""
+    uncertainty (:func:`identification_uncertainty`).
+
+    ``driving_modes``: the columns to identify when only these modes were driven (a mesh
+    study: E is then (n_omega, n, len(driving_modes)) and each column the same numbers as the
+    full GAF's from the same run); None: every projection mode drives one column."""
     ids = list(runs[0].mode_ids)
     order = {r.driving_mode: r for r in runs}
-    missing = [i for i in ids if i not in order]
+    columns = ids if driving_modes is None else list(driving_modes)
+    missing = [i for i in columns if i not in order]
     if missing:
         raise ValueError(f"GAF: no forced-motion run for modes {missing}; every mode drives one")
+    strange = [i for i in columns if i not in ids]
+    if strange:
+        raise ValueError(f"GAF: driving modes {strange} are not projection modes {ids}")
     omega_max = k_max * speed_m_s / reference_length_m
     t = runs[0].time_s
     dt = float(t[1] - t[0])
@@ -104,11 +113,11 @@ def identify_gaf(
     n_fft = max(
         t.size, int(2 ** math.ceil(math.log2(2 * math.pi / (frequency_resolution_rad_s * dt))))
     )
-    n = len(ids)
+    n = len(columns)
     cols, floors, decays = [], np.zeros(n), np.zeros(n)
     noise_cols, trunc_cols = [], []
     omega = None
-    for j, mid in enumerate(ids):
+    for j, mid in enumerate(columns):
         r = order[mid]
         if list(r.mode_ids) != ids or r.time_s.size != t.size:
             raise ValueError(f"GAF: run of mode {mid} has other projection modes or time grid")
@@ -134,7 +143,7 @@ def identify_gaf(
         noise_cols.append(d_noise)
         trunc_cols.append(d_trunc)
     keep = omega <= store_factor * omega_max
-    E = np.stack(cols, axis=2)[keep]  # (n_omega, n, n): E[:, n, m] from the run of mode m
+    E = np.stack(cols, axis=2)[keep]  # (n_omega, n, n_columns): E[:, n, m] from the run of m
     unc = {
         "noise": np.stack(noise_cols, axis=2)[keep],
         "truncation": np.stack(trunc_cols, axis=2)[keep],
@@ -166,6 +175,7 @@ def identify_gaf(
         floors,
         decays,
         unc,
+        None if driving_modes is None else np.asarray(columns),
     )
 
 
@@ -185,10 +195,12 @@ def main(snakemake) -> None:
         p.gaf["max_decay"],
         tail_fraction=p.gaf["uncertainty"]["tail_fraction"],
         noise_coverage=p.gaf["uncertainty"]["noise_coverage"],
+        driving_modes=getattr(p, "driving_modes", None),
     )
-    gaf.to_h5(
-        snakemake.output[0], params={"gaf": p.gaf, "reference_length_m": p.reference_length_m}
-    )
+    params = {"gaf": p.gaf, "reference_length_m": p.reference_length_m}
+    if gaf.driving_mode_ids is not None:
+        params["driving_modes"] = list(p.driving_modes)
+    gaf.to_h5(snakemake.output[0], params=params)
 
 
 if "snakemake" in globals():
