@@ -18,6 +18,7 @@ include: "workflow/rules/su2.smk"
 include: "workflow/rules/cfd.smk"
 include: "workflow/rules/aero.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/mesh_study.smk"
 include: "workflow/rules/stability.smk"
 include: "workflow/rules/flutter.smk"
 include: "workflow/rules/sensitivity.smk"
@@ -35,3 +36,5 @@ rule all:
         # the g-method cross-checked by the rational-fit state space, and the flutter margin
         f"results/stability/{REFERENCE_CASE}/rfa_poles.csv",
         f"results/stability/{REFERENCE_CASE}/margin.csv",
+        # the mesh study's figures when config.mesh_study is set (the paper's Fig. 8)
+        rules.all_mesh_study.input,

@@ -74,6 +74,17 @@ stability:
 # once projected on the modes, remade when needed (README, Storage); for large campaigns
 storage:
   keep_cp_histories: true
+# mesh study (the paper's Fig. 8): GAF entries [n, m] on several surface meshes, each the mesh:
+# values above with its own overrides, through the same rules (results/mesh_study/<mesh>/);
+# null: none. For example:
+#   mesh_study:
+#     case: reference            # its CFD point; default sensitivity.reference_case
+#     entries: [[m07_pitch, m07_pitch]]
+#     meshes:
+#       - {name: A, mesh: {axial_spacing_m: 0.3, n_circumferential: 16}}
+#       - {name: B}              # the campaign's mesh
+#       - {name: C, mesh: {axial_spacing_m: 0.075, n_circumferential: 64}}
+mesh_study: null
 sensitivity:
   reference_case: reference
   # uncertainty of the stability scenario: normal density and natural frequencies (independent)

@@ -140,3 +140,75 @@ def validate(
             f"{field} = {e.instance!r}: {e.message}{hint}; fix it (see {Path(schema_path).name})"
         )
     return data
+
+
+def mesh_study_plan(
+    study: dict | None,
+    mesh: dict,
+    mode_ids: list[str],
+    case_points: dict[str, str],
+    reference_case: str,
+    adapter: str = "surrogate",
+    adapter_options: dict | None = None,
+) -> dict | None:
+    """The mesh study of ``config.mesh_study`` (validated by the schema) resolved against the
+    campaign: the CFD point, the entries, their driving modes in the order first drawn, and
+    every mesh's ``mesh:`` values (the campaign's with the mesh's overrides) and, for su2, its
+    volume-mesh overrides. None when there is no study.
+
+    Raises
+    ------
+    ValueError
+        One line naming the field, the value and the fix.
+    """
+    if study is None:
+        return None
+    case = study.get("case") or reference_case
+    if case not in case_points:
+        raise ValueError(
+            f"config.mesh_study.case = {case!r}: not a case of the campaign; use one of "
+            f"{list(case_points)}"
+        )
+    entries = [[str(n), str(m)] for n, m in study["entries"]]
+    for i, entry in enumerate(entries):
+        unknown = [mid for mid in entry if mid not in mode_ids]
+        if unknown:
+            raise ValueError(
+                f"config.mesh_study.entries[{i}] = {entry!r}: {unknown[0]!r} is not a selected "
+                f"mode; use ids of {list(mode_ids)}"
+            )
+    if len({tuple(e) for e in entries}) != len(entries):
+        raise ValueError(
+            f"config.mesh_study.entries = {entries!r}: an entry is given twice; give each once"
+        )
+    names = [m["name"] for m in study["meshes"]]
+    twice = sorted({n for n in names if names.count(n) > 1})
+    if twice:
+        raise ValueError(
+            f"config.mesh_study.meshes: names {twice} given twice; give every mesh its own name"
+        )
+    if adapter == "su2" and (adapter_options or {}).get("mesh_file"):
+        raise ValueError(
+            f"config.mesh_study with cfd.options.su2.mesh_file = "
+            f"{adapter_options['mesh_file']!r}: a user's volume mesh is one mesh; remove "
+            "mesh_file (the workflow then meshes each study mesh) or the mesh study"
+        )
+    meshes = {}
+    for m in study["meshes"]:
+        if m.get("volume_mesh") and adapter != "su2":
+            raise ValueError(
+                f"config.mesh_study.meshes[{m['name']}].volume_mesh = {m['volume_mesh']!r}: "
+                f"only the su2 adapter meshes a volume (adapter {adapter!r}); remove it"
+            )
+        meshes[m["name"]] = {
+            "mesh": {**mesh, **(m.get("mesh") or {})},
+            "volume_mesh": dict(m.get("volume_mesh") or {}),
+        }
+    driving = list(dict.fromkeys(m for _, m in entries))
+    return {
+        "case": case,
+        "point": case_points[case],
+        "entries": entries,
+        "driving_modes": driving,
+        "meshes": meshes,
+    }

@@ -18,6 +18,12 @@ MODES_ON = (
     frozenset({"select_modes", "modes_on_surface", "modes_on_surface_figure"}) | FORCED_RUNS_ON
 )
 EVERYTHING = frozenset({"fe_modes", "surface_mesh", "cfd_steady"}) | MODES_ON
+#: the mesh study's rules (workflow/rules/mesh_study.smk): the campaign's, on each study mesh
+MESH_STUDY_RULES = frozenset(
+    {"mesh_study_surface_mesh", "mesh_study_modes_on_surface", "mesh_study_cfd_steady"}
+    | {"mesh_study_cfd_unsteady", "mesh_study_subtract_steady", "mesh_study_project_forces"}
+    | {"mesh_study_identify_gaf", "mesh_study_figure"}
+)
 
 #: configuration value -> the rules a change of it reruns (its stage and what depends on it)
 REUSE_MAP: dict[str, frozenset[str]] = {
@@ -40,6 +46,10 @@ REUSE_MAP: dict[str, frozenset[str]] = {
         | {"project_forces_second_amplitude", "linearity_check", "stability", "rfa"}
         | {"sensitivity_summary"}
     ),
+    # a mesh study set on a complete campaign: its own runs only, nothing of the campaign
+    # (with su2 also mesh_study_su2_volume_mesh); a change of what the campaign's rules depend
+    # on (mesh:, motion, cfd, gaf, their code) reruns the study's copies of them too
+    "mesh_study": MESH_STUDY_RULES,
     # the Cp histories become temp files (or stay): nothing reruns (README, Storage)
     "storage.keep_cp_histories": frozenset(),
 }

@@ -60,3 +60,80 @@ def test_free_form_options_and_list_items_are_read_as_yaml():
     assert cfg["cfd"]["options"]["su2"]["steady"] == {"max_iter": 400, "residual_minval": -8}
     assert cfg["motion"]["parameters"] == {"omega": 20.0, "label": "pulse", "on": "yes"}
     assert cfg["sweeps"][0]["values"] == [0.8, 0.85, 0.9]
+
+
+STUDY = {
+    "entries": [["m07_pitch", "m07_pitch"], ["m09_pitch", "m07_pitch"]],
+    "meshes": [{"name": "A", "mesh": {"axial_spacing_m": 0.3}}, {"name": "B"}],
+}
+MESH = {"axial_spacing_m": 0.15, "n_circumferential": 32, "nose_cells": 12}
+IDS = ["m07_pitch", "m08_yaw", "m09_pitch"]
+POINTS = {"reference": "M0.855_a1_V287.03", "mach_0.875": "M0.875_a1_V293.744"}
+
+
+def test_mesh_study_plan_resolves_meshes_point_and_driving_modes():
+    from scripts.config_check import mesh_study_plan
+
+    assert mesh_study_plan(None, MESH, IDS, POINTS, "reference") is None
+    cfg = {"mesh_study": dict(STUDY)}
+    validate(cfg, SCHEMA)
+    plan = mesh_study_plan(cfg["mesh_study"], MESH, IDS, POINTS, "reference")
+    assert plan["point"] == "M0.855_a1_V287.03" and plan["driving_modes"] == ["m07_pitch"]
+    assert plan["meshes"]["A"]["mesh"] == {**MESH, "axial_spacing_m": 0.3}
+    assert plan["meshes"]["B"]["mesh"] == MESH and list(plan["meshes"]) == ["A", "B"]
+    other = mesh_study_plan({**STUDY, "case": "mach_0.875"}, MESH, IDS, POINTS, "reference")
+    assert other["point"] == "M0.875_a1_V293.744"
+
+
+@pytest.mark.parametrize(
+    "change,field",
+    [
+        ({"entries": [["m07_pitch", "m99_yaw"]]}, "config.mesh_study.entries[0] = "),
+        ({"case": "nocase"}, "config.mesh_study.case = 'nocase'"),
+        ({"meshes": [{"name": "A"}, {"name": "A"}]}, "config.mesh_study.meshes: names ['A']"),
+        ({"entries": [["m07_pitch", "m07_pitch"]] * 2}, "config.mesh_study.entries = "),
+        (
+            {"meshes": [{"name": "A", "volume_mesh": {"size": 1}}, {"name": "B"}]},
+            "config.mesh_study.meshes[A].volume_mesh",
+        ),
+    ],
+)
+def test_a_bad_mesh_study_fails_with_one_line_naming_field_and_fix(change, field):
+    from scripts.config_check import mesh_study_plan
+
+    with pytest.raises(ValueError) as err:
+        mesh_study_plan({**STUDY, **change}, MESH, IDS, POINTS, "reference")
+    msg = str(err.value)
+    assert (
+        msg.startswith(field)
+        and "\n" not in msg
+        and ("use" in msg or "give" in msg or "remove" in msg)
+    )
+
+
+@pytest.mark.parametrize(
+    "study,field",
+    [
+        ({"entries": [["m07_pitch"]], "meshes": [{"name": "A"}, {"name": "B"}]}, "entries.0"),
+        ({"entries": [["a", "b"]], "meshes": [{"name": "A"}]}, "meshes"),
+        ({"entries": [["a", "b"]], "meshes": [{"name": "A/B"}, {"name": "B"}]}, "meshes.0.name"),
+        (
+            {
+                "entries": [["a", "b"]],
+                "meshes": [{"name": "A", "mesh": {"axial_spacing_m": -1}}, {"name": "B"}],
+            },
+            "meshes.0.mesh.axial_spacing_m",
+        ),
+    ],
+)
+def test_a_mesh_study_of_the_wrong_form_fails_in_the_schema(study, field):
+    with pytest.raises(ValueError) as err:
+        validate({"mesh_study": study}, SCHEMA)
+    assert str(err.value).startswith(f"config.mesh_study.{field}") and "\n" not in str(err.value)
+
+
+def test_the_mesh_study_su2_volume_mesh_of_a_user_file_is_refused():
+    from scripts.config_check import mesh_study_plan
+
+    with pytest.raises(ValueError, match=r"^config.mesh_study with cfd.options.su2.mesh_file"):
+        mesh_study_plan(STUDY, MESH, IDS, POINTS, "reference", "su2", {"mesh_file": "v.su2"})

@@ -9,6 +9,7 @@ import yaml
 
 from cfd_adapters import adapter_class
 from scripts.code_hash import code_hash, file_hash
+from scripts.config_check import mesh_study_plan
 from scripts.config_check import validate as _validate
 from scripts.motion import MotionLaw
 from scripts.structure import selected_mode_ids
@@ -158,6 +159,7 @@ CODE = {
     "gaf": stage_code("scripts/identify_gaf.py", "scripts/linearity.py"),
     "stability": stage_code("scripts/stability.py"),
     "figures": stage_code("scripts/aero_figures.py"),
+    "mesh_study": stage_code("scripts/mesh_study_figure.py"),
     "flutter": stage_code(
         "scripts/rfa.py", "scripts/flutter_margin.py", "scripts/external_gaf.py"
     ),
@@ -201,6 +203,7 @@ CASE_ROWS = {r["case"]: r for r in CASES.to_dict("records")}
 
 wildcard_constraints:
     point=r"M[^/]+_a[^/]+_V[^/]+",
+    mesh=r"[A-Za-z0-9_.+-]+",
     mode=r"m\d+_[a-z]+",
     case=r"[A-Za-z0-9_.+-]+",
 
@@ -272,6 +275,56 @@ def describe_case(row, ref):
     if row["gaf_speed_m_s"] != row["speed_m_s"]:
         out.append("GAF read in reduced frequency")
     return ", ".join(out) or "same as the reference"
+
+
+# the mesh study (config.mesh_study, the paper's Fig. 8): None, or its point, entries, driving
+# modes and every mesh's values (workflow/rules/mesh_study.smk)
+MESH_STUDY = _checked(
+    mesh_study_plan,
+    config["mesh_study"],
+    config["mesh"],
+    MODE_IDS,
+    {c: r["point"] for c, r in CASE_ROWS.items()},
+    REFERENCE_CASE,
+    ADAPTER,
+    ADAPTER_OPTIONS,
+)
+
+
+STUDY = "results/mesh_study/{mesh}"
+STUDY_DRIVING = MESH_STUDY["driving_modes"] if MESH_STUDY else []
+
+
+def study_mesh_values(wildcards):
+    """The mesh: values of a study mesh (the campaign's, with the mesh's overrides)."""
+    return MESH_STUDY["meshes"][wildcards.mesh]["mesh"]
+
+
+def study_volume_mesh_params(wildcards):
+    """su2: the volume-mesh settings of a study mesh (the campaign's, with its overrides)."""
+    su2 = config["cfd"]["options"].get("su2", {})
+    own = MESH_STUDY["meshes"][wildcards.mesh]["volume_mesh"]
+    return volume_mesh_params(
+        {**su2, "volume_mesh": {**su2.get("volume_mesh", {}), **own}}
+    )
+
+
+def study_extra_input(wildcards):
+    """The CFD rules' extra input on a study mesh: su2's volume mesh of that mesh."""
+    if "volume" not in workflow_extra_input(ADAPTER, ADAPTER_OPTIONS):
+        return {}
+    return {"volume": f"results/mesh_study/{wildcards.mesh}/mesh/volume.su2"}
+
+
+def study_adapter_options(kind=None):
+    """The CFD rules' adapter options on a study mesh (su2: mesh_file its volume mesh)."""
+    options = workflow_adapter_options(ADAPTER, ADAPTER_OPTIONS, kind)
+
+    def of_mesh(wildcards):
+        extra = study_extra_input(wildcards)
+        return {**options, "mesh_file": extra["volume"]} if extra else options
+
+    return of_mesh
 
 
 CASE_DESCRIPTIONS = {

@@ -147,6 +147,49 @@ properties:
         type: boolean
         default: true
         description: "keep the Cp histories of the forced runs (cp.h5, dcp.h5 and, for the linearity check, cp_linearity.h5, dcp_linearity.h5); false: temp files, removed once projected on the modes and made again when needed (README, Storage)"
+  mesh_study:
+    type: [object, "null"]
+    default: null
+    additionalProperties: false
+    required: [entries, meshes]
+    description: "mesh study (the paper's Fig. 8, target all_mesh_study, made by default when set): the GAF entries E_nm on several surface meshes, each mesh the campaign's mesh: values with its own overrides, run through the campaign's rules under results/mesh_study/<mesh>/ (only the forced runs of the entries' driving modes); null: none"
+    properties:
+      case:
+        type: [string, "null"]
+        default: null
+        description: "case whose CFD point is studied; null: sensitivity.reference_case"
+      entries:
+        type: array
+        minItems: 1
+        description: "GAF entries [n, m] to draw: projection mode n (the force), driving mode m (the motion), by mode id (m07_pitch ...)"
+        items:
+          type: array
+          minItems: 2
+          maxItems: 2
+          items: {type: string}
+      meshes:
+        type: array
+        minItems: 2
+        description: "the meshes compared, in the order of the legend"
+        items:
+          type: object
+          additionalProperties: false
+          required: [name]
+          properties:
+            name: {type: string, pattern: "^[A-Za-z0-9_.+-]+$", description: "mesh name (folder results/mesh_study/<name>/, legend)"}
+            mesh:
+              type: object
+              additionalProperties: false
+              default: {}
+              description: "values of mesh: that this mesh changes (the others are the campaign's)"
+              properties:
+                axial_spacing_m: {type: number, exclusiveMinimum: 0, description: axial panel size}
+                n_circumferential: {type: integer, minimum: 8, description: panels around a ring}
+                nose_cells: {type: integer, minimum: 1, description: minimum intervals on the nose (graded)}
+            volume_mesh:
+              type: object
+              default: {}
+              description: "su2 adapter only: values of cfd.options.su2.volume_mesh that this mesh changes"
   sensitivity:
     type: object
     additionalProperties: false
