@@ -170,7 +170,7 @@ properties:
       meshes:
         type: array
         minItems: 2
-        description: "the meshes compared, in the order of the legend"
+        description: "the meshes compared, at least two, in the order of the legend (the band difference is against the last)"
         items:
           type: object
           additionalProperties: false
