@@ -82,7 +82,9 @@ def test_with_su2_each_study_mesh_has_its_own_volume_mesh(tmp_path):
             {"cfd": {"adapter": "su2"}, "selection": {"n_modes": 2}, "mesh_study": study}
         )
     )
-    res = snakemake("-n", "--directory", str(tmp_path), "--configfile", str(cfg), "all_mesh_study")
+    res = snakemake(
+        "-n", "--directory", str(tmp_path), "--configfile", str(cfg), "--", "all_mesh_study"
+    )
     jobs = planned_jobs(res.stdout)
     assert sorted(jobs["mesh_study_su2_volume_mesh"]) == [
         f"results/mesh_study/{m}/mesh/volume.su2" for m in ("A", "B")
