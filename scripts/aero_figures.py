@@ -126,6 +126,30 @@ def _flight_text(flight: dict) -> str:
     )
 
 
+def gaf_axes(ax_re, ax_im, k: np.ndarray, kmax: float) -> None:
+    """Re and Im of E_nm against k on two axes: the band limit k_max marked and what lies
+    beyond it shaded, zero line, labels with units."""
+    for ax, part in ((ax_re, "Re"), (ax_im, "Im")):
+        ax.axvline(kmax, color="tab:red", lw=1.0)
+        ax.axvspan(kmax, float(k[-1]), color="0.85", alpha=0.5, lw=0)
+        ax.axhline(0.0, color="0.5", lw=0.6)
+        ax.set_ylabel(f"{part} $E_{{nm}}$ (m$^3$)")
+        ax.grid(True, lw=0.4, alpha=0.5)
+        ax.set_xlim(0.0, float(k[-1]))
+    ax_re.text(
+        kmax,
+        0.97,
+        f"band limit $k_{{max}}$ = {kmax:.3g} ",
+        transform=ax_re.get_xaxis_transform(),
+        color="tab:red",
+        fontsize=7.5,
+        ha="right",
+        va="top",
+        bbox=dict(facecolor="white", edgecolor="none", alpha=0.8, pad=1.0),
+    )
+    ax_im.set_xlabel(r"$k = \omega L_{ref} / V$ (-)")
+
+
 def _top_axis(ax, scale: float, label: str) -> None:
     """A secondary x axis at the top: value x scale."""
     sec = ax.secondary_xaxis("top", functions=(lambda x: x * scale, lambda x: x / scale))
@@ -283,25 +307,7 @@ def plot_gaf_row(path, gaf: GAF, row: str, planes: dict[str, str], title: str = 
         label = f"m = {m}"
         ax_re.plot(k, gaf.E[:, n, j].real, color=c, ls=ls, lw=lw, label=label)
         ax_im.plot(k, gaf.E[:, n, j].imag, color=c, ls=ls, lw=lw)
-    for ax, part in ((ax_re, "Re"), (ax_im, "Im")):
-        ax.axvline(kmax, color="tab:red", lw=1.0)
-        ax.axvspan(kmax, float(k[-1]), color="0.85", alpha=0.5, lw=0)
-        ax.axhline(0.0, color="0.5", lw=0.6)
-        ax.set_ylabel(f"{part} $E_{{nm}}$ (m$^3$)")
-        ax.grid(True, lw=0.4, alpha=0.5)
-        ax.set_xlim(0.0, float(k[-1]))
-    ax_re.text(
-        kmax,
-        0.97,
-        f"band limit $k_{{max}}$ = {kmax:.3g} ",
-        transform=ax_re.get_xaxis_transform(),
-        color="tab:red",
-        fontsize=7.5,
-        ha="right",
-        va="top",
-        bbox=dict(facecolor="white", edgecolor="none", alpha=0.8, pad=1.0),
-    )
-    ax_im.set_xlabel(r"$k = \omega L_{ref} / V$ (-)")
+    gaf_axes(ax_re, ax_im, k, kmax)
     _top_axis(ax_re, gaf.speed_m_s / gaf.reference_length_m / (2 * math.pi), "f (Hz)")
     plane = PLANE_NAMES.get(planes.get(row, ""), planes.get(row, "") or "no plane")
     ax_re.set_title(

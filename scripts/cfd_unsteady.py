@@ -19,6 +19,20 @@ from scripts.motion import Excitation, MotionLaw
 log = logging.getLogger(__name__)
 
 
+def _drive(surface, flight, motion: PrescribedMotion, steady_cp, adapter_name: str, options: dict):
+    """One forced run of the adapter: (adapter, motion, solution), or a one-line error where it
+    did not converge or returned a bad Cp history (nothing is written then)."""
+    adapter = make_adapter(adapter_name, options)
+    sol = adapter.unsteady(surface, flight, motion, SteadySolution(cp=steady_cp))
+    if not sol.converged:
+        raise RuntimeError(
+            f"unsteady {adapter_name} run: inner iterations did not converge; no cp.h5 written"
+        )
+    if sol.cp.shape != (motion.time_s.size, surface.n_panels) or not np.all(np.isfinite(sol.cp)):
+        raise RuntimeError(f"unsteady {adapter_name} run returned a bad Cp history (NaN or shape)")
+    return adapter, motion, sol
+
+
 def run_unsteady(
     surface: SurfaceMesh,
     flight: FlightCondition,
@@ -31,15 +45,7 @@ def run_unsteady(
     """Drive the adapter with the prescribed motion of one surface field."""
     t = law.time_grid()
     motion = PrescribedMotion(field_m=field_m, time_s=t, q=law.q(t))
-    adapter = make_adapter(adapter_name, options)
-    sol = adapter.unsteady(surface, flight, motion, SteadySolution(cp=steady_cp))
-    if not sol.converged:
-        raise RuntimeError(
-            f"unsteady {adapter_name} run: inner iterations did not converge; no cp.h5 written"
-        )
-    if sol.cp.shape != (t.size, surface.n_panels) or not np.all(np.isfinite(sol.cp)):
-        raise RuntimeError(f"unsteady {adapter_name} run returned a bad Cp history (NaN or shape)")
-    return adapter, motion, sol
+    return _drive(surface, flight, motion, steady_cp, adapter_name, options)
 
 
 def run_simultaneous(
@@ -57,15 +63,7 @@ def run_simultaneous(
     n_in = fields_m.shape[0]
     t = excitation.time_grid(law, n_in)
     motion = PrescribedMotion(field_m=fields_m, time_s=t, q=excitation.q(law, n_in))
-    adapter = make_adapter(adapter_name, options)
-    sol = adapter.unsteady(surface, flight, motion, SteadySolution(cp=steady_cp))
-    if not sol.converged:
-        raise RuntimeError(
-            f"unsteady {adapter_name} run: inner iterations did not converge; no cp.h5 written"
-        )
-    if sol.cp.shape != (t.size, surface.n_panels) or not np.all(np.isfinite(sol.cp)):
-        raise RuntimeError(f"unsteady {adapter_name} run returned a bad Cp history (NaN or shape)")
-    return adapter, motion, sol
+    return _drive(surface, flight, motion, steady_cp, adapter_name, options)
 
 
 def main_simultaneous(snakemake) -> None:

@@ -20,7 +20,14 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from scripts.aero_figures import _colours, _flight_text, _save, _top_axis, k_max_of  # noqa: E402
+from scripts.aero_figures import (  # noqa: E402
+    _colours,
+    _flight_text,
+    _save,
+    _top_axis,
+    gaf_axes,
+    k_max_of,
+)
 from scripts.artefacts import GAF, ModalForces  # noqa: E402
 
 log = logging.getLogger(__name__)
@@ -89,25 +96,7 @@ def plot_mesh_study(
     L, V = last.reference_length_m, last.speed_m_s
     _top_axis(ax_t, V / L, r"$t\,V/L_{ref}$ (-)")
     k = last.k
-    for ax, part in ((ax_re, "Re"), (ax_im, "Im")):
-        ax.axvline(kmax, color="tab:red", lw=1.0)
-        ax.axvspan(kmax, float(k[-1]), color="0.85", alpha=0.5, lw=0)
-        ax.axhline(0.0, color="0.5", lw=0.6)
-        ax.set_ylabel(f"{part} $E_{{nm}}$ (m$^3$)")
-        ax.grid(True, lw=0.4, alpha=0.5)
-        ax.set_xlim(0.0, float(k[-1]))
-    ax_re.text(
-        kmax,
-        0.97,
-        f"band limit $k_{{max}}$ = {kmax:.3g} ",
-        transform=ax_re.get_xaxis_transform(),
-        color="tab:red",
-        fontsize=7.5,
-        ha="right",
-        va="top",
-        bbox=dict(facecolor="white", edgecolor="none", alpha=0.8, pad=1.0),
-    )
-    ax_im.set_xlabel(r"$k = \omega L_{ref} / V$ (-)")
+    gaf_axes(ax_re, ax_im, k, kmax)
     _top_axis(ax_re, V / L / (2 * math.pi), "f (Hz)")
     ax_t.set_title(
         title
