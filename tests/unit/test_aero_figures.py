@@ -211,8 +211,8 @@ def test_modes_on_surface_figure(tmp_path, modes, surface, psi):
     """The form of Fig. 5: one panel per selected mode, seen normal to its bending plane, titled
     with its id, frequency and plane, the largest displacement scaled to the given share of the
     vehicle's length."""
-    from scripts.aero_figures import plot_modes_on_surface
     from scripts.artefacts import ModesOnSurface
+    from scripts.modes_on_surface_figure import plot_modes_on_surface
 
     mos = ModesOnSurface(np.asarray(modes.mode_id), psi[0], psi[1])
     path = tmp_path / "modes_on_surface.png"
@@ -247,8 +247,8 @@ def test_modes_on_surface_figure(tmp_path, modes, surface, psi):
 def test_modes_on_surface_figure_shows_the_fe_grid_points(tmp_path, modes, surface, psi):
     """With the grid points of the mapping in the file, each panel draws them moved by the same
     scale factor times their own displacement; the title names the mapping."""
-    from scripts.aero_figures import plot_modes_on_surface
     from scripts.artefacts import ModesOnSurface
+    from scripts.modes_on_surface_figure import plot_modes_on_surface
 
     x = modes.beam_x_m
     grid = np.column_stack([x, np.zeros_like(x), np.zeros_like(x)])

@@ -181,6 +181,7 @@ CODE = {
     "gaf": stage_code("scripts/identify_gaf.py", "scripts/linearity.py"),
     "stability": stage_code("scripts/stability.py"),
     "figures": stage_code("scripts/aero_figures.py"),
+    "mapping_figure": stage_code("scripts/modes_on_surface_figure.py"),
     "mesh_study": stage_code("scripts/mesh_study_figure.py"),
     "flutter": stage_code(
         "scripts/rfa.py", "scripts/flutter_margin.py", "scripts/external_gaf.py"

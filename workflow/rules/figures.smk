@@ -66,6 +66,6 @@ rule modes_on_surface_figure:
     params:
         # the largest displacement drawn, as a share of the vehicle's length
         scale_fraction=0.05,
-        code=CODE["figures"],
+        code=CODE["mapping_figure"],
     script:
-        "../../scripts/aero_figures.py"
+        "../../scripts/modes_on_surface_figure.py"
