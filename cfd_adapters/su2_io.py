@@ -16,8 +16,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import scipy.sparse as sp
-from scipy.spatial import cKDTree
 
 from cfd_adapters.contract import SurfaceMesh
 
@@ -173,6 +171,9 @@ class WallMap:
         max_gap: float = 0.02,
         k: int = 4,
     ):
+        import scipy.sparse as sp  # here: su2.smk imports this module at every workflow start
+        from scipy.spatial import cKDTree
+
         nodes = np.asarray(surface.nodes_m, dtype=float)
         wall = np.asarray(wall_xyz, dtype=float)
         if wall.ndim != 2 or wall.shape[1] != 3 or wall.shape[0] == 0:
@@ -234,8 +235,12 @@ def field_at_points(nodes_m: np.ndarray, field: np.ndarray, xyz: np.ndarray) -> 
     return _idw(np.asarray(nodes_m, float), np.asarray(xyz, float), 4) @ np.asarray(field, float)
 
 
-def _idw(src: np.ndarray, dst: np.ndarray, k: int) -> sp.csr_matrix:
-    """Inverse-distance weights (power 2) from the ``k`` nearest ``src`` points to each ``dst``."""
+def _idw(src: np.ndarray, dst: np.ndarray, k: int):
+    """Inverse-distance weights (power 2) from the ``k`` nearest ``src`` points to each ``dst``
+    (a scipy.sparse CSR matrix)."""
+    import scipy.sparse as sp
+    from scipy.spatial import cKDTree
+
     k = min(k, src.shape[0])
     d, idx = cKDTree(src).query(dst, k=k)
     d, idx = d.reshape(dst.shape[0], k), idx.reshape(dst.shape[0], k)

@@ -52,7 +52,6 @@ Two independent routes share only the kernel above:
 from __future__ import annotations
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 THEORY = "compressible_potential"
 
@@ -250,6 +249,8 @@ def ring_quadrature(rings, fields_m, nodes_m, n_gauss):
     slope = np.diff(rr) / h
     rq = rr[seg] + slope[seg] * (xq - xr[seg])
     rpq = slope[seg]
+    from scipy.interpolate import CubicSpline  # here: the adapter is imported at parse time
+
     spl = CubicSpline(xr, a_ring, axis=1)
     b = (
         b_ring[:, seg, :]

@@ -12,12 +12,14 @@ from __future__ import annotations
 import ast
 import functools
 import hashlib
+import re
 from collections.abc import Iterable
 from pathlib import Path
 
 PACKAGES = ("scripts", "cfd_adapters")
 
 
+@functools.cache
 def _module_file(base: Path, name: str) -> Path | None:
     parts = name.split(".")
     for cand in (base.joinpath(*parts).with_suffix(".py"), base.joinpath(*parts, "__init__.py")):
@@ -26,14 +28,41 @@ def _module_file(base: Path, name: str) -> Path | None:
     return None
 
 
-@functools.cache
-def _imported_names(path: Path, base: Path) -> frozenset[str]:
-    """Dotted names imported by ``path`` (absolute, or relative resolved against its package);
-    parsed once per process, as the stages' closures share most of their files."""
-    tree = ast.parse(path.read_text(), filename=str(path))
-    package = list(path.relative_to(base).with_suffix("").parts[:-1])
+# the start of an import statement at the start of a line (also one nested in a function body)
+_IMPORT_LINE = re.compile(r"^[ \t]*(?:import[ \t]+[\w.]|from[ \t]+[\w.]+[ \t]+import\b)", re.M)
+
+
+def _import_statements(text: str) -> list[ast.stmt]:
+    """The import statements of a module's source, parsed one by one: each line that starts
+    one, with its parenthesised or backslash-continued tail. The whole module is not parsed (a
+    few milliseconds a file, and the workflow hashes every stage's closure at each start-up).
+    A docstring line that reads as an import counts as one: a file too many, never one less."""
+    found: list[ast.stmt] = []
+    for m in _IMPORT_LINE.finditer(text):
+        start = m.start()
+        end = text.find("\n", start)
+        end = len(text) if end < 0 else end
+        line = text[start:end]
+        if "(" in line.split("#", 1)[0]:
+            while ")" not in line.split("#", 1)[0] and end < len(text):  # the closing line
+                nxt = text.find("\n", end + 1)
+                end, line = (len(text) if nxt < 0 else nxt), text[end + 1 : nxt]
+        else:
+            while line.rstrip().endswith("\\") and end < len(text):
+                nxt = text.find("\n", end + 1)
+                end = len(text) if nxt < 0 else nxt
+                line = text[start:end]
+        try:
+            tree = ast.parse(text[start:end].strip())
+        except SyntaxError:
+            continue  # prose in a docstring, not code
+        found.extend(n for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom)))
+    return found
+
+
+def _names_of(statements: Iterable[ast.stmt], package: list[str]) -> frozenset[str]:
     names: set[str] = set()
-    for node in ast.walk(tree):
+    for node in statements:
         if isinstance(node, ast.Import):
             names.update(a.name for a in node.names)
         elif isinstance(node, ast.ImportFrom):
@@ -45,6 +74,23 @@ def _imported_names(path: Path, base: Path) -> frozenset[str]:
             names.add(module)
             names.update(f"{module}.{a.name}" for a in node.names)
     return frozenset(names)
+
+
+@functools.cache
+def _imported_names(path: Path, base: Path) -> frozenset[str]:
+    """Dotted names imported by ``path`` (absolute, or relative resolved against its package);
+    read once per process, as the stages' closures share most of their files."""
+    package = list(path.relative_to(base).with_suffix("").parts[:-1])
+    return _names_of(_import_statements(path.read_text()), package)
+
+
+def imported_names_by_ast(path: Path, base: Path) -> frozenset[str]:
+    """The same names from the whole module's syntax tree (slower): the check of
+    :func:`_import_statements` (tests/unit/test_code_hash.py)."""
+    tree = ast.parse(Path(path).read_text(), filename=str(path))
+    package = list(Path(path).relative_to(base).with_suffix("").parts[:-1])
+    imports = (n for n in ast.walk(tree) if isinstance(n, (ast.Import, ast.ImportFrom)))
+    return _names_of(imports, package)
 
 
 def import_closure(roots: Iterable[str | Path], base: str | Path) -> list[Path]:

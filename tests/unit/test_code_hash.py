@@ -66,3 +66,37 @@ def test_structure_stage_covers_every_module_it_runs():
         assert f in st, f
     # the mesh stage reads modes.h5 through the data model
     assert "scripts/modal_data.py" in _names(["scripts/modes_on_surface.py"])
+
+
+def test_the_line_scan_finds_every_import_the_syntax_tree_has(monkeypatch):
+    """The fast scan of import lines gives every name the whole module's syntax tree gives (a
+    docstring line that reads as an import may add one, never remove one), and the same closure
+    of every step script of the workflow."""
+    from scripts import code_hash as ch
+
+    files = sorted(ROOT.glob("scripts/*.py")) + sorted(ROOT.glob("cfd_adapters/*.py"))
+    for f in files:
+        assert ch.imported_names_by_ast(f, ROOT) <= ch._imported_names(f, ROOT), f
+    steps = [str(p.relative_to(ROOT)) for p in files]
+    fast = {s: import_closure([s], ROOT) for s in steps}
+    monkeypatch.setattr(ch, "_imported_names", ch.imported_names_by_ast)
+    assert {s: import_closure([s], ROOT) for s in steps} == fast
+
+
+def test_the_line_scan_reads_every_form_of_import(tmp_path):
+    from scripts.code_hash import _imported_names
+
+    (tmp_path / "scripts").mkdir()
+    f = tmp_path / "scripts" / "step.py"
+    f.write_text(
+        '"""A docstring: from the nose to the base, import is a word here."""\n'
+        "import numpy as np, scripts.a\n"
+        "from scripts.b import (\n    x,  # comment (with parentheses)\n    y,\n)\n"
+        "from scripts.c import \\\n    z\n"
+        "def f():\n    from . import d\n    if True:\n        import scripts.e\n"
+        "s = 'import not_a_module'  # inside a string on a code line: not a statement start\n"
+    )
+    names = _imported_names(f, tmp_path)
+    assert {"numpy", "scripts.a", "scripts.b.x", "scripts.b.y", "scripts.c.z"} <= names
+    assert {"scripts.d", "scripts.e"} <= names
+    assert "not_a_module" not in names
