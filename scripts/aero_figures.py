@@ -27,7 +27,6 @@ import matplotlib
 matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
-from scipy.integrate import trapezoid  # noqa: E402
 
 from scripts.artefacts import GAF, ModalForces  # noqa: E402
 from scripts.figure_file import save_png as _save  # noqa: E402
@@ -88,7 +87,7 @@ def band_integral(gaf: GAF) -> np.ndarray:
         w = (kmax - k[j - 1]) / (k[j] - k[j - 1])
         aa = np.concatenate([aa, ((1.0 - w) * absE[j - 1] + w * absE[j])[None]])
         kk = np.append(kk, kmax)
-    return trapezoid(aa, kk, axis=0)
+    return np.trapezoid(aa, kk, axis=0)
 
 
 def band_maps(gaf: GAF, planes: dict[str, str]) -> dict[str, list[tuple]]:

@@ -63,6 +63,18 @@ def _mac(u: np.ndarray, v: np.ndarray) -> float:
     return float(abs(np.vdot(u, v)) ** 2 / (np.vdot(u, u).real * np.vdot(v, v).real))
 
 
+def _closest_root(sig, vec, sigma_prev, u_prev, omega) -> int:
+    """Index of the root nearest the previous one: |sigma - sigma_prev| / omega + 1 - MAC with
+    the previous eigenvector, over the finite roots (the g-method's branch following)."""
+    ok = np.isfinite(sig)
+    with np.errstate(invalid="ignore"):
+        mac = np.abs(vec.conj().T @ u_prev) ** 2 / (
+            np.sum(np.abs(vec) ** 2, axis=0) * np.vdot(u_prev, u_prev).real
+        )
+    score = np.abs(sig - sigma_prev) / max(omega, 1e-12) + (1.0 - mac)
+    return int(np.argmin(np.where(ok, score, np.inf)))
+
+
 def mac_matrix(U: np.ndarray, V: np.ndarray) -> np.ndarray:
     """Modal assurance criterion of every column of U against every column of V (complex)."""
     U = np.asarray(U, dtype=complex)
@@ -99,10 +111,13 @@ def match_roots(
 def quadratic_eigen(M2: np.ndarray, M1: np.ndarray, M0: np.ndarray):
     """Eigenpairs of (lambda^2 M2 + lambda M1 + M0) u = 0 by companion linearisation."""
     n = M0.shape[0]
-    Z, eye = np.zeros((n, n), dtype=complex), np.eye(n, dtype=complex)
-    A = np.block([[Z, eye], [-M0, -M1]])
-    B = np.block([[eye, Z], [Z, M2]])
-    lam, vec = sla.eig(A, B)
+    A = np.zeros((2 * n, 2 * n), dtype=complex)
+    B = np.zeros((2 * n, 2 * n), dtype=complex)
+    A[:n, n:] = B[:n, :n] = np.eye(n)
+    A[n:, :n], A[n:, n:], B[n:, n:] = -M0, -M1, M2
+    if not (np.isfinite(A).all() and np.isfinite(B).all()):
+        raise ValueError("quadratic eigenproblem: a matrix holds NaN or inf")
+    lam, vec = sla.eig(A, B, check_finite=False)
     return lam, vec[:n]
 
 
@@ -184,13 +199,7 @@ def g_method(
                 2j * omega * M + C - q_dyn_pa * dE,
                 K - omega**2 * M + 1j * omega * C - q_dyn_pa * E,
             )
-            ok = np.isfinite(sig)
-            score = np.full(sig.shape, np.inf)
-            for i in np.flatnonzero(ok):
-                score[i] = abs(sig[i] - sigma_prev) / max(omega, 1e-12) + (
-                    1.0 - _mac(vec[:, i], u_prev)
-                )
-            i = int(np.argmin(score))
+            i = _closest_root(sig, vec, sigma_prev, u_prev, omega)
             sigma_prev = sig[i] - 1j * sig[i].imag  # the real part carries to the next omega
             u_prev = vec[:, i]
             omega_new = omega + sig[i].imag
