@@ -1,5 +1,6 @@
 """The code a stage runs, from the imports of its step scripts."""
 
+import functools
 from pathlib import Path
 
 from scripts.code_hash import code_hash, import_closure
@@ -79,7 +80,7 @@ def test_the_line_scan_finds_every_import_the_syntax_tree_has(monkeypatch):
         assert ch.imported_names_by_ast(f, ROOT) <= ch._imported_names(f, ROOT), f
     steps = [str(p.relative_to(ROOT)) for p in files]
     fast = {s: import_closure([s], ROOT) for s in steps}
-    monkeypatch.setattr(ch, "_imported_names", ch.imported_names_by_ast)
+    monkeypatch.setattr(ch, "_imported_names", functools.cache(ch.imported_names_by_ast))
     assert {s: import_closure([s], ROOT) for s in steps} == fast
 
 
