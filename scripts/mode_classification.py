@@ -87,20 +87,26 @@ def finish_modes(
     -------
     dict
         ``phi`` (n_dof, n_modes), ``lam``, ``freq``, ``ke`` (n_modes, 4), ``kind``, ``plane``,
-        ``shapes`` (n_modes, n_nodes, 6), ``payload_shapes`` (n_modes, n_payloads, 3).
+        ``shapes`` (n_modes, n_nodes, 6), ``payload_shapes`` (n_modes, n_payloads, 3), and
+        ``transform`` (n_modes, n_modes): ``phi = phi_e @ transform`` (the plane-pure
+        rotations, the unit-mass scaling and the signs), so that other dofs of the same modes
+        (an import's surface grids) follow them.
     """
     phi_e = np.array(phi_e, dtype=float, copy=True)
     lam_e = np.array(lam_e, dtype=float, copy=True)
     freq = np.sqrt(np.maximum(lam_e, 0.0)) / (2 * np.pi)
     mass_sparse = scipy.sparse.csr_array(mass)  # banded: sparse products are O(n)
+    transform = np.eye(phi_e.shape[1])
     _make_clusters_plane_pure(
-        phi_e, lam_e, freq, mass, mass_sparse, masks[2], orthonormalise, cluster_rtol
+        phi_e, lam_e, freq, mass, mass_sparse, masks[2], orthonormalise, cluster_rtol, transform
     )
     if orthonormalise:
-        phi_e /= np.sqrt(quad_forms(phi_e, mass_sparse))[None, :]
+        norm = np.sqrt(quad_forms(phi_e, mass_sparse))
+        phi_e /= norm[None, :]
+        transform /= norm[None, :]
     ke = _kinetic_energy_split(phi_e, mass, mass_sparse, masks)
     kind, plane = _classify(ke)
-    _make_own_component_positive(phi_e, kind, plane, dm["beam"])
+    transform *= _make_own_component_positive(phi_e, kind, plane, dm["beam"])[None, :]
     shapes, pshapes = _node_shapes(phi_e, dm)
     return {
         "phi": phi_e,
@@ -111,6 +117,7 @@ def finish_modes(
         "plane": plane,
         "shapes": shapes,
         "payload_shapes": pshapes,
+        "transform": transform,
     }
 
 
@@ -123,23 +130,28 @@ def _make_clusters_plane_pure(
     pitch_dofs: np.ndarray,
     orthonormalise: bool,
     cluster_rtol: float,
+    transform: np.ndarray,
 ) -> None:
     """Rotate each degenerate cluster, in place, to the M-orthonormal basis that diagonalises
-    its pitch kinetic energy (pitch-dominant first); its eigenvalues become their mean."""
+    its pitch kinetic energy (pitch-dominant first); its eigenvalues become their mean.
+    ``transform`` (n_modes, n_modes) is updated with the same column operations."""
     m_pitch = scipy.sparse.csr_array(mass[np.ix_(pitch_dofs, pitch_dofs)])
     for c in _clusters(freq, cluster_rtol):
         if c.size < 2:
             continue
         sub = phi_e[:, c]
+        t_sub = transform[:, c]
         if orthonormalise:
             mm = sub.T @ (mass_sparse @ sub)
             lchol = np.linalg.cholesky(0.5 * (mm + mm.T))
             sub = sub @ np.linalg.inv(lchol).T
+            t_sub = t_sub @ np.linalg.inv(lchol).T
         sp = sub[pitch_dofs]
         a = sp.T @ (m_pitch @ sp)
         w, q = np.linalg.eigh(0.5 * (a + a.T))
         order = np.argsort(-w)  # pitch-dominant first
         phi_e[:, c] = sub @ q[:, order]
+        transform[:, c] = t_sub @ q[:, order]
         lam_mean = lam_e[c].mean()
         lam_e[c] = lam_mean
         freq[c] = math.sqrt(max(lam_mean, 0.0)) / (2 * np.pi)
@@ -168,9 +180,9 @@ def _classify(ke: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def _make_own_component_positive(
     phi_e: np.ndarray, kind: np.ndarray, plane: np.ndarray, beam: np.ndarray
-) -> None:
+) -> np.ndarray:
     """Sign each mode, in place, so that its largest own-kind beam component (ux axial, rx
-    torsion, uz pitch, uy yaw) is positive."""
+    torsion, uz pitch, uy yaw) is positive; returns the signs (n_modes,)."""
     n_nodes, n_el = beam.shape[0], phi_e.shape[1]
     shapes = phi_e[beam.ravel(), :].T.reshape(n_el, n_nodes, 6)
     comp = np.select([kind == "axial", kind == "torsion", plane == "pitch"], [0, 3, 2], default=1)
@@ -178,6 +190,7 @@ def _make_own_component_positive(
     peak = own[np.arange(n_el), np.argmax(np.abs(own), axis=1)]
     sign = np.where(peak < 0, -1.0, 1.0)
     phi_e *= sign[None, :]
+    return sign
 
 
 def _node_shapes(phi_e: np.ndarray, dm: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:

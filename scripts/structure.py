@@ -157,7 +157,9 @@ def _softened_modes(
         )
     soft = finish_modes(pe @ q, lam_s, M, masks, dm)
     order = _match_modes(pe, soft["phi"], scipy.sparse.csr_array(M))
-    return {k: v[..., order] if k == "phi" else v[order] for k, v in soft.items()}
+    return {
+        k: v[..., order] if k == "phi" else v[order] for k, v in soft.items() if k != "transform"
+    }
 
 
 # --------------------------------------------------------------------------------------------
