@@ -28,10 +28,20 @@ criterion comes from the ``.f06`` element strain energies (``strain_energy_f06``
 ``internal_springs`` (translational
 springs, N/m, of the internal structure: ``1 - sum k du^2 / omega^2`` for a unit-mass mode,
 exact), or is 1 (everything external).
+
+Surface grids (``structure.surface_grids`` of a Nastran model: grid ids and ``THRU`` ranges as
+in a case-control SET, or ``off_axis``; the neutral file's ``surface_xyz``/``surface_shapes``):
+grids of a shell skin that are neither beam nodes nor internal points. Their 3 translations per
+mode (CD resolved to the basic system) follow the beam shapes through the import: the same
+unit-mass scaling, plane-pure rotation of degenerate pairs and sign (the transform that
+:func:`~scripts.mode_classification.finish_modes` returns), and the same selection later. They
+take no part in the classification (an FE result carries no mass for them). The rbf mapping uses
+them with ``mapping.points: fe_grids`` (docs/mode_mapping.md).
 """
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any
 
@@ -147,7 +157,8 @@ def _raw_nastran(structure: dict) -> dict[str, Any]:
     mu = _punch_generalized_masses(structure, pch)
     freq = np.sign(pch.eigenvalue) * np.sqrt(np.abs(pch.eigenvalue)) / (2 * np.pi)
     is_int = _internal_grid_mask(structure, pch)
-    beam = ~is_int
+    is_surf = surface_grid_mask(structure, pch.grid_id, xyz, is_int)
+    beam = ~is_int & ~is_surf
     out = {
         "node_xyz_m": xyz[beam],
         "node_id": pch.grid_id[beam],
@@ -160,7 +171,79 @@ def _raw_nastran(structure: dict) -> dict[str, Any]:
         out["internal_x_m"] = xyz[is_int, 0]
         out["internal_id"] = pch.grid_id[is_int]
         out["internal_shapes"] = shapes[:, is_int, :3]
+    if is_surf.any():
+        out["surface_xyz_m"] = xyz[is_surf]
+        out["surface_id"] = pch.grid_id[is_surf]
+        out["surface_shapes"] = shapes[:, is_surf, :3]
     return out
+
+
+SURFACE_RULES = ("off_axis",)
+_THRU = re.compile(r"^\s*(\d+)(?:\s+THRU\s+(\d+)(?:\s+BY\s+(\d+))?)?\s*$", re.IGNORECASE)
+
+
+def _grid_set_item(item: Any, spec: Any) -> tuple[int, int, int]:
+    """One item of ``structure.surface_grids``: a grid id or ``'a THRU b [BY n]'`` (Nastran's
+    SET syntax) as (first, last, step)."""
+    if isinstance(item, (int, np.integer)) and not isinstance(item, bool):
+        return int(item), int(item), 1
+    m = _THRU.match(item) if isinstance(item, str) else None
+    if m is None or (m.group(2) is not None and int(m.group(2)) < int(m.group(1))):
+        raise ValueError(
+            f"structure.surface_grids = {spec!r}: item {item!r} is not a grid id or "
+            "'<first> THRU <last> [BY <step>]' with first <= last; give grid ids and ranges as "
+            "in a Nastran SET, or off_axis"
+        )
+    lo = int(m.group(1))
+    hi = int(m.group(2)) if m.group(2) else lo
+    step = int(m.group(3)) if m.group(3) else 1
+    if step < 1:
+        raise ValueError(f"structure.surface_grids: {item!r} has BY {step}; give a step >= 1")
+    return lo, hi, step
+
+
+def surface_grid_mask(
+    structure: dict, grid_id: np.ndarray, xyz_m: np.ndarray, is_internal: np.ndarray
+) -> np.ndarray:
+    """Which punched grids are ``structure.surface_grids`` (the skin grids whose translations
+    the rbf mapping may use), checked.
+
+    ``surface_grids`` is a list of grid ids and ``'<first> THRU <last> [BY <step>]'`` ranges (as
+    a case-control SET; ids of a range that are not punched are skipped, a range with none is an
+    error), or ``off_axis``: every punched grid that is not an internal grid and lies off the x
+    axis (by the beam grids' axis tolerance). Absent or empty: none."""
+    spec = structure.get("surface_grids")
+    grid_id = np.asarray(grid_id, dtype=int)
+    mask = np.zeros(grid_id.size, dtype=bool)
+    if spec is None or (isinstance(spec, (list, tuple)) and not spec):
+        return mask
+    if isinstance(spec, str) and spec.strip().lower() in SURFACE_RULES:
+        x = xyz_m[:, 0]
+        length = float(np.ptp(x)) if x.size else 0.0
+        mask = (np.hypot(xyz_m[:, 1], xyz_m[:, 2]) > _AXIS_TOL * length) & ~is_internal
+    else:
+        items = list(spec) if isinstance(spec, (list, tuple)) else [spec]
+        for item in items:
+            lo, hi, step = _grid_set_item(item, spec)
+            sel = (grid_id >= lo) & (grid_id <= hi) & ((grid_id - lo) % step == 0)
+            if not sel.any():
+                raise ValueError(
+                    f"structure.surface_grids: {item!r} selects no punched grid; give ids of "
+                    "grids in the punch (DISPLACEMENT(PUNCH) of a SET that holds them)"
+                )
+            mask |= sel
+        both = grid_id[mask & is_internal]
+        if both.size:
+            raise ValueError(
+                f"structure.surface_grids: grids {both[:5].tolist()} are also internal_grids; a "
+                "grid is a surface grid or an internal point, remove it from one of the lists"
+            )
+    if mask.sum() < 4:
+        raise ValueError(
+            f"structure.surface_grids = {spec!r}: {int(mask.sum())} punched grids selected; the "
+            "rbf mapping needs at least 4 surface grids not in one plane, give the skin grids"
+        )
+    return mask
 
 
 def _nastran_units(structure: dict) -> tuple[float, float]:
@@ -264,6 +347,7 @@ def import_fe_modes(
     if int_shapes is not None:
         int_shapes = int_shapes[el] / np.sqrt(mu)[:, None, None]
     fin = _classified_modes(structure, raw, x, order, freq_all[el], shapes, int_shapes)
+    surface = _surface_modes(raw, el, mu, fin["transform"], x_off)
     freq = fin["freq"]
     omega = 2 * np.pi * freq
     se = _external_strain_energy(structure, raw, el, ids_b, fin, numbers)
@@ -283,7 +367,24 @@ def import_fe_modes(
         kinetic_energy_fraction=fin["ke"],
         n_rigid=int(rigid.sum()),
         rigid_frequency_hz=freq_all[rigid],
+        **surface,
     )
+
+
+def _surface_modes(
+    raw: dict[str, Any], el: np.ndarray, mu: np.ndarray, transform: np.ndarray, x_off: float
+) -> dict[str, np.ndarray]:
+    """The surface grids' positions (vehicle frame), ids and translations of the elastic modes:
+    scaled to unit modal mass and put through the beam shapes' ``transform`` (plane-pure
+    rotations and signs: ``phi_out = phi_in @ transform``); empty if the file has none."""
+    if raw.get("surface_shapes") is None:
+        return {}
+    surf = np.asarray(raw["surface_shapes"], dtype=float)[el] / np.sqrt(mu)[:, None, None]
+    return {
+        "surface_xyz_m": np.asarray(raw["surface_xyz_m"], dtype=float) + [x_off, 0.0, 0.0],
+        "surface_id": np.asarray(raw["surface_id"], dtype=np.int64),
+        "surface_shapes": np.einsum("ij,igk->jgk", transform, surf),
+    }
 
 
 def _checked_import_source(structure: dict) -> str:
@@ -313,6 +414,11 @@ def _read_raw(structure: dict, src: str) -> tuple[dict[str, Any], np.ndarray]:
     if src == "nastran_punch":
         raw = _raw_nastran(structure)
         return raw, raw["node_xyz_m"]
+    if structure.get("surface_grids"):
+        raise ValueError(
+            f"structure.surface_grids = {structure['surface_grids']!r} with source neutral: the "
+            "neutral file's surface_xyz and surface_shapes are its surface grids; remove the key"
+        )
     raw = read_neutral(resolve_path(structure["path"], "structure.path"))
     return raw, np.column_stack([raw["node_x_m"], np.zeros((raw["node_x_m"].size, 2))])
 
@@ -337,8 +443,8 @@ def _beam_grids(
         k = int(np.argmax(off))
         raise ValueError(
             f"structure.internal_grids: grid {ids_b[k]} at (y, z) = ({xyz[k, 1]:g}, "
-            f"{xyz[k, 2]:g}) m is off the x axis; list it in internal_grids or give a stick "
-            "model along x"
+            f"{xyz[k, 2]:g}) m is off the x axis; list it in internal_grids (a payload), or "
+            "in surface_grids (a skin grid), or give a stick model along x"
         )
     dup = np.flatnonzero(np.diff(x) <= 1e-9 * length)
     if dup.size:
@@ -588,6 +694,40 @@ def _spring_strain_energy(
     return e_int
 
 
+def check_surface_grids_given(structure: dict) -> None:
+    """Parse-time check for ``mapping.points: fe_grids``: the structure has surface grids (a
+    ``nastran_punch`` model with ``surface_grids``, or a neutral file with ``surface_xyz``).
+
+    Raises
+    ------
+    ValueError
+        One line naming ``mapping.points``, the structure's source and the fix.
+    """
+    src = structure_source(structure)
+    fix = (
+        "give structure.surface_grids of a nastran_punch model (docs/fe_import.md), or use "
+        "mapping.points: beam_sections"
+    )
+    if src == "beam":
+        raise ValueError(
+            f"mapping.points = 'fe_grids': the stick model (structure.source: beam) has no "
+            f"surface grids; {fix}"
+        )
+    if src == "nastran_punch" and not structure.get("surface_grids"):
+        raise ValueError(f"mapping.points = 'fe_grids': structure.surface_grids is not set; {fix}")
+    if src == "neutral":
+        import h5py
+
+        path = resolve_path(structure["path"], "structure.path")
+        with h5py.File(path, "r", locking=False) as f:
+            if "surface_xyz" not in f:
+                raise ValueError(
+                    f"mapping.points = 'fe_grids': the neutral file {path.name} has no "
+                    "surface_xyz / surface_shapes; add them (write_neutral(surface_xyz=..., "
+                    "surface_shapes=...)) or use mapping.points: beam_sections"
+                )
+
+
 def check_against_geometry(structure: dict, geometry: dict | None) -> None:
     """Parse-time check of an imported model against the vehicle geometry (units, length)."""
     if structure_source(structure) != "beam":
@@ -601,6 +741,7 @@ __all__ = [
     "MASS_UNITS",
     "PunchModes",
     "check_against_geometry",
+    "check_surface_grids_given",
     "import_fe_modes",
     "read_f06_eigenvalues",
     "read_f06_strain_energy",
@@ -609,6 +750,7 @@ __all__ = [
     "read_punch",
     "resolve_path",
     "source_files",
+    "surface_grid_mask",
     "write_neutral",
     "write_punch",
 ]

@@ -3,6 +3,11 @@
 Each beam node carries 6 dof in the order ``ux, uy, uz, rx, ry, rz`` (the frame of
 :mod:`scripts.beam_model`); payloads (internal points) carry 3 translations.
 
+An imported FE model may also carry *surface grids* (``structure.surface_grids``: a shell's skin
+grids, docs/fe_import.md): their 3 translations per mode in the vehicle frame, with the same
+mode selection, signs, plane-pure rotation and normalisation as the beam shapes. The radial
+basis function mapping can use them (``mapping.points: fe_grids``, docs/mode_mapping.md).
+
 Modes are normalised to unit modal mass (``phi^T M phi = 1 kg m^2``), so translations are metres
 and rotations radians per unit modal coordinate. Mode ids follow Nastran's numbering: the 1-based
 index in the full eigenvalue list including the 6 rigid-body modes, e.g. ``m07_pitch``.
@@ -60,6 +65,13 @@ class FEModes:
     frequency_softened_hz : ndarray, shape (n_modes,)
         Frequencies with the geometric stiffness of the thrust-induced axial load; NaN when
         no thrust is given. ``frequency_hz`` is one of the two (``structure.thrust.use_softened``).
+    surface_xyz_m : ndarray, shape (n_surface, 3)
+        Surface grids of an imported model (``structure.surface_grids``), vehicle frame; empty
+        (0, 3) for a stick model.
+    surface_id : ndarray of int, shape (n_surface,)
+        Their FE grid ids.
+    surface_shapes : ndarray, shape (n_modes, n_surface, 3)
+        Their translations (m per unit modal coordinate).
     """
 
     STEP: ClassVar[str] = "fe_modes"
@@ -68,6 +80,8 @@ class FEModes:
         "payload_x_m",
         "n_rigid",
         "rigid_frequency_hz",
+        "surface_xyz_m",
+        "surface_id",
     )
 
     beam_x_m: np.ndarray
@@ -86,8 +100,18 @@ class FEModes:
     rigid_frequency_hz: np.ndarray = field(default_factory=lambda: np.zeros(0))
     frequency_unloaded_hz: np.ndarray | None = None
     frequency_softened_hz: np.ndarray | None = None
+    surface_xyz_m: np.ndarray | None = None
+    surface_id: np.ndarray | None = None
+    surface_shapes: np.ndarray | None = None
 
     def __post_init__(self) -> None:
+        if self.surface_xyz_m is None:
+            self.surface_xyz_m = np.zeros((0, 3))
+        n_s = int(np.shape(self.surface_xyz_m)[0])
+        if self.surface_id is None:
+            self.surface_id = np.arange(1, n_s + 1)
+        if self.surface_shapes is None:
+            self.surface_shapes = np.zeros((int(np.size(self.frequency_hz)), n_s, 3))
         if self.frequency_unloaded_hz is None:
             self.frequency_unloaded_hz = np.asarray(self.frequency_hz, dtype=float).copy()
         if self.frequency_softened_hz is None:
@@ -96,6 +120,11 @@ class FEModes:
     @property
     def n_modes(self) -> int:
         return int(self.frequency_hz.size)
+
+    @property
+    def n_surface(self) -> int:
+        """Number of surface grids (0 for a stick model)."""
+        return int(np.shape(self.surface_xyz_m)[0])
 
     @property
     def modal_stiffness(self) -> np.ndarray:
@@ -137,6 +166,10 @@ class FEModes:
             "frequency_unloaded_hz": (self.frequency_unloaded_hz, "Hz"),
             "frequency_softened_hz": (self.frequency_softened_hz, "Hz"),
         }
+        if self.n_surface:  # a stick model's files keep their layout (no empty datasets)
+            datasets["surface_xyz_m"] = (self.surface_xyz_m, "m")
+            datasets["surface_id"] = (np.asarray(self.surface_id, dtype=np.int64), "1")
+            datasets["surface_shapes"] = (self.surface_shapes, "m")
         write_h5(
             path,
             datasets,
@@ -180,7 +213,14 @@ class FEModes:
                 if "frequency_softened_hz" in d
                 else None
             ),
+            surface_xyz_m=_optional(d, "surface_xyz_m", float),
+            surface_id=_optional(d, "surface_id", np.int64),
+            surface_shapes=_optional(d, "surface_shapes", float),
         )
+
+
+def _optional(d: dict, name: str, dtype) -> np.ndarray | None:
+    return np.asarray(d[name], dtype=dtype) if name in d else None
 
 
 @dataclass

@@ -35,11 +35,16 @@ def write_neutral(
     internal_id: np.ndarray | None = None,
     internal_shapes: np.ndarray | None = None,
     strain_energy_external_fraction: np.ndarray | None = None,
+    surface_xyz: np.ndarray | None = None,
+    surface_id: np.ndarray | None = None,
+    surface_shapes: np.ndarray | None = None,
 ) -> None:
     """Write a neutral modal file (layout in docs/fe_import.md).
 
     Shapes are translations in ``length_unit`` and rotations in rad per unit modal
-    coordinate; ``modal_mass`` is ``phi^T M phi`` in ``mass_unit length_unit^2``.
+    coordinate; ``modal_mass`` is ``phi^T M phi`` in ``mass_unit length_unit^2``. Optional
+    surface grids (a shell's skin): positions ``surface_xyz`` (n, 3) and translations
+    ``surface_shapes`` (n_modes, n, 3) in ``length_unit``, global rectangular components.
     """
     import h5py
 
@@ -62,6 +67,9 @@ def write_neutral(
         ds(f, "internal_id", internal_id, "1")
         ds(f, "internal_shapes", internal_shapes, length_unit)
         ds(f, "strain_energy_external_fraction", strain_energy_external_fraction, "1")
+        ds(f, "surface_xyz", surface_xyz, length_unit)
+        ds(f, "surface_id", surface_id, "1")
+        ds(f, "surface_shapes", surface_shapes, length_unit)
 
 
 def read_neutral(path: str | Path) -> dict[str, Any]:
@@ -72,7 +80,8 @@ def read_neutral(path: str | Path) -> dict[str, Any]:
     dict
         ``node_x_m``, ``node_id``, ``frequency_hz``, ``shapes`` (m, rad), ``modal_mass``
         (kg m^2), ``mode_number`` (or None), optional ``node_mass_kg``, ``internal_x_m``,
-        ``internal_id``, ``internal_shapes`` (m), ``strain_energy_external_fraction``.
+        ``internal_id``, ``internal_shapes`` (m), ``strain_energy_external_fraction``,
+        ``surface_xyz_m``, ``surface_id``, ``surface_shapes`` (m).
 
     Raises
     ------
@@ -94,6 +103,7 @@ def read_neutral(path: str | Path) -> dict[str, Any]:
         n_modes, n_nodes = out["frequency_hz"].size, out["node_x_m"].size
         out.update(_node_data(f, name, n_nodes))
         out.update(_internal_points(f, name, n_modes, n_nodes))
+        out.update(_surface_grids(f, name, n_modes))
         se, _ = _dataset(f, name, "strain_energy_external_fraction", required=False)
         if se is not None:
             if se.shape != (n_modes,) or np.any((se < -1e-9) | (se > 1 + 1e-9)):
@@ -189,4 +199,26 @@ def _internal_points(f: Any, name: str, n_modes: int, n_nodes: int) -> dict[str,
         "internal_shapes": ish.astype(float)
         * unit_factor(LENGTH_UNITS, uis, f"{name}: internal_shapes"),
         "internal_id": n_nodes + 1 + np.arange(ix.size) if iid is None else iid.astype(int),
+    }
+
+
+def _surface_grids(f: Any, name: str, n_modes: int) -> dict[str, Any]:
+    """``surface_xyz_m`` (n, 3), ``surface_shapes`` (n_modes, n, 3) in m and ``surface_id``
+    (default 1..n), if the file has surface grids."""
+    xyz, uxyz = _dataset(f, name, "surface_xyz", required=False)
+    if xyz is None:
+        return {}
+    sh, ush = _dataset(f, name, "surface_shapes")
+    if xyz.ndim != 2 or xyz.shape[1] != 3 or sh.shape != (n_modes, xyz.shape[0], 3):
+        raise ValueError(
+            f"{name}: surface_xyz has shape {xyz.shape} and surface_shapes {sh.shape}, expected "
+            f"(n, 3) and ({n_modes}, n, 3); give x y z and ux uy uz of every surface grid"
+        )
+    sid, _ = _dataset(f, name, "surface_id", required=False)
+    return {
+        "surface_xyz_m": xyz.astype(float)
+        * unit_factor(LENGTH_UNITS, uxyz, f"{name}: surface_xyz"),
+        "surface_shapes": sh.astype(float)
+        * unit_factor(LENGTH_UNITS, ush, f"{name}: surface_shapes"),
+        "surface_id": np.arange(1, xyz.shape[0] + 1) if sid is None else sid.astype(int),
     }

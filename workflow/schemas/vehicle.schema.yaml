@@ -142,6 +142,20 @@ properties:
         type: array
         items: {type: integer}
         description: "grids that are not beam nodes (payload, equipment): internal structure"
+      surface_grids:
+        description: >-
+          nastran_punch: skin grids whose translations the rbf mapping may use (mapping.points:
+          fe_grids): a list of grid ids and '<first> THRU <last> [BY <step>]' ranges (as a
+          case-control SET), or off_axis (every punched grid off the x axis that is not an
+          internal grid); docs/fe_import.md
+        anyOf:
+          - {const: off_axis}
+          - {type: string}
+          - type: array
+            items:
+              anyOf:
+                - {type: integer}
+                - {type: string}
       internal_springs:
         type: array
         description: translational springs of the internal structure, for its strain energy
