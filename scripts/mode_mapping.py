@@ -20,6 +20,10 @@ nodes and centroids from the modes of ``modes.h5``, by one of three methods (doc
     ``section_radius_m`` in its cross-section, moved rigidly by the node's translation and
     rotation (``u + theta x r``). The node rotations are thus carried into the mapping, and where
     the surface passes through those points the mapped field is the rigid-section field there.
+    That is ``points: beam_sections`` (the default). With ``points: fe_grids`` the grid is the
+    FE model's own surface grids instead (``structure.surface_grids`` of an imported model,
+    carried in modes.h5 as ``surface_xyz_m`` / ``surface_shapes``): a shell's skin motion,
+    ovalling and local deformation included, reaches the surface as the FE model has it.
 
 ``module:function``
     A user's function ``function(points_m, modes, **parameters) -> (n_modes, n_points, 3)`` called
@@ -41,6 +45,7 @@ from scripts.code_hash import file_hash
 
 METHODS = ("rigid_sections", "rbf")
 KERNELS = ("thin_plate_spline", "wendland_c2")
+POINTS = ("beam_sections", "fe_grids")
 # default Wendland support radius: a quarter of the grid's extent, and at least 3 times the
 # largest gap from a point to its nearest grid point (a fixed support converges as the grid is
 # refined; one proportional to the spacing does not)
@@ -59,6 +64,7 @@ class Mapping:
     section_radius_m: float | None = None
     smoothing: float = 0.0
     parameters: dict = field(default_factory=dict)
+    points: str = "beam_sections"
 
     @classmethod
     def from_params(cls, p: dict | None) -> Mapping:
@@ -73,6 +79,7 @@ class Mapping:
             section_radius_m=p.get("section_radius_m"),
             smoothing=p.get("smoothing", 0.0),
             parameters=dict(p.get("parameters") or {}),
+            points=p.get("points", "beam_sections"),
         )
         m.validate()
         return m
@@ -102,6 +109,17 @@ class Mapping:
             raise ValueError(
                 f"mapping.smoothing = {self.smoothing!r}: give a number >= 0 (0: interpolation)"
             )
+        if self.points not in POINTS:
+            raise ValueError(
+                f"mapping.points = {self.points!r}: use beam_sections (the beam nodes with "
+                "points in each cross-section) or fe_grids (the FE model's surface grids)"
+            )
+        if self.points == "fe_grids" and self.method != "rbf":
+            raise ValueError(
+                f"mapping.points = 'fe_grids' with mapping.method = {self.method!r}: the FE "
+                "surface grids are used by the rbf mapping only; set mapping.method: rbf, or "
+                "remove mapping.points"
+            )
         if self.is_user:
             self.user_function()
 
@@ -114,8 +132,19 @@ class Mapping:
         method does not use reruns nothing)."""
         if self.method == "rigid_sections":
             return {"method": self.method}
-        if self.method == "rbf":
+        if self.method == "rbf" and self.points == "fe_grids":
             out: dict[str, Any] = {
+                "method": self.method,
+                "kernel": self.kernel,
+                "points": self.points,
+                "smoothing": float(self.smoothing),
+            }
+            if self.kernel == "wendland_c2":
+                out["support_radius_m"] = self.support_radius_m
+            return out
+        if self.method == "rbf":
+            # beam_sections, the default, is not named: the same params as before the key
+            out = {
                 "method": self.method,
                 "kernel": self.kernel,
                 "section_points": int(self.section_points),
@@ -170,6 +199,26 @@ def beam_grid_points(modes) -> tuple[np.ndarray, np.ndarray]:
     x = np.asarray(modes.beam_x_m, dtype=float)
     xyz = np.column_stack([x, np.zeros_like(x), np.zeros_like(x)])
     return xyz, np.asarray(modes.shapes, dtype=float)[..., :3]
+
+
+def fe_surface_grid_points(modes) -> tuple[np.ndarray, np.ndarray]:
+    """The FE model's surface grids ``(n_grid, 3)`` and their translations
+    ``(n_modes, n_grid, 3)`` (modes.h5 ``surface_xyz_m`` / ``surface_shapes``).
+
+    Raises
+    ------
+    ValueError
+        One line when the modes carry no surface grids.
+    """
+    xyz = getattr(modes, "surface_xyz_m", None)
+    disp = getattr(modes, "surface_shapes", None)
+    if xyz is None or disp is None or np.shape(xyz)[0] == 0:
+        raise ValueError(
+            "mapping.points = 'fe_grids': the modes carry no surface grids; give "
+            "structure.surface_grids of a nastran_punch model (or surface_xyz/surface_shapes in "
+            "a neutral file, docs/fe_import.md), or use mapping.points: beam_sections"
+        )
+    return np.asarray(xyz, dtype=float), np.asarray(disp, dtype=float)
 
 
 def section_augmented_points(
@@ -349,10 +398,18 @@ def map_modes(mapping: Mapping, modes, nodes_m: np.ndarray, centroids_m: np.ndar
     n_nodes = nodes_m.shape[0]
     n_modes = int(np.asarray(modes.frequency_hz).size)
     if mapping.method == "rbf":
-        radius = mapping.section_radius_m or float(np.hypot(nodes_m[:, 1], nodes_m[:, 2]).max())
-        xyz, disp = section_augmented_points(
-            modes.beam_x_m, modes.shapes, radius, int(mapping.section_points)
-        )
+        if mapping.points == "fe_grids":
+            xyz, disp = fe_surface_grid_points(modes)
+            grid = f"from the {xyz.shape[0]} surface grids of the FE model"
+        else:
+            radius = mapping.section_radius_m or float(np.hypot(nodes_m[:, 1], nodes_m[:, 2]).max())
+            xyz, disp = section_augmented_points(
+                modes.beam_x_m, modes.shapes, radius, int(mapping.section_points)
+            )
+            grid = (
+                f"from {modes.beam_x_m.size} beam nodes each with {mapping.section_points} "
+                f"points at r = {radius:.6g} m moved rigidly"
+            )
         values = np.moveaxis(disp, 0, 1).reshape(xyz.shape[0], -1)  # (n_src, n_modes * 3)
         support = None
         if mapping.kernel == "wendland_c2":
@@ -362,8 +419,7 @@ def map_modes(mapping: Mapping, modes, nodes_m: np.ndarray, centroids_m: np.ndar
         )
         psi = np.moveaxis(field_.reshape(points.shape[0], n_modes, 3), 1, 0)
         desc = (
-            f"rbf {mapping.kernel}, degree-1 polynomial, from {modes.beam_x_m.size} beam nodes "
-            f"each with {mapping.section_points} points at r = {radius:.6g} m moved rigidly"
+            f"rbf {mapping.kernel}, degree-1 polynomial, {grid}"
             + (f", support {support:.6g} m" if support else "")
             + (f", smoothing {mapping.smoothing:g}" if mapping.smoothing else "")
         )

@@ -119,6 +119,11 @@ MOTION = _checked(MotionLaw.from_params, config["motion"])
 # mapping reruns the mapping stage when its module's file changes
 MAPPING = _checked(Mapping.from_params, config["mapping"])
 MAPPING_CODE = MAPPING.source_hash()
+if MAPPING.points == "fe_grids":
+    # the FE model's surface grids: only an imported model with structure.surface_grids
+    from scripts.fe_import import check_surface_grids_given
+
+    _checked(check_surface_grids_given, VEHICLE["structure"])
 # the time law alone: what a per-mode forced run depends on (not the excitation's keys)
 MOTION_LAW = law_params(config["motion"])
 # per_mode (one forced run per mode) or simultaneous (all modes in one run per CFD point)

@@ -48,12 +48,13 @@ properties:
     default: {}
     description: "spatial mapping of every selected mode onto the surface nodes and panel centroids (results/mesh/modes_on_surface.h5; docs/mode_mapping.md)"
     properties:
-      method: {type: string, default: rigid_sections, description: "rigid_sections (rigid beam cross-sections, the default), rbf (radial basis functions from the FE grid points) or module:function (a user's mapping)"}
+      method: {type: string, default: rigid_sections, description: "rigid_sections (rigid beam cross-sections, the default), rbf (radial basis functions from FE grid points: mapping.points) or module:function (a user's mapping)"}
       kernel: {type: string, enum: [thin_plate_spline, wendland_c2], default: thin_plate_spline, description: "rbf kernel: thin_plate_spline (global, scipy RBFInterpolator) or wendland_c2 (compact support)"}
       support_radius_m: {type: ["number", "null"], exclusiveMinimum: 0, default: null, description: "wendland_c2 support radius in m; null: a quarter of the grid's extent, at least 3 times the largest gap from a surface point or grid point to its nearest grid point"}
       section_points: {type: integer, minimum: 3, default: 8, description: "rbf from a stick model: points added on a circle in each beam node's cross-section, moved rigidly with the node"}
       section_radius_m: {type: ["number", "null"], exclusiveMinimum: 0, default: null, description: "radius of those points in m; null: the largest radius of the surface"}
       smoothing: {type: number, minimum: 0, default: 0.0, description: "rbf smoothing (0: interpolation of the grid displacements)"}
+      points: {type: string, enum: [beam_sections, fe_grids], default: beam_sections, description: "rbf grid: beam_sections (the beam nodes, each with section_points points in its cross-section moved rigidly) or fe_grids (the FE model's surface grids, structure.surface_grids; docs/mode_mapping.md)"}
       parameters: {type: object, default: {}, description: keyword arguments of a user mapping}
   cfd:
     type: object
