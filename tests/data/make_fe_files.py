@@ -26,6 +26,26 @@ vega_like_stick.bdf / .pch / _ese.f06
     the beam grid there), NORM = MASS, modes up to 60 Hz. The _ese.f06 holds the element strain
     energies of the elastic modes (ESE = ALL): CBAR 1..n-1 and the payload's CELAS2 springs
     2001-2003 (x, y, z), from the element matrices of scripts.beam_model.
+
+shell_tube.bdf / .pch / .f06
+    A stick with skin grids, as a Nastran user's model of a shell may carry them: an aluminium
+    tube (R = 0.3 m, t = 4 mm, L = 3 m), twelve CBAR along x (beam grids 1-13 at x = 0, 0.25, ...,
+    3 m) and at each beam grid a ring of 8 skin grids on the tube's surface (ids 100 k + 1 ..
+    100 k + 8 for beam grid k, azimuth 0, 45, ... degrees from +y towards +z), each ring tied to
+    its beam grid by an RBE2 (massless, rigid): the skin grids move as rigid cross-sections,
+    d = u + theta x (p - p_node), and rotate with the node. Skin grids are given in a cylindrical
+    CORD2C 100 (z along the basic x, theta = 0 along +y): CP 100 for all, CD 100 on odd rings
+    and CD 0 on even ones (the r, theta, z components computed here by explicit formulas). The
+    first 13 modes (6 rigid + 7 elastic: two bending pairs, two torsion, axial), NORM = MAX with the
+    generalized masses in the .f06, the degenerate pairs mixed by 30 degrees.
+    :func:`write_shell_tube_punch` also writes the same modes with an ovalling added on the skin
+    of the torsion mode (``ovalling_m``; written by the tests, not shipped): not an eigenvector of
+    the model, a field rigid cross-sections cannot represent.
+
+vega_like_shell (not shipped: written by benchmarks/mapping_effect.py into a temporary folder)
+    :func:`write_vega_shell`: the Vega-like stick of config/vehicles/vega_like.yaml (4 elements
+    per metre, the payload grid 1001) with a ring of 16 skin grids on the aerodynamic surface
+    at every second beam grid aft of the nose tip, tied by RBE2s as in shell_tube.
 """
 
 from __future__ import annotations
@@ -362,7 +382,274 @@ def write_ese_f06(path: Path, model, lam, phi, dm) -> None:
     path.write_text("\n".join(rows) + "\n")
 
 
+# --------------------------------------------------------------------------------------------
+# stick models with skin grids (structure.surface_grids, docs/fe_import.md)
+# --------------------------------------------------------------------------------------------
+
+SHELL_L, SHELL_R, SHELL_T, SHELL_RING, SHELL_EPM, SHELL_MODES = 3.0, 0.3, 0.004, 8, 4, 13
+SHELL_CORD = 100  # the CORD2C of the skin grids: z along basic x, theta = 0 along basic +y
+
+
+def shell_tube_structure() -> dict:
+    area, inertia = 2 * np.pi * SHELL_R * SHELL_T, np.pi * SHELL_R**3 * SHELL_T
+    return {
+        "elements_per_metre": SHELL_EPM,
+        "sections": [
+            {
+                "name": "tube",
+                "x_start_m": 0.0,
+                "x_end_m": SHELL_L,
+                "mass_kg": RHO * area * SHELL_L,
+                "EI_Nm2": E * inertia,
+                "radius_m": SHELL_R,
+            }
+        ],
+    }
+
+
+def skin_rings(x_nodes: np.ndarray, radius: np.ndarray, stations: np.ndarray, n_ring: int):
+    """Rings of ``n_ring`` skin grids at the beam grids ``stations`` (indices), at the radii
+    ``radius`` (one per station): ids ``100 (k + 1) + j + 1`` (k the beam grid's index), the
+    beam grid each is tied to, basic positions (n, 3) and azimuths (rad, from +y to +z)."""
+    az = 2 * np.pi * np.arange(n_ring) / n_ring
+    k = np.repeat(np.asarray(stations), n_ring)
+    phi = np.tile(az, len(stations))
+    r = np.repeat(np.asarray(radius, dtype=float), n_ring)
+    ids = 100 * (k + 1) + np.tile(np.arange(n_ring), len(stations)) + 1
+    xyz = np.column_stack([x_nodes[k], r * np.cos(phi), r * np.sin(phi)])
+    return ids, k, xyz, phi
+
+
+def rigid_skin_shapes(beam: np.ndarray, node: np.ndarray, xyz: np.ndarray, x_nodes) -> np.ndarray:
+    """(n_modes, n_skin, 6): the motion of skin grids tied by an RBE2 to beam grid ``node``:
+    translation ``u + theta x (p - p_node)``, rotation ``theta`` (basic components)."""
+    arm = xyz - np.column_stack([x_nodes[node], np.zeros((len(node), 2))])
+    u, th = beam[:, node, :3], beam[:, node, 3:]
+    out = np.empty((beam.shape[0], len(node), 6))
+    out[..., :3] = u + np.cross(th, arm[None])
+    out[..., 3:] = th
+    return out
+
+
+def cylindrical_components(v: np.ndarray, phi: np.ndarray) -> np.ndarray:
+    """Basic vectors (..., n, 3) at azimuths ``phi`` (n,) in the components of CORD2C 100:
+    (v_r, v_theta, v_z) = (vy cos + vz sin, -vy sin + vz cos, vx)."""
+    c, s = np.cos(phi), np.sin(phi)
+    return np.stack(
+        [v[..., 1] * c + v[..., 2] * s, -v[..., 1] * s + v[..., 2] * c, v[..., 0]], axis=-1
+    )
+
+
+def _eigen_f06(path: Path, title: str, lam: np.ndarray, gm: np.ndarray) -> None:
+    """A REAL EIGENVALUES table of a .f06 (the layout read_f06_eigenvalues reads)."""
+    rad = np.sqrt(np.abs(lam))
+    rows = [
+        f"1    {title:<71}PAGE     7",
+        "0",
+        "                                              R E A L   E I G E N V A L U E S",
+        "   MODE    EXTRACTION      EIGENVALUE            RADIANS             CYCLES"
+        "            GENERALIZED         GENERALIZED",
+        "    NO.       ORDER                                                         "
+        "              MASS              STIFFNESS",
+    ]
+    for k in range(lam.size):
+        rows.append(
+            f"{k + 1:>9d}{k + 1:>10d}{lam[k]:>20.6E}{rad[k]:>20.6E}{rad[k] / (2 * np.pi):>20.6E}"
+            f"{gm[k]:>20.6E}{gm[k] * lam[k]:>20.6E}"
+        )
+    path.write_text("\n".join(rows) + "\n")
+
+
+def shell_tube_modes() -> dict:
+    """The shell_tube modes as punched (NORM = MAX, pairs mixed by 30 degrees): ``lam``,
+    ``beam`` (n_modes, 13, 6), ``skin`` (n_modes, 104, 6) in basic components, ``gm``,
+    ``x_nodes``, the skin ``ids``, ``node``, ``xyz``, ``phi``, and ``torsion`` (the index
+    of the torsion mode)."""
+    model, lam, phi, M, dm = _modes(shell_tube_structure())
+    n = SHELL_MODES
+    lam, phi = lam[:n].copy(), phi[:, :n].copy()
+    lam[:6] = np.round(lam[:6], 3)
+    c, s = np.cos(np.pi / 6), np.sin(np.pi / 6)
+    j = 6
+    while j < n - 1:
+        if abs(lam[j + 1] - lam[j]) < 1e-8 * lam[j]:
+            a, b = phi[:, j].copy(), phi[:, j + 1].copy()
+            phi[:, j], phi[:, j + 1] = c * a + s * b, -s * a + c * b
+            j += 2
+        else:
+            j += 1
+    x = model.node_x_m
+    beam = phi[dm["beam"].ravel()].T.reshape(n, model.n_nodes, 6)
+    ids, node, xyz, az = skin_rings(x, np.full(x.size, SHELL_R), np.arange(x.size), SHELL_RING)
+    skin = rigid_skin_shapes(beam, node, xyz, x)
+    # NORM = MAX over every punched component
+    big = np.abs(np.concatenate([beam, skin], axis=1)).max(axis=(1, 2))
+    beam, skin = beam / big[:, None, None], skin / big[:, None, None]
+    gm = np.sum(phi * (M @ phi), axis=0) / big**2
+    torsion = int(np.argmax(np.abs(beam[6:, :, 3]).max(axis=1) / np.abs(beam[6:]).max(axis=(1, 2))))
+    return {
+        "lam": lam,
+        "beam": beam,
+        "skin": skin,
+        "gm": gm,
+        "x_nodes": x,
+        "ids": ids,
+        "node": node,
+        "xyz": xyz,
+        "phi": az,
+        "torsion": 6 + torsion,
+    }
+
+
+def ovalling_field(xyz: np.ndarray, phi: np.ndarray, amplitude_m: float) -> np.ndarray:
+    """An inextensional n = 2 ovalling of the tube's skin, (n, 3) basic: radial
+    ``A(x) cos 2 phi``, tangential ``-A(x) / 2 sin 2 phi``, ``A(x) = amplitude sin(pi x / L)``."""
+    a = amplitude_m * np.sin(np.pi * xyz[:, 0] / SHELL_L)
+    w, v = a * np.cos(2 * phi), -0.5 * a * np.sin(2 * phi)
+    c, s = np.cos(phi), np.sin(phi)
+    return np.column_stack([np.zeros_like(a), w * c - v * s, w * s + v * c])
+
+
+def write_shell_tube_punch(path: Path, ovalling_m: float = 0.0) -> dict:
+    """The shell_tube punch (skin grids in their CD: CORD2C 100 on odd rings, basic on even
+    ones); with ``ovalling_m`` the torsion mode's skin also carries :func:`ovalling_field` of
+    that amplitude (in the punch's NORM = MAX scale). Returns :func:`shell_tube_modes`."""
+    m = shell_tube_modes()
+    skin = m["skin"].copy()
+    if ovalling_m:
+        skin[m["torsion"], :, :3] += ovalling_field(m["xyz"], m["phi"], ovalling_m)
+    out = skin.copy()
+    odd = (m["node"] % 2) == 0  # rings of beam grids 1, 3, 5, ... (odd ids)
+    for sl in (slice(0, 3), slice(3, 6)):
+        out[:, odd, sl] = cylindrical_components(skin[:, odd, sl], m["phi"][odd])
+    ids = np.r_[np.arange(1, m["x_nodes"].size + 1), m["ids"]]
+    write_punch(
+        path,
+        ids,
+        np.concatenate([m["beam"], out], axis=1),
+        m["lam"],
+        title="SHELL TUBE: STICK WITH SKIN GRIDS ON RBE2" + (", OVALLING" if ovalling_m else ""),
+    )
+    return m
+
+
+def make_shell_tube() -> None:
+    m = write_shell_tube_punch(HERE / "shell_tube.pch")
+    x = m["x_nodes"]
+    st = shell_tube_structure()["sections"][0]
+    area, inertia = 2 * np.pi * SHELL_R * SHELL_T, np.pi * SHELL_R**3 * SHELL_T
+    g = E / (2 * (1 + NU))
+    lines = [
+        "$ shell_tube: an aluminium tube (m, kg, s, N) as a stick of 12 CBAR with a ring of 8",
+        "$ skin grids at every beam grid, tied to it by an RBE2. Written by",
+        "$ tests/data/make_fe_files.py (not by Nastran): the eigenvectors are those of this",
+        "$ project's stick-model solver, the skin grids' motion that of the RBE2s.",
+        "SOL 103",
+        "CEND",
+        "TITLE = SHELL TUBE",
+        "METHOD = 1",
+        "DISPLACEMENT(PUNCH) = ALL",
+        "BEGIN BULK",
+        f"{'EIGRL':<8}{1:>8d}{'':>8}{'':>8}{SHELL_MODES:>8d}{'':>8}{'':>8}{'':>8}{'MAX':>8}",
+        "$ CORD2C 100: origin 0, z axis along basic x, theta = 0 along basic y",
+        f"{'CORD2C':<8}{SHELL_CORD:>8d}{0:>8d}{'0.':>8}{'0.':>8}{'0.':>8}{'1.':>8}{'0.':>8}"
+        f"{'0.':>8}+C100",
+        f"{'+C100':<8}{'0.':>8}{'1.':>8}{'0.':>8}",
+        *[_grid(i + 1, float(v)) for i, v in enumerate(x)],
+    ]
+    for gid, k, ph in zip(m["ids"], m["node"], m["phi"], strict=True):
+        cd = SHELL_CORD if k % 2 == 0 else 0
+        lines.append(
+            f"{'GRID':<8}{int(gid):>8d}{SHELL_CORD:>8d}{_real(SHELL_R):>8}"
+            f"{_real(round(float(np.degrees(ph)), 6)):>8}{_real(float(x[k])):>8}{cd:>8d}"
+        )
+    lines += [
+        f"{'CBAR':<8}{e + 1:>8d}{1:>8d}{e + 1:>8d}{e + 2:>8d}{'0.':>8}{'0.':>8}{'1.':>8}"
+        for e in range(x.size - 1)
+    ]
+    for k in range(x.size):
+        dep = [int(i) for i in m["ids"][m["node"] == k]]
+        lines.append(
+            f"{'RBE2':<8}{3001 + k:>8d}{k + 1:>8d}{123456:>8d}"
+            + "".join(f"{d:>8d}" for d in dep[:5])
+            + f"+R{k + 1}"
+        )
+        lines.append(f"{'+R' + str(k + 1):<8}" + "".join(f"{d:>8d}" for d in dep[5:]))
+    lines += [
+        f"{'PBAR':<8}{1:>8d}{1:>8d}{_real(area):>8}{_real(inertia):>8}{_real(inertia):>8}"
+        f"{_real(2 * inertia):>8}",
+        f"{'MAT1':<8}{1:>8d}{_real(E):>8}{_real(g):>8}{_real(NU):>8}{_real(RHO):>8}",
+        "ENDDATA",
+    ]
+    assert st["x_end_m"] == SHELL_L
+    (HERE / "shell_tube.bdf").write_text("\n".join(lines) + "\n")
+    _eigen_f06(HERE / "shell_tube.f06", "SHELL TUBE", m["lam"], m["gm"])
+
+
+def write_vega_shell(dest: Path, ring: int = 16, every: int = 2) -> dict:
+    """The Vega-like stick (config/vehicles/vega_like.yaml, thrust left out) with a ring of
+    ``ring`` skin grids on the aerodynamic surface at every ``every``-th beam grid aft of the
+    nose tip, tied by RBE2s, NORM = MASS, modes up to 40 Hz, written to ``dest``
+    (vega_shell.pch / .bdf, all grids in basic). Returns the vehicle's ``structure:`` for it."""
+    from scripts.surface_mesh import body_radius, parse_geometry
+
+    vehicle = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
+    st = copy.deepcopy(vehicle["structure"])
+    st.pop("thrust", None)
+    model, lam, phi, M, dm = _modes(st)
+    f = np.sqrt(np.abs(lam)) / (2 * np.pi)
+    n = int(np.count_nonzero(f < 40.0))
+    lam, phi = lam[:n].copy(), phi[:, :n]
+    lam[:6] = np.round(lam[:6], 6)
+    x = model.node_x_m
+    stations = np.arange(every, x.size, every)
+    radius = body_radius(parse_geometry(vehicle["geometry"]), x[stations])
+    ids, node, xyz, _ = skin_rings(x, radius, stations, ring)
+    ids = ids + 100000  # apart from the beam (1..) and payload (1001) grids
+    shapes = _grid_shapes(model, phi, dm)
+    skin = rigid_skin_shapes(shapes[:, : model.n_nodes], node, xyz, x)
+    pay_ids = 1001 + np.arange(model.n_payloads)
+    all_ids = np.r_[np.arange(1, model.n_nodes + 1), pay_ids, ids]
+    dest = Path(dest)
+    write_punch(
+        dest / "vega_shell.pch",
+        all_ids,
+        np.concatenate([shapes, skin], axis=1),
+        lam,
+        title="VEGA-LIKE STICK WITH SKIN GRIDS",
+    )
+    pos = np.concatenate(
+        [
+            np.column_stack([x, np.zeros((x.size, 2))]),
+            np.column_stack([model.payload_x_m, np.zeros((model.n_payloads, 2))]),
+            xyz,
+        ]
+    )
+    lines = ["$ Vega-like stick with skin grids (m, basic); make_fe_files.write_vega_shell"]
+    for gid, p in zip(all_ids, pos, strict=True):
+        lines += _large("GRID", [str(int(gid)), "0", *(f"{v:.9E}" for v in p), "0"])
+    (dest / "vega_shell.bdf").write_text("\n".join(lines) + "\n")
+    k_lat = float(model.payload_lateral_N_m[0])
+    return {
+        "source": "nastran_punch",
+        "path": str(dest / "vega_shell.pch"),
+        "grids": str(dest / "vega_shell.bdf"),
+        "units": {"length": "m", "mass": "kg"},
+        "generalized_mass": "mass",
+        "internal_grids": [int(g) for g in pay_ids],
+        "internal_springs": [
+            {
+                "grid": int(pay_ids[0]),
+                "to_grid": int(model.payload_node[0]) + 1,
+                "stiffness_N_m": [float(model.payload_axial_N_m[0]), k_lat, k_lat],
+            }
+        ],
+        "surface_grids": [f"{int(ids.min())} THRU {int(ids.max())}"],
+    }
+
+
 if __name__ == "__main__":
     make_free_beam()
     make_free_beam_local()
     make_vega()
+    make_shell_tube()
