@@ -41,6 +41,12 @@ REUSE_MAP: dict[str, frozenset[str]] = {
     # the spatial mapping of the modes onto the surface: the mapping, the CFD and everything
     # after; not the surface mesh, the modes or the steady solve
     "mapping": MAPPING_ON,
+    # the rbf grid: the beam sections or the FE model's surface grids (a vehicle with
+    # structure.surface_grids); the default spelled out changes nothing
+    "mapping.points (rbf: beam_sections <-> fe_grids)": MAPPING_ON,
+    "mapping.points: beam_sections spelled out": frozenset(),
+    # which punched grids are surface grids: the structure stage and everything after it
+    "vehicle: structure.surface_grids": frozenset({"fe_modes"}) | MODES_ON,
     "motion": FORCED_RUNS_ON,
     "cfd (flight values, adapter and its options)": frozenset({"cfd_steady"}) | FORCED_RUNS_ON,
     "gaf": GAF_ON,

@@ -3,7 +3,10 @@ variants that leave the flow alone rerun no CFD; a new Mach number reruns only i
 changed value of any stage reruns exactly that stage and what depends on it."""
 
 import copy
+import sys
 
+import h5py
+import numpy as np
 import pandas as pd
 import pytest
 import yaml
@@ -156,6 +159,16 @@ def _keys_reversed(v):
         # a key the method does not use (the rbf kernel under rigid_sections): nothing
         ({"mapping": {"kernel": "wendland_c2"}}, None, set()),
         (
+            {"mapping": {"points": "beam_sections"}},
+            None,
+            REUSE_MAP["mapping.points: beam_sections spelled out"],
+        ),
+        (  # rbf with its default grid spelled out: what rbf alone reruns
+            {"mapping": {"method": "rbf", "points": "beam_sections"}},
+            None,
+            REUSE_MAP["mapping"],
+        ),
+        (
             {"cfd": {"density_kg_m3": 0.9}},
             None,
             REUSE_MAP["cfd (flight values, adapter and its options)"],
@@ -198,6 +211,8 @@ def _keys_reversed(v):
         "motion",
         "mapping",
         "mapping_unused_key",
+        "mapping_points_default",
+        "mapping_rbf_points_default",
         "cfd_density",
         "gaf",
         "gaf_uncertainty",
@@ -242,3 +257,98 @@ def _full_job_table(run_dir):
     if run_dir not in _FULL:
         _FULL[run_dir] = _dry_run_with(ROOT / "Snakefile", run_dir, "--forceall")
     return _FULL[run_dir]
+
+
+# --------------------------------------------------------------------------------------------
+# a vehicle with FE surface grids (structure.surface_grids, mapping.points: fe_grids)
+# --------------------------------------------------------------------------------------------
+
+#: the rules up to the mapping's figure, the target of the surface-grid campaign below
+MAPPING_STAGE = frozenset(
+    {"fe_modes", "select_modes", "surface_mesh", "modes_on_surface", "modes_on_surface_figure"}
+)
+MAPPING_TARGET = "results/mesh/modes_on_surface.png"
+
+
+def _shell_vehicle(dest):
+    """The Vega-like vehicle with its stick and skin grids in Nastran's layouts (written by
+    tests/data/make_fe_files.write_vega_shell, not by Nastran) in ``dest``."""
+    sys.path.insert(0, str(ROOT / "tests" / "data"))
+    from make_fe_files import write_vega_shell
+
+    v = copy.deepcopy(VEHICLE)
+    v["name"] = "vega_like_shell"
+    v["structure"] = write_vega_shell(dest)
+    path = dest / "vehicle.yaml"
+    path.write_text(yaml.safe_dump(v, sort_keys=False))
+    return path
+
+
+@pytest.fixture(scope="module")
+def shell_run(tmp_path_factory):
+    """The small campaign's mesh with the shell vehicle and the rbf mapping from its skin
+    grids, run up to the mapping's figure (the stages a surface-grid key can touch before the
+    CFD, which the full campaign's reuse map above covers)."""
+    d = tmp_path_factory.mktemp("shell")
+    cfg = merged(
+        SMALL,
+        {"vehicle": str(_shell_vehicle(d)), "mapping": {"method": "rbf", "points": "fe_grids"}},
+    )
+    (d / "shell.yaml").write_text(yaml.safe_dump(cfg))
+    snakemake(
+        "--directory",
+        str(d),
+        "--configfile",
+        str(d / "shell.yaml"),
+        "--cores",
+        "1",
+        MAPPING_TARGET,
+    )
+    return d, cfg
+
+
+def test_the_mapping_uses_and_shows_the_fe_surface_grids(shell_run):
+    d, _ = shell_run
+    with h5py.File(d / "results/structure/modes.h5", "r") as f:
+        grids = f["surface_xyz_m"][()]
+    with h5py.File(d / "results/mesh/modes_on_surface.h5", "r") as f:
+        np.testing.assert_array_equal(f["fe_points_m"][()], grids)
+        assert "960 surface grids of the FE model" in f.attrs["params_json"]
+    assert grids.shape == (960, 3) and (d / MAPPING_TARGET).stat().st_size > 0
+
+
+@pytest.mark.parametrize(
+    "mapping,structure_edit,key",
+    [
+        (
+            {"method": "rbf", "points": "beam_sections"},
+            {},
+            "mapping.points (rbf: beam_sections <-> fe_grids)",
+        ),
+        # every second skin grid of each ring
+        (None, {"surface_grids": ["100301 THRU 112116 BY 2"]}, "vehicle: structure.surface_grids"),
+    ],
+    ids=["points", "surface_grids"],
+)
+def test_surface_grid_keys_rerun_their_stages(shell_run, tmp_path, mapping, structure_edit, key):
+    """After the run up to the mapping, one surface-grid value changed: the dry run plans the
+    rules of the reuse map's entry that this target needs, every job of them, nothing else."""
+    d, cfg = shell_run
+    cfg = copy.deepcopy(cfg)
+    if mapping is not None:
+        cfg["mapping"] = mapping
+    if structure_edit:  # the same files, another selection of their grids
+        v = yaml.safe_load((d / "vehicle.yaml").read_text())
+        v["structure"].update(structure_edit)
+        (tmp_path / "vehicle.yaml").write_text(yaml.safe_dump(v, sort_keys=False))
+        cfg["vehicle"] = str(tmp_path / "vehicle.yaml")
+    (tmp_path / "changed.yaml").write_text(yaml.safe_dump(cfg))
+    res = snakemake(
+        "-n",
+        "--directory",
+        str(d),
+        "--configfile",
+        str(tmp_path / "changed.yaml"),
+        MAPPING_TARGET,
+    )
+    assert set(planned_jobs(res.stdout + res.stderr)) == REUSE_MAP[key] & MAPPING_STAGE
