@@ -6,7 +6,8 @@ The contract (docs/mode_mapping.md): ``function(points_m, modes, **parameters)``
   vehicle frame (x from the nose along the axis);
 - ``modes``: :class:`scripts.modal_data.Modes`, the selected modes at unit modal mass
   (``beam_x_m``, ``shapes`` (n_modes, n_nodes, 6: ux uy uz rx ry rz, m and rad), ``mode_id``,
-  ``frequency_hz``, ``payload_x_m``, ``payload_shapes``, ...);
+  ``frequency_hz``, ``payload_x_m``, ``payload_shapes``, and an imported model's surface grids
+  ``surface_xyz_m`` (n, 3) and ``surface_shapes`` (n_modes, n, 3), empty for a stick model, ...);
 - ``parameters``: the keyword arguments of ``mapping.parameters``;
 
 and returns an ndarray (n_modes, n_points, 3) of finite displacements in m per unit modal
