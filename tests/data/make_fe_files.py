@@ -586,10 +586,10 @@ def make_shell_tube() -> None:
     _eigen_f06(HERE / "shell_tube.f06", "SHELL TUBE", m["lam"], m["gm"])
 
 
-def write_vega_shell(dest: Path, ring: int = 16, every: int = 2) -> dict:
+def write_vega_shell(dest: Path, ring: int = 16, every: int = 2, max_hz: float = 40.0) -> dict:
     """The Vega-like stick (config/vehicles/vega_like.yaml, thrust left out) with a ring of
     ``ring`` skin grids on the aerodynamic surface at every ``every``-th beam grid aft of the
-    nose tip, tied by RBE2s, NORM = MASS, modes up to 40 Hz, written to ``dest``
+    nose tip, tied by RBE2s, NORM = MASS, modes up to ``max_hz``, written to ``dest``
     (vega_shell.pch / .bdf, all grids in basic). Returns the vehicle's ``structure:`` for it."""
     from scripts.surface_mesh import body_radius, parse_geometry
 
@@ -598,7 +598,7 @@ def write_vega_shell(dest: Path, ring: int = 16, every: int = 2) -> dict:
     st.pop("thrust", None)
     model, lam, phi, M, dm = _modes(st)
     f = np.sqrt(np.abs(lam)) / (2 * np.pi)
-    n = int(np.count_nonzero(f < 40.0))
+    n = int(np.count_nonzero(f < max_hz))
     lam, phi = lam[:n].copy(), phi[:, :n]
     lam[:6] = np.round(lam[:6], 6)
     x = model.node_x_m

@@ -278,7 +278,7 @@ def _shell_vehicle(dest):
 
     v = copy.deepcopy(VEHICLE)
     v["name"] = "vega_like_shell"
-    v["structure"] = write_vega_shell(dest)
+    v["structure"] = write_vega_shell(dest, max_hz=12.0)  # the small campaign's 4 modes
     path = dest / "vehicle.yaml"
     path.write_text(yaml.safe_dump(v, sort_keys=False))
     return path
@@ -325,8 +325,8 @@ def test_the_mapping_uses_and_shows_the_fe_surface_grids(shell_run):
             {},
             "mapping.points (rbf: beam_sections <-> fe_grids)",
         ),
-        # every second skin grid of each ring
-        (None, {"surface_grids": ["100301 THRU 112116 BY 2"]}, "vehicle: structure.surface_grids"),
+        # the same grids by the rule instead of their ids: the structure's params change
+        (None, {"surface_grids": "off_axis"}, "vehicle: structure.surface_grids"),
     ],
     ids=["points", "surface_grids"],
 )
@@ -343,12 +343,12 @@ def test_surface_grid_keys_rerun_their_stages(shell_run, tmp_path, mapping, stru
         (tmp_path / "vehicle.yaml").write_text(yaml.safe_dump(v, sort_keys=False))
         cfg["vehicle"] = str(tmp_path / "vehicle.yaml")
     (tmp_path / "changed.yaml").write_text(yaml.safe_dump(cfg))
-    res = snakemake(
+    res = snakemake(  # the target first: --configfile takes every following word
+        MAPPING_TARGET,
         "-n",
         "--directory",
         str(d),
         "--configfile",
         str(tmp_path / "changed.yaml"),
-        MAPPING_TARGET,
     )
     assert set(planned_jobs(res.stdout + res.stderr)) == REUSE_MAP[key] & MAPPING_STAGE
