@@ -336,3 +336,24 @@ def test_fe_grids_settings_and_missing_grids_are_one_line():
     assert Mapping.from_params({"points": "beam_sections"}).rule_params() == {
         "method": "rigid_sections"
     }
+
+
+def test_parse_time_check_of_fe_grids(tmp_path, fe):
+    """mapping.points: fe_grids needs a structure with surface grids: checked when the
+    workflow is parsed (workflow/rules/common.smk), one line each."""
+    from scripts.fe_import import check_surface_grids_given
+
+    check_surface_grids_given(shell())  # a punch with surface_grids
+    bad_neutral = tmp_path / "no_skin.h5"
+    write_neutral(bad_neutral, fe.beam_x_m, fe.frequency_hz, fe.shapes, np.ones(fe.n_modes))
+    for structure, message in (
+        ({"source": "beam"}, "the stick model \\(structure.source: beam\\) has no surface"),
+        (shell(surface_grids=None), "structure.surface_grids is not set"),
+        (
+            {"source": "neutral", "path": str(bad_neutral)},
+            "the neutral file no_skin.h5 has no surface_xyz",
+        ),
+    ):
+        with pytest.raises(ValueError, match="mapping.points = 'fe_grids': " + message) as err:
+            check_surface_grids_given(structure)
+        assert "\n" not in str(err.value)
