@@ -34,6 +34,7 @@ MESH_STUDY_RULES = frozenset(
 
 #: configuration value -> the rules a change of it reruns (its stage and what depends on it)
 REUSE_MAP: dict[str, frozenset[str]] = {
+    # (any key of it, e.g. structure.surface_grids: which punched grids are surface grids)
     "vehicle: structure": frozenset({"fe_modes"}) | MODES_ON,
     "vehicle: geometry": EVERYTHING,
     "mesh": EVERYTHING - {"fe_modes", "select_modes"},
@@ -45,8 +46,6 @@ REUSE_MAP: dict[str, frozenset[str]] = {
     # structure.surface_grids); the default spelled out changes nothing
     "mapping.points (rbf: beam_sections <-> fe_grids)": MAPPING_ON,
     "mapping.points: beam_sections spelled out": frozenset(),
-    # which punched grids are surface grids: the structure stage and everything after it
-    "vehicle: structure.surface_grids": frozenset({"fe_modes"}) | MODES_ON,
     "motion": FORCED_RUNS_ON,
     "cfd (flight values, adapter and its options)": frozenset({"cfd_steady"}) | FORCED_RUNS_ON,
     "gaf": GAF_ON,

@@ -326,7 +326,7 @@ def test_the_mapping_uses_and_shows_the_fe_surface_grids(shell_run):
             "mapping.points (rbf: beam_sections <-> fe_grids)",
         ),
         # the same grids by the rule instead of their ids: the structure's params change
-        (None, {"surface_grids": "off_axis"}, "vehicle: structure.surface_grids"),
+        (None, {"surface_grids": "off_axis"}, "vehicle: structure"),
     ],
     ids=["points", "surface_grids"],
 )
