@@ -9,6 +9,9 @@ from pathlib import Path
 # and OpenBLAS's threads spinning against the other processes slow every step that solves
 # (benchmarks/parse_time.py); Snakemake gives each step job its own threads the same way
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+# the MPI ranks of the SU2 tests give up their core while they wait for each other (Open MPI
+# polls by default): the other lanes' processes share the same two cores
+os.environ.setdefault("OMPI_MCA_mpi_yield_when_idle", "1")
 
 import pytest
 import yaml
@@ -109,16 +112,22 @@ CAMPAIGN_FILES = {
 }
 # the SLURM tests with a campaign of their own, which wait for the scheduler most of the time
 SLURM_SOLO = ("test_a_job_over_its_time_limit", "test_su2_on_two_mpi_ranks_inside_a_slurm_job")
+# the tests of SU2 on two MPI ranks: in the lane of the SLURM job on two ranks, so that no two
+# runs on two ranks share the two cores at once
+MPI_FILES = {"test_su2_mpi.py"}
 
 
 def pytest_collection_modifyitems(config, items):
     """Four lanes under pytest-xdist (``-n 4 --dist loadgroup``, pyproject's addopts): the tests
     of the small campaign in one worker (each session fixture built once), the other tests
     that run no scheduler in a second, the SLURM tests of one shared campaign in a third, and
-    the two SLURM tests with campaigns of their own (the time limit, SU2 on two MPI ranks) in a
-    fourth. The SLURM lanes mostly wait for the scheduler: the first two keep both cores busy."""
+    the two SLURM tests with campaigns of their own (the time limit, SU2 on two MPI ranks) with
+    the other tests of SU2 on two ranks in a fourth. The SLURM lanes mostly wait for the
+    scheduler: the first two keep both cores busy."""
     for item in items:
-        if item.path.name == "test_slurm.py":
+        if item.path.name in MPI_FILES:
+            lane = "slurm_solo"
+        elif item.path.name == "test_slurm.py":
             lane = "slurm_solo" if item.originalname.startswith(SLURM_SOLO) else "slurm"
         else:
             lane = "campaign" if item.path.name in CAMPAIGN_FILES else "main"
