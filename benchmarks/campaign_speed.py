@@ -8,6 +8,7 @@ many flight points; each beside baselines measured in the same run on the same m
   HDF5 file (what each job of a workflow costs at least: a Python process and its imports).
 
     .venv/bin/python benchmarks/campaign_speed.py [--points 200] [--cores 2] [--skip-cold]
+        [--keep DIR]
 
 The cold run also gives the CPU time of each rule's jobs (summed over its jobs), recorded by a
 ``sitecustomize`` module put on the jobs' PYTHONPATH for this run only: where the time goes.
@@ -134,6 +135,7 @@ def main(argv=None) -> None:
     ap.add_argument("--points", type=int, default=200, help="flight points of the dry run")
     ap.add_argument("--cores", type=int, default=2)
     ap.add_argument("--skip-cold", action="store_true", help="no cold run of the campaign")
+    ap.add_argument("--keep", type=Path, help="move the default campaign's folder here at the end")
     args = ap.parse_args(argv)
     rows: list[tuple[str, float, float, int, str]] = []
     with tempfile.TemporaryDirectory(prefix="campaign_speed_") as tmp:
@@ -190,7 +192,8 @@ def main(argv=None) -> None:
         rows.append(
             (f"{args.points}-point campaign: dry run", *big[:2], _planned(big[2]), "< 30 s")
         )
-        shutil.rmtree(run, ignore_errors=True)
+        if args.keep and not args.skip_cold:
+            shutil.move(run, args.keep)
     f_wall, j_wall = rows[0][1], rows[1][1]
     lines = [
         f"{'what':52s} {'wall s':>8s} {'CPU s':>8s} {'jobs':>6s} {'/ floor':>8s} "

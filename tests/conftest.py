@@ -98,37 +98,16 @@ def identified(modes, surface, psi, flight):
     return identify_surrogate_gaf(modes, surface, psi, flight)
 
 
-# the files whose tests use the small campaign (tests/workflow/conftest.py's small_run and
-# lean_run): one lane, so that each campaign is run once
-CAMPAIGN_FILES = {
-    "test_excitation_workflow.py",
-    "test_inspect.py",
-    "test_interrupted_runs.py",
-    "test_mesh_study.py",
-    "test_report_browser.py",
-    "test_reuse_map.py",
-    "test_storage.py",
-    "test_workflow.py",
-}
-# the SLURM tests with a campaign of their own, which wait for the scheduler most of the time
-SLURM_SOLO = ("test_a_job_over_its_time_limit", "test_su2_on_two_mpi_ranks_inside_a_slurm_job")
-# the tests of SU2 on two MPI ranks: in the lane of the SLURM job on two ranks, so that no two
-# runs on two ranks share the two cores at once
-MPI_FILES = {"test_su2_mpi.py"}
-
-
 def pytest_collection_modifyitems(config, items):
-    """Four lanes under pytest-xdist (``-n 4 --dist loadgroup``, pyproject's addopts): the tests
-    of the small campaign in one worker (each session fixture built once), the other tests
-    that run no scheduler in a second, the SLURM tests of one shared campaign in a third, and
-    the two SLURM tests with campaigns of their own (the time limit, SU2 on two MPI ranks) with
-    the other tests of SU2 on two ranks in a fourth. The SLURM lanes mostly wait for the
-    scheduler: the first two keep both cores busy."""
+    """Three lanes under pytest-xdist (``-n 3 --dist loadgroup``, pyproject's addopts): the SLURM
+    tests, which mostly wait for the scheduler, in one worker; the one that waits for SLURM's
+    time limit in a second; all others in the third, so that every session fixture is built
+    once. The two SLURM lanes use little CPU: the third keeps both cores busy."""
     for item in items:
-        if item.path.name in MPI_FILES:
-            lane = "slurm_solo"
-        elif item.path.name == "test_slurm.py":
-            lane = "slurm_solo" if item.originalname.startswith(SLURM_SOLO) else "slurm"
+        if item.path.name != "test_slurm.py":
+            lane = "main"
+        elif item.originalname.startswith("test_a_job_over_its_time_limit"):
+            lane = "slurm_time_limit"
         else:
-            lane = "campaign" if item.path.name in CAMPAIGN_FILES else "main"
+            lane = "slurm"
         item.add_marker(pytest.mark.xdist_group(lane))
