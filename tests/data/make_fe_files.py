@@ -122,21 +122,26 @@ def _grid_shapes(model, phi, dm) -> np.ndarray:
     return np.concatenate([beam, pay], axis=1)
 
 
-def make_free_beam() -> None:
-    model, lam, phi, M, dm = _modes(free_beam_structure())
-    n = 16
-    lam, phi = lam[:n].copy(), phi[:, :n].copy()
-    lam[:6] = np.round(lam[:6], 6)  # rigid-body round-off, as printed by an FE code
-    # mix each degenerate pair by 30 degrees (an eigensolver's arbitrary basis)
+def _mix_degenerate_pairs(lam: np.ndarray, phi: np.ndarray, first: int = 6) -> None:
+    """Mix each degenerate pair of elastic modes (from ``first`` on) by 30 degrees, in place:
+    the arbitrary basis an FE code's eigensolver gives a pair of equal frequencies."""
     c, s = np.cos(np.pi / 6), np.sin(np.pi / 6)
-    j = 6
-    while j < n - 1:
+    j = first
+    while j < lam.size - 1:
         if abs(lam[j + 1] - lam[j]) < 1e-8 * lam[j]:
             a, b = phi[:, j].copy(), phi[:, j + 1].copy()
             phi[:, j], phi[:, j + 1] = c * a + s * b, -s * a + c * b
             j += 2
         else:
             j += 1
+
+
+def make_free_beam() -> None:
+    model, lam, phi, M, dm = _modes(free_beam_structure())
+    n = 16
+    lam, phi = lam[:n].copy(), phi[:, :n].copy()
+    lam[:6] = np.round(lam[:6], 6)  # rigid-body round-off, as printed by an FE code
+    _mix_degenerate_pairs(lam, phi)
     # NORM = MAX: the largest component of each mode is 1
     big = phi[np.argmax(np.abs(phi), axis=0), np.arange(n)]
     phi /= big[None, :]
@@ -469,15 +474,7 @@ def shell_tube_modes() -> dict:
     n = SHELL_MODES
     lam, phi = lam[:n].copy(), phi[:, :n].copy()
     lam[:6] = np.round(lam[:6], 3)
-    c, s = np.cos(np.pi / 6), np.sin(np.pi / 6)
-    j = 6
-    while j < n - 1:
-        if abs(lam[j + 1] - lam[j]) < 1e-8 * lam[j]:
-            a, b = phi[:, j].copy(), phi[:, j + 1].copy()
-            phi[:, j], phi[:, j + 1] = c * a + s * b, -s * a + c * b
-            j += 2
-        else:
-            j += 1
+    _mix_degenerate_pairs(lam, phi)
     x = model.node_x_m
     beam = phi[dm["beam"].ravel()].T.reshape(n, model.n_nodes, 6)
     ids, node, xyz, az = skin_rings(x, np.full(x.size, SHELL_R), np.arange(x.size), SHELL_RING)
