@@ -63,16 +63,18 @@ def _mac(u: np.ndarray, v: np.ndarray) -> float:
     return float(abs(np.vdot(u, v)) ** 2 / (np.vdot(u, u).real * np.vdot(v, v).real))
 
 
-def _closest_root(sig, vec, sigma_prev, u_prev, omega) -> int:
-    """Index of the root nearest the previous one: |sigma - sigma_prev| / omega + 1 - MAC with
-    the previous eigenvector, over the finite roots (the g-method's branch following)."""
+def _closest_roots(sig, vec, sigma_prev, u_prev, omega) -> np.ndarray:
+    """Per problem of a stack, the index of the root nearest the previous one:
+    |sigma - sigma_prev| / omega + 1 - MAC with the previous eigenvector, over the finite roots
+    (the g-method's branch following). ``sig`` (b, 2n), ``vec`` (b, n, 2n), ``sigma_prev`` (b,),
+    ``u_prev`` (b, n), ``omega`` (b,)."""
     ok = np.isfinite(sig)
     with np.errstate(invalid="ignore"):
-        mac = np.abs(vec.conj().T @ u_prev) ** 2 / (
-            np.sum(np.abs(vec) ** 2, axis=0) * np.vdot(u_prev, u_prev).real
+        mac = np.abs(np.einsum("bki,bk->bi", vec.conj(), u_prev)) ** 2 / (
+            np.sum(np.abs(vec) ** 2, axis=1) * np.sum(np.abs(u_prev) ** 2, axis=1)[:, None]
         )
-    score = np.abs(sig - sigma_prev) / max(omega, 1e-12) + (1.0 - mac)
-    return int(np.argmin(np.where(ok, score, np.inf)))
+        score = np.abs(sig - sigma_prev[:, None]) / np.maximum(omega, 1e-12)[:, None] + (1.0 - mac)
+    return np.argmin(np.where(ok, score, np.inf), axis=1)
 
 
 def mac_matrix(U: np.ndarray, V: np.ndarray) -> np.ndarray:
@@ -119,6 +121,22 @@ def quadratic_eigen(M2: np.ndarray, M1: np.ndarray, M0: np.ndarray):
         raise ValueError("quadratic eigenproblem: a matrix holds NaN or inf")
     lam, vec = sla.eig(A, B, check_finite=False)
     return lam, vec[:n]
+
+
+def quadratic_eigen_stack(M2: np.ndarray, M1: np.ndarray, M0: np.ndarray):
+    """Eigenpairs of a stack of (lambda^2 M2 + lambda M1_b + M0_b) u = 0, M2 (n, n) invertible
+    and shared, M1 and M0 (b, n, n): the companion matrices [[0, I], [-M2^-1 M0, -M2^-1 M1]]
+    solved in one batched call (LAPACK's geev per matrix, no Python loop). Returns (lam (b, 2n),
+    u (b, n, 2n))."""
+    b, n, _ = M0.shape
+    A = np.zeros((b, 2 * n, 2 * n), dtype=complex)
+    A[:, :n, n:] = np.eye(n)
+    A[:, n:, :n] = -np.linalg.solve(M2, M0)
+    A[:, n:, n:] = -np.linalg.solve(M2, M1)
+    if not np.isfinite(A).all():
+        raise ValueError("quadratic eigenproblem: a matrix holds NaN or inf")
+    lam, vec = np.linalg.eig(A)
+    return lam, vec[:, :n]
 
 
 @dataclass
@@ -178,47 +196,57 @@ def g_method(
     if np.any(np.linalg.eigvalsh(M) <= 0):
         raise ValueError("mass matrix is not positive definite: check the modal masses")
     omega_s, vec_s = structural_modes(M, K)
-    poles: list[Pole] = []
-    for j, omega_j in enumerate(omega_s):
-        omega = float(omega_j)
-        u_prev = vec_s[:, j].astype(complex)
-        sigma_prev = 0.0 + 0.0j
-        if start is not None and start[j].s.imag > 0:
-            omega = float(start[j].s.imag)
-            u_prev = np.asarray(start[j].eigenvector, dtype=complex)
-            sigma_prev = complex(start[j].s.real, 0.0)
-        converged = False
-        n_iter = 0
-        for n_iter in range(1, max_iter + 1):  # noqa: B007 (count kept after the loop)
-            if omega > gaf.omega_max or omega <= 0:
-                break
-            E = gaf(omega)
-            dE = -1j * gaf.d_domega(omega)
-            sig, vec = quadratic_eigen(
-                M.astype(complex),
-                2j * omega * M + C - q_dyn_pa * dE,
-                K - omega**2 * M + 1j * omega * C - q_dyn_pa * E,
-            )
-            i = _closest_root(sig, vec, sigma_prev, u_prev, omega)
-            sigma_prev = sig[i] - 1j * sig[i].imag  # the real part carries to the next omega
-            u_prev = vec[:, i]
-            omega_new = omega + sig[i].imag
-            if abs(sig[i].imag) <= tol * max(omega, 1.0):
-                omega = omega_new
-                converged = True
-                break
-            omega = omega_new
-        s = complex(sigma_prev.real, omega)
-        poles.append(
-            Pole(
-                s,
-                normalise_eigenvector(u_prev),
-                int(np.argmax(np.abs(vec_s[:, j]))),
-                n_iter,
-                converged,
-            )
+    n = omega_s.size
+    # every root iterates at once: one batched eigen-solve per iteration for the roots not yet
+    # converged (each root's iteration is independent of the others')
+    omega = np.asarray(omega_s, dtype=float).copy()
+    u_prev = vec_s.T.astype(complex)  # row j: root j's eigenvector
+    sigma_prev = np.zeros(n, dtype=complex)
+    if start is not None:
+        for j in range(n):
+            if start[j].s.imag > 0:
+                omega[j] = float(start[j].s.imag)
+                u_prev[j] = np.asarray(start[j].eigenvector, dtype=complex)
+                sigma_prev[j] = complex(start[j].s.real, 0.0)
+    converged = np.zeros(n, dtype=bool)
+    active = np.ones(n, dtype=bool)
+    n_iter = np.zeros(n, dtype=int)
+    for it in range(1, max_iter + 1):
+        out = active & ((omega > gaf.omega_max) | (omega <= 0))
+        n_iter[out] = it
+        active &= ~out
+        idx = np.flatnonzero(active)
+        if idx.size == 0:
+            break
+        w = omega[idx]
+        E = gaf(w)
+        dE = -1j * gaf.d_domega(w)
+        wc = w[:, None, None]
+        sig, vec = quadratic_eigen_stack(
+            M,
+            2j * wc * M + C - q_dyn_pa * dE,
+            K - wc**2 * M + 1j * wc * C - q_dyn_pa * E,
         )
-    return poles
+        i = _closest_roots(sig, vec, sigma_prev[idx], u_prev[idx], w)
+        rows = np.arange(idx.size)
+        sig_i = sig[rows, i]
+        sigma_prev[idx] = sig_i.real  # the real part carries to the next omega
+        u_prev[idx] = vec[rows, :, i]
+        omega[idx] = w + sig_i.imag
+        n_iter[idx] = it
+        done = np.abs(sig_i.imag) <= tol * np.maximum(w, 1.0)
+        converged[idx[done]] = True
+        active[idx[done]] = False
+    return [
+        Pole(
+            complex(sigma_prev[j].real, omega[j]),
+            normalise_eigenvector(u_prev[j]),
+            int(np.argmax(np.abs(vec_s[:, j]))),
+            int(n_iter[j]),
+            bool(converged[j]),
+        )
+        for j in range(n)
+    ]
 
 
 def exact_quadratic_poles(

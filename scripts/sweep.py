@@ -36,13 +36,27 @@ def gafs_on_common_k(gafs: list[GAF], n_k: int = 400):
     return k, np.stack(out)
 
 
+def gaf_interpolant(grid: np.ndarray, E_grid: np.ndarray, kind: str):
+    """E(i k) as a function of the parameter value, from the grid (entrywise, complex; cubic
+    spline where ``kind`` is cubic and the grid has 4 points or more, else linear), built once
+    for every value of a sweep."""
+    lo, hi = grid.min() - 1e-12, grid.max() + 1e-12
+    if kind == "cubic" and grid.size >= 4:
+        f = CubicSpline(grid, E_grid, axis=0)
+    else:
+        f = interp1d(grid, E_grid, axis=0)
+
+    def at(value: float) -> np.ndarray:
+        if not lo <= value <= hi:
+            raise ValueError(f"sweep value {value} outside the grid [{grid.min()}, {grid.max()}]")
+        return f(value)
+
+    return at
+
+
 def interpolate_gaf(grid: np.ndarray, E_grid: np.ndarray, value: float, kind: str):
     """E(i k) at a parameter value from the grid (entrywise, complex)."""
-    if not grid.min() - 1e-12 <= value <= grid.max() + 1e-12:
-        raise ValueError(f"sweep value {value} outside the grid [{grid.min()}, {grid.max()}]")
-    if kind == "cubic" and grid.size >= 4:
-        return CubicSpline(grid, E_grid, axis=0)(value)
-    return interp1d(grid, E_grid, axis=0)(value)
+    return gaf_interpolant(grid, E_grid, kind)(value)
 
 
 def poles_at(k, E_k, template: GAF, speed_m_s, variant_params, modes, tol=1e-10):
@@ -66,8 +80,9 @@ def poles_at(k, E_k, template: GAF, speed_m_s, variant_params, modes, tol=1e-10)
 def sweep_poles(gafs, grid, speeds, fine, fine_speeds, variant_params, modes, kind, tol=1e-10):
     k, E_grid = gafs_on_common_k(gafs)
     rows = []
+    E_at = gaf_interpolant(grid, E_grid, kind)
     for value, speed in zip(fine, fine_speeds, strict=True):
-        E_k = interpolate_gaf(grid, E_grid, value, kind)
+        E_k = E_at(value)
         sys_, poles = poles_at(k, E_k, gafs[0], speed, variant_params, modes, tol)
         for p in poles:
             rows.append(
@@ -130,8 +145,9 @@ def monte_carlo_over_grid(
     fac = 1 + frequency_rel_std * rng.standard_normal((samples, len(modes.mode_id)))
     out = np.empty((samples, len(modes.mode_id)), dtype=complex)
     speed_of = interp1d(grid, speeds)
+    E_at = gaf_interpolant(grid, E_grid, kind)
     for i, v in enumerate(values):
-        E_k = interpolate_gaf(grid, E_grid, v, kind)
+        E_k = E_at(v)
         L = gafs[0].reference_length_m
         speed = float(speed_of(v))
         gaf = GAF(
@@ -161,8 +177,9 @@ def margin_over_sweep(
 
     k, E_grid = gafs_on_common_k(gafs)
     rows = []
+    E_at = gaf_interpolant(grid, E_grid, kind)
     for value, speed in zip(fine, fine_speeds, strict=True):
-        E_k = interpolate_gaf(grid, E_grid, value, kind)
+        E_k = E_at(value)
         sys_, _ = poles_at(k, E_k, gafs[0], speed, variant_params, modes, tol)
         m = margin_sweep(
             sys_, margin["through"], float(margin["q_ratio_max"]), int(margin["n_points"])
