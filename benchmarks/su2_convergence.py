@@ -187,8 +187,11 @@ def run_setting(name: str, p: dict, work_dir: Path) -> dict:
     from scripts.cfd_steady import run_steady
     from scripts.cfd_unsteady import run_unsteady
     from scripts.motion import MotionLaw
-    from scripts.project_forces import area_vector_polynomial, project_pressure_on_modes
-    from scripts.subtract_steady import subtract_steady
+    from scripts.project_forces import (
+        area_vector_polynomial,
+        project_pressure_on_modes,
+        subtract_steady,
+    )
 
     veh, modes = first_mode()
     mid = str(modes.mode_id[0])

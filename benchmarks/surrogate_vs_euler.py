@@ -325,8 +325,11 @@ def su2_run(mach: float, work_dir: Path, setting_name: str = "demo") -> pd.DataF
     from scripts.cfd_steady import run_steady
     from scripts.cfd_unsteady import run_unsteady
     from scripts.motion import MotionLaw
-    from scripts.project_forces import area_vector_polynomial, project_pressure_on_modes
-    from scripts.subtract_steady import subtract_steady
+    from scripts.project_forces import (
+        area_vector_polynomial,
+        project_pressure_on_modes,
+        subtract_steady,
+    )
 
     p = setting(setting_name)
     veh = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())

@@ -78,7 +78,7 @@ flutter:
 # use_linearity adds the linearity check's GAF change (runs every forced run again)
 stability:
   use_linearity: false
-# keep_cp_histories false: the Cp histories (cp.h5, dcp.h5, the bulk of results/) are removed
+# keep_cp_histories false: the Cp histories (cp.h5, the bulk of results/) are removed
 # once projected on the modes, remade when needed (README, Storage); for large campaigns
 storage:
   keep_cp_histories: true

@@ -4,9 +4,11 @@
 | --- | --- | --- |
 | cfd/<point>/steady.h5 | SteadyCp | steady Cp per panel, convergence history |
 | cfd/<point>/mode_<id>/cp.h5 | UnsteadyCp | time, q(t), Cp per panel per step, per-step residual |
-| aero/<point>/mode_<id>/dcp.h5 | UnsteadyCp (kind "dcp") | the same with the steady part removed |
 | aero/<point>/mode_<id>/forces.h5 | ModalForces | e_n^(m)(t) / q_D for every n (Eq. 10) |
 | aero/<point>/gaf.h5 | GAF | E_nm(i omega) on the omega and k grids, quality, uncertainty of E |
+
+The forces are projected from the Cp history with the steady part removed (UnsteadyCp of kind
+"dcp"), which the projection's job makes and does not store.
 
 Generalized quantities use modes normalised to unit modal mass (1 kg m^2), shapes in metres per
 unit modal coordinate q (dimensionless). Forces are stored per unit dynamic pressure
@@ -79,7 +81,7 @@ class UnsteadyCp:
         }
         if self.inner_residual is not None:
             ds["inner_residual"] = (self.inner_residual, "1")
-        step = "cfd_unsteady" if self.kind == "cp" else "subtract_steady"
+        step = "cfd_unsteady" if self.kind == "cp" else "project_forces"
         attrs = {"mode_id": self.mode_id, "flight": self.flight, "kind": self.kind}
         if self.window_steps is not None:
             attrs["window_steps"] = int(self.window_steps)

@@ -1,4 +1,7 @@
-"""Step: generalized aerodynamic forces by projection of the pressure on every mode (Eq. 10).
+"""Step: steady-state subtraction and generalized aerodynamic forces by projection of the
+pressure on every mode (Eq. 10), one job per forced run.
+
+    dCp_m(t) = Cp_m(t) - Cp_steady   (the linear part)
 
     e_n^(m)(t) = -q_D sum_k dCp_k^(m)(t) n_k^(m)(t) . Psi_n(xi_k) A_k^(m)(t)
 
@@ -14,9 +17,30 @@ import logging
 import numpy as np
 
 from cfd_adapters.contract import SurfaceMesh, panel_area_vectors
-from scripts.artefacts import ModalForces, ModesOnSurface, UnsteadyCp
+from scripts.artefacts import ModalForces, ModesOnSurface, SteadyCp, UnsteadyCp
 
 log = logging.getLogger(__name__)
+
+
+def subtract_steady(run: UnsteadyCp, steady: SteadyCp) -> UnsteadyCp:
+    """Remove the steady reference solution from an unsteady Cp history."""
+    if run.cp.shape[1] != steady.cp.shape[0]:
+        raise ValueError(
+            f"cp.h5 of mode {run.mode_id} has {run.cp.shape[1]} panels, steady.h5 has "
+            f"{steady.cp.shape[0]}: both must come from the same surface mesh; rerun the CFD"
+        )
+    dcp = run.cp - steady.cp[None, :]
+    return UnsteadyCp(
+        run.mode_id,
+        run.time_s,
+        run.q,
+        dcp,
+        run.flight,
+        run.adapter,
+        run.inner_residual,
+        "dcp",
+        run.window_steps,
+    )
 
 
 def area_vector_polynomial(surface: SurfaceMesh, field_m: np.ndarray):
@@ -103,7 +127,16 @@ def main(snakemake) -> None:
     setup_logging(snakemake)
     surface = SurfaceMesh.read(snakemake.input.surface)
     modes = ModesOnSurface.from_h5(snakemake.input.modes)
-    run = UnsteadyCp.from_h5(snakemake.input.dcp)
+    run = subtract_steady(
+        UnsteadyCp.from_h5(snakemake.input.cp), SteadyCp.from_h5(snakemake.input.steady)
+    )
+    # a run that does not start from the steady state shows here: dCp at t = 0 should vanish
+    log.info(
+        "mode %s: max |dCp| %.3e, |dCp(t=0)| %.3e",
+        run.mode_id,
+        np.abs(run.cp).max(),
+        np.abs(run.cp[0]).max(),
+    )
     if run.window_steps is None:
         m = modes.index(run.mode_id)
         f = project_pressure_on_modes(

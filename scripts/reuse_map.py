@@ -13,14 +13,13 @@ GAF_ON = frozenset(
     {"identify_gaf", "stability", "rfa", "flutter_margin", "pole_sensitivity", "sweep"}
     | {"sensitivity_summary", "aero_figures"}  # the figures read the forces and the GAF
 )
-FORCED_RUNS_ON = frozenset({"cfd_unsteady", "subtract_steady", "project_forces"}) | GAF_ON
+FORCED_RUNS_ON = frozenset({"cfd_unsteady", "project_forces"}) | GAF_ON
 MAPPING_ON = frozenset({"modes_on_surface", "modes_on_surface_figure"}) | FORCED_RUNS_ON
 MODES_ON = frozenset({"select_modes"}) | MAPPING_ON
 #: with motion.excitation: simultaneous, the one run of all modes per point takes the place of
 #: the per-mode runs: each of its rules depends on what the per-mode rule it replaces does
 SIMULTANEOUS_RULES = {
     "cfd_simultaneous": "cfd_unsteady",
-    "subtract_steady_simultaneous": "subtract_steady",
     "project_forces_simultaneous": "project_forces",
 }
 SIMULTANEOUS_ON = frozenset(SIMULTANEOUS_RULES) | GAF_ON
@@ -28,7 +27,7 @@ EVERYTHING = frozenset({"fe_modes", "surface_mesh", "cfd_steady"}) | MODES_ON
 #: the mesh study's rules (workflow/rules/mesh_study.smk): the campaign's, on each study mesh
 MESH_STUDY_RULES = frozenset(
     {"mesh_study_surface_mesh", "mesh_study_modes_on_surface", "mesh_study_cfd_steady"}
-    | {"mesh_study_cfd_unsteady", "mesh_study_subtract_steady", "mesh_study_project_forces"}
+    | {"mesh_study_cfd_unsteady", "mesh_study_project_forces"}
     | {"mesh_study_identify_gaf", "mesh_study_figure"}
 )
 
@@ -57,8 +56,8 @@ REUSE_MAP: dict[str, frozenset[str]] = {
     "flutter.margin": frozenset({"flutter_margin", "sweep", "pole_sensitivity"}),
     "sensitivity.uncertainty": frozenset({"pole_sensitivity"}),
     "stability.use_linearity": frozenset(
-        {"cfd_unsteady_second_amplitude", "subtract_steady_second_amplitude"}
-        | {"project_forces_second_amplitude", "linearity_check", "stability", "rfa"}
+        {"cfd_unsteady_second_amplitude", "project_forces_second_amplitude"}
+        | {"linearity_check", "stability", "rfa"}
         | {"sensitivity_summary"}
     ),
     # a mesh study set on a complete campaign: its own runs only, nothing of the campaign

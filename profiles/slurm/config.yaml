@@ -22,10 +22,8 @@ groups:
   surface_mesh: structure_and_mesh
   modes_on_surface: structure_and_mesh
   cfd_unsteady: forced_run
-  subtract_steady: forced_run
   project_forces: forced_run
   cfd_unsteady_second_amplitude: forced_run
-  subtract_steady_second_amplitude: forced_run
   project_forces_second_amplitude: forced_run
   identify_gaf: analysis
   stability: analysis

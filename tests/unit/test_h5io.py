@@ -113,7 +113,7 @@ def test_every_filter_reads_back_bit_for_bit(tmp_path, filter_name):
 
 
 def test_the_cp_histories_are_stored_with_the_default_filter_in_tiles(tmp_path):
-    """UnsteadyCp (cp.h5, dcp.h5): the large history compressed with DEFAULT_FILTER in
+    """UnsteadyCp (cp.h5): the large history compressed with DEFAULT_FILTER in
     CHUNK_TILE blocks cut to its shape, the short series contiguous; read back bit for bit."""
     cp = _awkward_floats((801, 300))
     t = np.arange(801) * 2.5e-4

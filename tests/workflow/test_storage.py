@@ -62,11 +62,11 @@ def _assert_whole_stages(jobs, rerun, run_dir, cfg, tmp_path):
 def test_a_lean_campaign_keeps_no_cp_history_and_gives_the_same_results(
     lean_run, small_run, tmp_path
 ):
-    """No cp.h5 or dcp.h5 left, the forces and GAFs kept; every CSV of the normal campaign the
-    same byte for byte, every HDF5 file bit for bit; a rerun plans nothing."""
+    """No cp.h5 left (and no dcp.h5 ever written), the forces and GAFs kept; every CSV of the
+    normal campaign the same byte for byte, every HDF5 file bit for bit; a rerun plans nothing."""
     assert _cp_histories(lean_run) == []
     histories = set(_cp_histories(small_run))
-    assert len(histories) == 40  # 5 points x 4 modes, cp.h5 and dcp.h5
+    assert len(histories) == 20  # 5 points x 4 modes, cp.h5 (the subtraction writes no file)
     kept = sorted(p.relative_to(lean_run) for p in (lean_run / "results").rglob("*.h5"))
     normal = sorted(p.relative_to(small_run) for p in (small_run / "results").rglob("*.h5"))
     assert kept == [p for p in normal if small_run / p not in histories]
@@ -171,7 +171,7 @@ def test_deleted_cp_histories_a_change_reruns_its_stage_and_dependents_only(
 def test_deleted_cp_histories_an_edited_projection_reruns_the_forced_runs(deleted_cp_run, tmp_path):
     """The projection reads the Cp histories: an edit of its code needs them again."""
     snakefile = workflow_copy(tmp_path)
-    path = tmp_path / "scripts/subtract_steady.py"
+    path = tmp_path / "scripts/project_forces.py"
     path.write_text(path.read_text() + "\n# edited\n")
     jobs = _plan(deleted_cp_run, SMALL, tmp_path, snakefile=snakefile)
     _assert_whole_stages(jobs, FORCED_RUNS_ON, deleted_cp_run, SMALL, tmp_path)
@@ -185,7 +185,7 @@ def test_deleted_cp_histories_are_made_again_by_all_cfd(small_run, tmp_path):
     shutil.copytree(small_run, d, symlinks=True)
     point = sorted(p.name for p in (d / "results/cfd").iterdir() if p.is_dir())[0]
     histories = [p for p in _cp_histories(d) if point in p.parts]
-    assert len(histories) == 8  # 4 modes, cp.h5 and dcp.h5
+    assert len(histories) == 4  # 4 modes, cp.h5
     for p in histories:
         p.unlink()
     deleted = [p for p in histories if p.name == "cp.h5"]
@@ -202,10 +202,9 @@ def test_deleted_cp_histories_are_made_again_by_all_cfd(small_run, tmp_path):
     res = snakemake("-n", *base)
     jobs = planned_jobs(res.stdout + res.stderr)
     assert {"cfd_steady", "cfd_unsteady"}.isdisjoint(jobs)
-    assert sorted(jobs["subtract_steady"]) == sorted(
-        str(p.relative_to(d)).replace("cfd/", "aero/").replace("cp.h5", "dcp.h5") for p in deleted
-    )
-    assert {"project_forces", "identify_gaf", "stability"} <= set(jobs)
+    forces = [str(p.relative_to(d)).replace("cfd/", "aero/") for p in deleted]
+    assert sorted(jobs["project_forces"]) == sorted(f.replace("cp.h5", "forces.h5") for f in forces)
+    assert {"identify_gaf", "stability"} <= set(jobs)
 
 
 def test_lean_the_linearity_check_reads_forces_and_reruns_no_cfd_for_the_gaf(lean_run, tmp_path):
@@ -222,14 +221,13 @@ def test_lean_the_linearity_check_reads_forces_and_reruns_no_cfd_for_the_gaf(lea
         target, "--directory", str(d), "--configfile", str(tmp_path / "linearity.yaml"),
         "--cores", "2",
     )  # fmt: skip
-    assert _cp_histories(d) == []  # cp_linearity.h5 and dcp_linearity.h5 included
+    assert _cp_histories(d) == []  # cp_linearity.h5 included
     assert len(list((d / "results/aero").glob("*/mode_*/forces_linearity.h5"))) == 4
     assert _plan(d, cfg, tmp_path, target) == {}
     jobs = _plan(d, merged(cfg, {"gaf": {"max_decay": 0.02}}), tmp_path, target)
     assert set(jobs) == {"identify_gaf", "linearity_check", "stability"}, sorted(jobs)
     jobs = _plan(d, merged(cfg, {"motion": {"amplitude": 0.3}}), tmp_path, target)
-    second = {f"{r}_second_amplitude" for r in ("cfd_unsteady", "subtract_steady")}
-    second |= {"project_forces_second_amplitude"}
-    forced = {"cfd_unsteady", "subtract_steady", "project_forces"}
+    second = {f"{r}_second_amplitude" for r in ("cfd_unsteady", "project_forces")}
+    forced = {"cfd_unsteady", "project_forces"}
     assert set(jobs) == forced | second | {"identify_gaf", "linearity_check", "stability"}
     assert all(len(jobs[r]) == 4 for r in forced | second)

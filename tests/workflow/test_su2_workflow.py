@@ -120,7 +120,7 @@ def _dry_run_with_su2_options(d, tmp_path, su2_options):
     return planned_jobs(res.stdout + res.stderr)
 
 
-AFTER_CFD = {"subtract_steady", "project_forces", "identify_gaf", "stability"}
+AFTER_CFD = {"project_forces", "identify_gaf", "stability"}
 
 
 @pytest.mark.parametrize(

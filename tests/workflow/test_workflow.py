@@ -37,8 +37,9 @@ def test_linearity_target_dry_run(tmp_path):
     assert any(
         line.split()[:2] == ["cfd_unsteady_second_amplitude", "40"] for line in out.splitlines()
     ), out
-    for rule in ("subtract_steady_second_amplitude", "project_forces_second_amplitude"):
-        assert any(line.split()[:2] == [rule, "40"] for line in out.splitlines()), out
+    assert any(
+        line.split()[:2] == ["project_forces_second_amplitude", "40"] for line in out.splitlines()
+    ), out
     assert any(line.split()[:2] == ["linearity_check", "5"] for line in out.splitlines()), out
 
 

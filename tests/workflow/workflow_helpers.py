@@ -19,7 +19,7 @@ SMALL = {
 
 #: the rules of each stage and of the stages after it: the reuse map of scripts/reuse_map.py,
 #: which tests/workflow/test_reuse_map.py checks against Snakemake's dry runs
-CFD_RULES = ("cfd_steady", "cfd_unsteady", "subtract_steady", "project_forces", "identify_gaf")
+CFD_RULES = ("cfd_steady", "cfd_unsteady", "project_forces", "identify_gaf")
 FLUTTER_ON = REUSE_MAP["flutter.tolerance"]
 
 

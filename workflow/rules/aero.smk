@@ -2,25 +2,12 @@
 # With motion.excitation: simultaneous the GAF comes from the one run of all modes per point.
 
 
-rule subtract_steady:
+# one job per forced run: the steady part removed from its Cp history and the rest projected
+# on every mode (nothing written between the two: the Cp history is read once)
+rule project_forces:
     input:
         cp="results/cfd/{point}/mode_{mode}/cp.h5",
         steady="results/cfd/{point}/steady.h5",
-    output:
-        cp_history("results/aero/{point}/mode_{mode}/dcp.h5"),
-    log:
-        "results/logs/aero/{point}/mode_{mode}_dcp.log",
-    conda:
-        "../envs/lvae.yaml"
-    params:
-        code=CODE["forces"],
-    script:
-        "../../scripts/subtract_steady.py"
-
-
-rule project_forces:
-    input:
-        dcp="results/aero/{point}/mode_{mode}/dcp.h5",
         surface="results/mesh/surface.vtu",
         modes="results/mesh/modes_on_surface.h5",
     output:
@@ -37,19 +24,10 @@ rule project_forces:
 
 # the one forced run of all modes (motion.excitation: simultaneous), subtracted and projected
 # on every mode as a per-mode run; identify_gaf separates the inputs
-use rule subtract_steady as subtract_steady_simultaneous with:
+use rule project_forces as project_forces_simultaneous with:
     input:
         cp="results/cfd/{point}/simultaneous/cp.h5",
         steady="results/cfd/{point}/steady.h5",
-    output:
-        cp_history("results/aero/{point}/simultaneous/dcp.h5"),
-    log:
-        "results/logs/aero/{point}/simultaneous_dcp.log",
-
-
-use rule project_forces as project_forces_simultaneous with:
-    input:
-        dcp="results/aero/{point}/simultaneous/dcp.h5",
         surface="results/mesh/surface.vtu",
         modes="results/mesh/modes_on_surface.h5",
     output:
@@ -83,19 +61,10 @@ rule all_gaf:
 
 # the forced runs at the second amplitude through the same subtraction and projection, so that
 # the check reads forces (the Cp histories may be temp files: storage.keep_cp_histories)
-use rule subtract_steady as subtract_steady_second_amplitude with:
+use rule project_forces as project_forces_second_amplitude with:
     input:
         cp="results/cfd/{point}/mode_{mode}/cp_linearity.h5",
         steady="results/cfd/{point}/steady.h5",
-    output:
-        cp_history("results/aero/{point}/mode_{mode}/dcp_linearity.h5"),
-    log:
-        "results/logs/aero/{point}/mode_{mode}_dcp_linearity.log",
-
-
-use rule project_forces as project_forces_second_amplitude with:
-    input:
-        dcp="results/aero/{point}/mode_{mode}/dcp_linearity.h5",
         surface="results/mesh/surface.vtu",
         modes="results/mesh/modes_on_surface.h5",
     output:

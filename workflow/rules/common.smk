@@ -182,7 +182,7 @@ CODE = {
     + f" {ADAPTER} {ADAPTER_CLASS.version}{_ADAPTER_FILE_HASH}",
     # the projection apart from the GAF: an edit of the GAF's code alone does not rerun the
     # projection (nor, with the Cp histories gone, the forced runs it reads)
-    "forces": stage_code("scripts/subtract_steady.py", "scripts/project_forces.py"),
+    "forces": stage_code("scripts/project_forces.py"),
     "gaf": stage_code("scripts/identify_gaf.py", "scripts/linearity.py"),
     "stability": stage_code("scripts/stability.py"),
     "figures": stage_code("scripts/aero_figures.py"),

@@ -72,19 +72,10 @@ use rule cfd_unsteady as mesh_study_cfd_unsteady with:
         code=CODE["cfd"],
 
 
-use rule subtract_steady as mesh_study_subtract_steady with:
+use rule project_forces as mesh_study_project_forces with:
     input:
         cp=f"{STUDY}/cfd/{{point}}/mode_{{mode}}/cp.h5",
         steady=f"{STUDY}/cfd/{{point}}/steady.h5",
-    output:
-        cp_history(f"{STUDY}/aero/{{point}}/mode_{{mode}}/dcp.h5"),
-    log:
-        "results/logs/mesh_study/{mesh}/aero/{point}/mode_{mode}_dcp.log",
-
-
-use rule project_forces as mesh_study_project_forces with:
-    input:
-        dcp=f"{STUDY}/aero/{{point}}/mode_{{mode}}/dcp.h5",
         surface=f"{STUDY}/mesh/surface.vtu",
         modes=f"{STUDY}/mesh/modes_on_surface.h5",
     output:

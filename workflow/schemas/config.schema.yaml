@@ -175,7 +175,7 @@ properties:
       keep_cp_histories:
         type: boolean
         default: true
-        description: "keep the Cp histories of the forced runs (cp.h5, dcp.h5 and, for the linearity check, cp_linearity.h5, dcp_linearity.h5); false: temp files, removed once projected on the modes and made again when needed (README, Storage)"
+        description: "keep the Cp histories of the forced runs (cp.h5 and, for the linearity check, cp_linearity.h5); false: temp files, removed once projected on the modes and made again when needed (README, Storage)"
   mesh_study:
     type: [object, "null"]
     default: null
