@@ -82,6 +82,11 @@ stability:
 # once projected on the modes, remade when needed (README, Storage); for large campaigns
 storage:
   keep_cp_histories: true
+# the aero stage's figures (the paper's Figs. 2, 9, 10, 11-13, results/aero/<point>/figures/):
+# reference (the CFD point of sensitivity.reference_case, as the paper drew them), all (every
+# CFD point), or a list of case names, e.g. [reference, mach_0.875]
+figures:
+  aero_points: reference
 # mesh study (the paper's Fig. 8): GAF entries [n, m] on several surface meshes, each the mesh:
 # values above with its own overrides, through the same rules (results/mesh_study/<mesh>/);
 # null: none. For example:

@@ -64,6 +64,9 @@ REUSE_MAP: dict[str, frozenset[str]] = {
     # (with su2 also mesh_study_su2_volume_mesh); a change of what the campaign's rules depend
     # on (mesh:, motion, cfd, gaf, their code) reruns the study's copies of them too
     "mesh_study": MESH_STUDY_RULES,
+    # which CFD points get the aero figures: nothing made reruns (the figures of the points
+    # added are drawn, those of the points removed stay)
+    "figures.aero_points": frozenset(),
     # the Cp histories become temp files (or stay): nothing reruns (README, Storage)
     "storage.keep_cp_histories": frozenset(),
     # per_mode -> simultaneous: one run of all modes per point, its projection and what follows

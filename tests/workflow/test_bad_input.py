@@ -165,6 +165,11 @@ CASES = [
         "config.sensitivity.reference_case = 'nosuch': not a case of",
     ),
     (
+        "figure_points_not_cases",
+        config("figures={aero_points: [reference, nosuch]}"),
+        "config.figures.aero_points = ['reference', 'nosuch']: ['nosuch'] not a case of",
+    ),
+    (
         "sweep_values_not_increasing",
         config("sweeps=[{name: mach, parameter: mach, values: [0.9, 0.8, 0.85]}]"),
         "config.sweeps[mach].values = [0.9, 0.8, 0.85]: give at least 3 increasing values",

@@ -249,6 +249,25 @@ def test_a_changed_value_reruns_its_stage_and_dependents_only(
         assert sorted(jobs[rule]) == sorted(full[rule]), rule
 
 
+def test_more_figure_points_draw_their_figures_only(small_run, tmp_path):
+    """figures.aero_points from the reference case's point to all: the other points' figure
+    jobs, nothing that is made reruns (the reuse map's empty entry)."""
+    cfg = merged(SMALL, {"figures": {"aero_points": "all"}})
+    (tmp_path / "changed.yaml").write_text(yaml.safe_dump(cfg))
+    res = snakemake(
+        "-n", "--directory", str(small_run), "--configfile", str(tmp_path / "changed.yaml")
+    )
+    jobs = planned_jobs(res.stdout + res.stderr)
+    assert set(jobs) - {"aero_figures"} == REUSE_MAP["figures.aero_points"], sorted(jobs)
+    points = sorted(p.name for p in (small_run / "results/aero").iterdir() if p.is_dir())
+    assert len(points) == 5
+    drawn = [p for p in points if (small_run / "results/aero" / p / "figures/pulse.png").exists()]
+    assert drawn == ["M0.855_a1_V287.03"]
+    assert sorted(jobs["aero_figures"]) == [
+        f"results/aero/{p}/figures/pulse.png" for p in points if p not in drawn
+    ]
+
+
 _FULL = {}
 
 

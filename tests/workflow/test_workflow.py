@@ -4,7 +4,7 @@ import csv
 
 import numpy as np
 import pytest
-from workflow_helpers import ROOT, assert_same_h5, snakemake
+from workflow_helpers import ROOT, assert_same_h5, planned_jobs, snakemake
 
 from scripts.h5io import read_h5, units_of
 
@@ -19,7 +19,7 @@ def test_default_campaign_dry_run(tmp_path):
         ("cfd_unsteady", 40),
         ("project_forces", 40),
         ("identify_gaf", 5),
-        ("aero_figures", 5),  # the aero stage's figures, one job per CFD point
+        ("aero_figures", 1),  # the aero stage's figures: the reference case's point
         ("stability", 8),
         ("sweep", 1),
         ("sensitivity_summary", 1),
@@ -28,6 +28,23 @@ def test_default_campaign_dry_run(tmp_path):
         ("surface_mesh", 1),
     ]:
         assert any(line.split()[:2] == [rule, str(count)] for line in out.splitlines()), out
+
+
+def test_aero_figures_of_the_points_of_the_named_cases(tmp_path):
+    """figures.aero_points names cases: one figure job per CFD point among them (density_+15
+    shares the reference case's point), in the points' folders."""
+    res = snakemake(
+        "-n",
+        "--directory",
+        str(tmp_path),
+        "--config",
+        "figures={aero_points: [reference, mach_0.875, density_+15]}",
+    )
+    jobs = planned_jobs(res.stdout + res.stderr)
+    assert sorted(jobs["aero_figures"]) == [
+        "results/aero/M0.855_a1_V287.03/figures/pulse.png",
+        "results/aero/M0.875_a1_V293.744/figures/pulse.png",
+    ]
 
 
 def test_linearity_target_dry_run(tmp_path):

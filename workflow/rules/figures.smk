@@ -43,9 +43,10 @@ rule aero_figures:
         "../../scripts/aero_figures.py"
 
 
+# the CFD points of config.figures.aero_points (default: the reference case's)
 rule all_aero_figures:
     input:
-        expand("results/aero/{point}/figures/pulse.png", point=POINTS),
+        expand("results/aero/{point}/figures/pulse.png", point=FIGURE_POINTS),
 
 
 rule modes_on_surface_figure:

@@ -176,6 +176,20 @@ properties:
         type: boolean
         default: true
         description: "keep the Cp histories of the forced runs (cp.h5 and, for the linearity check, cp_linearity.h5); false: temp files, removed once projected on the modes and made again when needed (README, Storage)"
+  figures:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: "which figures the campaign draws"
+    properties:
+      aero_points:
+        default: reference
+        description: "the CFD points whose aero-stage figures (the paper's Figs. 2, 9, 10 and 11-13, results/aero/<point>/figures/) are drawn: reference (the point of sensitivity.reference_case, as in the paper), all (every CFD point), or a list of case names (their points)"
+        oneOf:
+          - type: string
+            enum: [reference, all]
+          - type: array
+            items: {type: string}
   mesh_study:
     type: [object, "null"]
     default: null
