@@ -84,7 +84,7 @@ storage:
   keep_cp_histories: true
 # the aero stage's figures (the paper's Figs. 2, 9, 10, 11-13, results/aero/<point>/figures/):
 # reference (the CFD point of sensitivity.reference_case, as the paper drew them), all (every
-# CFD point), or a list of case names, e.g. [reference, mach_0.875]
+# CFD point, the sweeps' grid points too), or a list of case names, e.g. [reference, mach_0.875]
 figures:
   aero_points: reference
 # mesh study (the paper's Fig. 8): GAF entries [n, m] on several surface meshes, each the mesh:

@@ -300,27 +300,21 @@ if REFERENCE_CASE not in CASE_ROWS:
     )
 
 
-def figure_points(which, case_rows, reference_case):
+def figure_points(which, points, case_rows, reference_case):
     """The CFD points drawn by the aero figures (config.figures.aero_points): the reference
-    case's, every point, or the points of the named cases, each once, in case order."""
+    case's, every CFD point (the sweeps' grid points too), or the points of the named cases,
+    each once, in case order."""
     if which == "all":
-        names = list(case_rows)
-    elif which == "reference":
-        names = [reference_case]
-    else:
-        unknown = [c for c in which if c not in case_rows]
-        if unknown:
-            _stop(
-                f"config.figures.aero_points = {which!r}: {unknown} not a case of "
-                f"{config['cases']}; use case names of {list(case_rows)}, reference or all"
-            )
-        names = which
-    return list(dict.fromkeys(case_rows[c]["point"] for c in names))
-
-
-FIGURE_POINTS = figure_points(
-    config["figures"]["aero_points"], CASE_ROWS, REFERENCE_CASE
-)
+        return list(points)
+    if which == "reference":
+        which = [reference_case]
+    unknown = [c for c in which if c not in case_rows]
+    if unknown:
+        _stop(
+            f"config.figures.aero_points = {which!r}: {unknown} not a case of "
+            f"{config['cases']}; use case names of {list(case_rows)}, reference or all"
+        )
+    return list(dict.fromkeys(case_rows[c]["point"] for c in which))
 
 
 def describe_case(row, ref):
@@ -441,6 +435,12 @@ for _sw in config["sweeps"]:
                 "speed_m_s": _r["gaf_speed_m_s"],
             },
         )
+
+
+# (after the sweeps' grid points have joined POINTS)
+FIGURE_POINTS = figure_points(
+    config["figures"]["aero_points"], POINTS, CASE_ROWS, REFERENCE_CASE
+)
 
 
 def aero_figure(name, caption, figure, **labels):

@@ -184,7 +184,7 @@ properties:
     properties:
       aero_points:
         default: reference
-        description: "the CFD points whose aero-stage figures (the paper's Figs. 2, 9, 10 and 11-13, results/aero/<point>/figures/) are drawn: reference (the point of sensitivity.reference_case, as in the paper), all (every CFD point), or a list of case names (their points)"
+        description: "the CFD points whose aero-stage figures (the paper's Figs. 2, 9, 10 and 11-13, results/aero/<point>/figures/) are drawn: reference (the point of sensitivity.reference_case, as in the paper), all (every CFD point, the sweeps' grid points too), or a list of case names (their points)"
         oneOf:
           - type: string
             enum: [reference, all]
