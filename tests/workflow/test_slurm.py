@@ -91,12 +91,12 @@ def test_the_campaign_through_slurm_gives_the_local_poles_bit_for_bit(runs):
 
 
 def test_short_steps_travel_in_groups(runs):
-    """Five SLURM jobs, not thirteen: structure and mesh, steady, one per forced run with its
-    post-processing, the analysis."""
+    """Five SLURM jobs, not eleven: structure and mesh, steady, one per forced run with its
+    post-processing (steady subtraction and projection, one step), the analysis."""
     _, _, out = runs
     submitted = re.findall(r"has been submitted with SLURM jobid (\d+)", out)
     assert len(submitted) == 5, out[-3000:]
-    assert "13 of 13 steps (100%) done" in out
+    assert "11 of 11 steps (100%) done" in out
     for group in ("structure_and_mesh", "forced_run", "analysis"):
         assert f"Group job {group}" in out
 
