@@ -17,7 +17,9 @@ its panels carry no unsteady pressure (S keeps its base value; the x = L- bounda
 On the mesh the load is discretised in flux form on the intervals between rings of nodes
 (``pressure_operators``): the x-derivative part of the section load telescopes, so the base term
 that sets a bending mode's damping is reproduced exactly instead of as a small difference of
-interior sums, and each interval's panels carry exactly the smooth body's load.
+interior sums. The pressure is spread over the flat panels so that Eq. 10 on them gives the
+smooth body's generalized forces, section load and section rotation's work, exactly for every
+axis displacement quadratic over three intervals (the rings' faceting removed).
 
 Steady pressure: a line of sources of strength V S'(x) on the axis, its Prandtl-Glauert potential
 phi = -(V / 4 pi) int S'(xi) / sqrt((x - xi)^2 + beta^2 r^2) dxi evaluated on the body (r = R, the
@@ -164,12 +166,22 @@ class _RingIntervals:
     """The lateral surface as intervals between consecutive rings of nodes.
 
     Every lateral panel belongs to the interval its nodes span; per interval the Gauss points
-    of the axial integrals (R linear between rings, S = pi R^2 there) and the 2 x 2 matrix
-    F = sum over its panels of A n_lat e_r^T, so that a pressure Cp = p . e_r on those panels
-    gives the lateral load F p.
+    of the axial integrals (R linear between rings, S = pi R^2 there) and what a pressure
+    Cp = p . e_r on its panels does in Eq. 10 with a rigid-section field, Psi = (-a'(x) . (y, z),
+    a(x)): sum_k Cp_k A_k . Psi(centroid_k) = (B0 p) . a(c) + (B1 p) . a'(c) + (B2 p) . a''(c)
+    for a field quadratic over the interval (c its panels' mean centroid station, xi_k = x_k - c):
+        B0 = sum A_lat e_r^T,  B1 = sum (xi A_lat - A_x y_c) e_r^T,
+        B2 = sum (xi^2 / 2 A_lat - xi A_x y_c) e_r^T
+    (A_lat, A_x the lateral and axial parts of a panel's area vector, y_c its centroid's (y, z)).
+    On a ring of n flat panels B1 = -kappa B0, kappa = cos^2(pi / n) R R' (R mid-interval), where
+    the smooth body has R R': whatever the pressure around the ring, the panels' ratio of section
+    rotation's work to lateral load is the faceted one. So each interval's load alone cannot be
+    right for both; the spreading matrix W (``panel_cp``) takes the a' and a'' terms to the
+    neighbouring intervals' a through three-point derivatives D1, D2 at the stations c (exact for
+    quadratics).
     """
 
-    N_GAUSS = 3
+    N_GAUSS = 4  # the moment integrals are of degree 7
 
     def __init__(self, surface: SurfaceMesh):
         xr, rr, groups = _rings(surface, return_nodes=True)
@@ -191,29 +203,53 @@ class _RingIntervals:
                 "nodes; give a ring-structured body-of-revolution mesh"
             )
         e_r = e_r[lateral]
-        av = geom.area_vector_m2[lateral, 1:]
+        av = geom.area_vector_m2[lateral]
         n_int = xr.size - 1
-        f = np.zeros((n_int, 2, 2))
-        np.add.at(f, interval, av[:, :, None] * e_r[:, None, :])
-        scale = np.abs(f).max(axis=(1, 2))
-        if np.any(np.abs(np.linalg.det(f)) <= 1e-6 * scale**2):
-            raise ValueError(
-                "surrogate: the lateral panels between two rings do not go round the axis; "
-                "give a ring-structured body-of-revolution mesh"
-            )
         self.x, self.r = xr, rr
         self.ring_nodes = np.concatenate(groups)
         self.node_ring = np.repeat(np.arange(xr.size), [g.size for g in groups])
         self.s_ring = np.pi * rr**2
         self.lateral, self.interval, self.e_r = lateral, interval, e_r
-        self.f_inv = np.linalg.inv(f)
         self.n_panels = surface.n_panels
         g, gw = np.polynomial.legendre.leggauss(self.N_GAUSS)
         self.h = np.diff(xr)
+        self.slope = np.diff(rr) / self.h
         self.t = 0.5 * (g + 1.0)  # (n_gauss,) on [0, 1]
         self.weights = 0.5 * self.h[:, None] * gw[None, :]
         self.r_gauss = rr[:-1, None] + np.diff(rr)[:, None] * self.t[None, :]
         self.s_gauss = np.pi * self.r_gauss**2
+        # Eq. 10 of a rigid-section field on these panels: what the pressure p . e_r of interval
+        # i does with the field's a, a', a'' at the interval's station c_i (module docstring)
+        cent = geom.centroid_m[lateral]
+        area = geom.area_m2[lateral]
+        self.c = np.bincount(interval, weights=area * cent[:, 0], minlength=n_int) / np.bincount(
+            interval, weights=area, minlength=n_int
+        )
+        xi = cent[:, 0] - self.c[interval]
+        lat, ax = av[:, 1:], av[:, :1] * cent[:, 1:]
+        b = np.zeros((3, n_int, 2, 2))
+        for k, v in enumerate(
+            (lat, xi[:, None] * lat - ax, 0.5 * xi[:, None] ** 2 * lat - xi[:, None] * ax)
+        ):
+            np.add.at(b[k], interval, v[:, :, None] * e_r[:, None, :])
+        scale = np.abs(b[0]).max(axis=(1, 2))
+        if np.any(np.abs(np.linalg.det(b[0])) <= 1e-6 * scale**2):
+            raise ValueError(
+                "surrogate: the lateral panels between two rings do not go round the axis; "
+                "give a ring-structured body-of-revolution mesh"
+            )
+        d1, d2 = _three_point_derivatives(self.c)
+        w = np.einsum("ij,ikl->jkil", d1, b[1]) + np.einsum("ij,ikl->jkil", d2, b[2])
+        w[np.arange(n_int), :, np.arange(n_int), :] += b[0]
+        # banded (the stencils reach two intervals): its diagonals in solve_banded's layout
+        w = w.reshape(2 * n_int, 2 * n_int)
+        self.band = 5
+        rows, cols = np.nonzero(w)
+        if np.abs(rows - cols).max() > self.band:
+            raise AssertionError("surrogate: spreading matrix wider than its stencils")
+        self.w_banded = np.zeros((2 * self.band + 1, 2 * n_int))
+        self.w_banded[self.band + rows - cols, cols] = w[rows, cols]
+        self.d1, self.d2 = d1, d2
 
     def ring_mean(self, field_m) -> np.ndarray:
         """Lateral (y, z) mean of a node field on every ring: the axis displacement (n_rings, 2)."""
@@ -228,6 +264,27 @@ class _RingIntervals:
 
     def ring_slope(self, a) -> np.ndarray:
         return np.gradient(a, self.x, axis=0, edge_order=2)
+
+    def moment_weights(self):
+        """The weights omega_k(x) of the theory's interval moments T_k = int l omega_k dx, k = 0,
+        1, 2, of a rigid-section field's n . Psi = (a + R R' a') . e_r expanded about c_i
+        (xi = x - c_i): omega_0 = 1, omega_1 = xi + R R', omega_2 = xi^2 / 2 + R R' xi. Returns
+        omega and d omega / dx at the Gauss points (3, n_int, n_gauss), omega at the interval's
+        lower and upper ring (3, n_int) each."""
+        sl = self.slope[:, None]
+
+        def at(x, r):
+            xi = x - self.c[:, None]
+            rr1 = r * sl
+            om = np.stack([np.ones_like(xi), xi + rr1, 0.5 * xi**2 + rr1 * xi])
+            dom = np.stack([np.zeros_like(xi), 1.0 + sl**2 + 0 * xi, xi * (1.0 + sl**2) + rr1])
+            return om, dom
+
+        xq = self.x[:-1, None] + self.h[:, None] * self.t[None, :]
+        om, dom = at(xq, self.r_gauss)
+        om_lo = at(self.x[:-1, None], self.r[:-1, None])[0][..., 0]
+        om_hi = at(self.x[1:, None], self.r[1:, None])[0][..., 0]
+        return om, dom, om_lo, om_hi
 
     def hermite(self, a, a1):
         """Cubic Hermite of ring values a and ring slopes a1 on every interval: values and
@@ -252,12 +309,40 @@ class _RingIntervals:
         der = (g00 * y0 + g10 * d0 + g01 * y1 + g11 * d1) / h
         return val, der
 
-    def panel_cp(self, load) -> np.ndarray:
-        """Cp = p . e_r on every lateral panel, p = F^-1 load per interval: (n_panels,)."""
-        p = np.einsum("bkl,bl->bk", self.f_inv, load)
-        cp = np.zeros(self.n_panels)
-        cp[self.lateral] = (p[self.interval] * self.e_r).sum(axis=1)
+    def panel_cp(self, moments) -> np.ndarray:
+        """Cp = p . e_r on every lateral panel from the theory's interval moments T_k of one or
+        several loads (n_loads, 3, n_int, 2): p solves W p = T0 + D1^T T1 + D2^T T2 (see
+        ``pressure_operators``). Returns (n_loads, n_panels)."""
+        from scipy.linalg import solve_banded  # here: the adapter is imported at parse time
+
+        t = moments[:, 0] + self.d1.T @ moments[:, 1] + self.d2.T @ moments[:, 2]
+        n = t.shape[0]
+        p = solve_banded((self.band, self.band), self.w_banded, t.reshape(n, -1).T)
+        p = p.T.reshape(n, -1, 2)
+        cp = np.zeros((n, self.n_panels))
+        cp[:, self.lateral] = (p[:, self.interval] * self.e_r[None]).sum(axis=2)
         return cp
+
+
+def _three_point_derivatives(c: np.ndarray):
+    """(D1, D2), each (n, n): first and second derivative at the points c of the quadratic
+    through each point and its two neighbours (one-sided at the ends); exact for quadratics."""
+    n = c.size
+    if n < 3:
+        raise ValueError("surrogate: the lateral surface needs at least 3 intervals between rings")
+    i = np.arange(n)
+    lo = np.clip(i - 1, 0, n - 3)
+    idx = lo[:, None] + np.arange(3)[None, :]  # (n, 3) stencil points
+    z = c[idx]
+    x = c[:, None]
+    d1 = np.zeros((n, n))
+    d2 = np.zeros((n, n))
+    for j in range(3):
+        o = [m for m in range(3) if m != j]
+        den = (z[:, j] - z[:, o[0]]) * (z[:, j] - z[:, o[1]])
+        d1[i, idx[:, j]] = ((x[:, 0] - z[:, o[0]]) + (x[:, 0] - z[:, o[1]])) / den
+        d2[i, idx[:, j]] = 2.0 / den
+    return d1, d2
 
 
 class SurrogateAdapter(CFDAdapter):
@@ -272,9 +357,11 @@ class SurrogateAdapter(CFDAdapter):
     """
 
     name = "surrogate"
-    # 1.1: the slender-body time route in flux form on the ring intervals (pressure_operators);
+    # 1.2: the slender-body time route's pressure spread so that Eq. 10 on the flat panels gives
+    # the smooth body's section load and section rotation's work (pressure_operators);
+    # 1.1: in flux form on the ring intervals, each interval's panels carrying its load;
     # 1.0 took finite differences of band means at the panel centroids
-    version = "1.1"
+    version = "1.2"
 
     def __init__(
         self,
@@ -347,36 +434,50 @@ class SurrogateAdapter(CFDAdapter):
         Returns (P0, P1, P2), each (n_panels,), so that Cp'(t) = P0 q + P1 q_dot + P2 q_ddot.
 
         Discretised in flux form on the ring intervals of the mesh (see ``_RingIntervals``): the
-        theory's lateral load per length is l = (2 / V^2) D (S D a) + pi R W D a, so the load of
-        the interval [x_i, x_i+1] is (2 / V^2) {s int S D a dx + V [S D a]_i^i+1} plus the
-        crossflow part, with a(x) the ring means of the field (the axis displacement), a
-        cubic Hermite on the interval through a_i and the ring-node derivatives a'_i
-        (second-order differences), and the integrals by 3-point Gauss (exact for that cubic
-        and S quadratic). The interval's load is then spread over its panels as
-        Cp = p . e_r, with p chosen so that the flat panels carry exactly that load (their area
-        vectors summed against e_r). Two things follow: the x-derivative part telescopes over
-        the intervals (the base term [S D a]_L, which sets the damping of a bending mode, is
-        reproduced exactly, not as a small difference of interior sums), and the faceting of the
-        rings does not lose the smooth body's load.
+        theory's lateral load per length is l = (2 / V^2) D (S D a) + pi R W D a, with a(x) the
+        ring means of the field (the axis displacement), a cubic Hermite on each interval through
+        a_i and the ring-node derivatives a'_i (second-order differences). Its work on a
+        rigid-section field Psi_n of the smooth body, int l . (a_n + R R' a_n') dx, is taken per
+        interval as the moments T_k = int l omega_k dx of a_n's Taylor expansion about the
+        interval's station c (omega_0 = 1, omega_1 = xi + R R', omega_2 = xi^2 / 2 + R R' xi,
+        xi = x - c), the x-derivative part by parts, [S D a omega] - int S D a omega' (the flux
+        form: it telescopes, so the base term [S D a]_L, which sets the damping of a bending
+        mode, is kept exactly), by 4-point Gauss (exact for that cubic). The pressure
+        Cp = p . e_r of the interval's panels then solves
+            W p = T0 + D1^T T1 + D2^T T2,  W = B0 + D1^T B1 + D2^T B2
+        (banded), so that Eq. 10 on the flat panels gives the smooth body's generalized force
+        exactly for every field quadratic over three intervals (a_n' and a_n'' at the stations
+        being their three-point derivatives then): the rings' faceting (the panels' section
+        rotation's work is cos^2(pi / n) of the smooth body's for the same lateral load) and
+        the sampling of the modes at the panel centroids leave no (pi / n)^2 or O(h^2) error of
+        the projection (what remains is O(h^2) of the driving side, the ring slopes a'_i). The
+        rigid-section kinematics (sections turning with the axis slope) is that of the
+        workflow's beam modes.
         """
         iv = _RingIntervals(surface)
         a = iv.ring_mean(field_m)  # (n_rings, 2)
-        v = flight.speed_m_s
-        w = self._crossflow(flight)[None, :]
-        # [S D a] at the rings: S (s a + V a')
         a1 = iv.ring_slope(a)
-        sa, sa1 = iv.s_ring[:, None] * a, iv.s_ring[:, None] * a1
+        v = flight.speed_m_s
+        w = self._crossflow(flight)
         ah, ah1 = iv.hermite(a, a1)  # (n_int, n_gauss, 2) values and slopes at the Gauss points
-        wq = iv.weights[:, :, None]
-        s_q, r_q = iv.s_gauss[:, :, None], iv.r_gauss[:, :, None]
-        int_s_a = (wq * s_q * ah).sum(1)
-        int_s_a1 = (wq * s_q * ah1).sum(1)
-        int_r_a = (wq * np.pi * r_q * ah).sum(1)
-        int_r_a1 = (wq * np.pi * r_q * ah1).sum(1)
-        f2 = (2.0 / v**2) * int_s_a
-        f1 = (2.0 / v) * (int_s_a1 + np.diff(sa, axis=0)) + w * int_r_a
-        f0 = 2.0 * np.diff(sa1, axis=0) + v * w * int_r_a1
-        return tuple(iv.panel_cp(f) for f in (f0, f1, f2))
+        om, dom, om_lo, om_hi = iv.moment_weights()  # (3, n_int, n_gauss) and (3, n_int)
+        wq = iv.weights[None, :, :, None]
+        s_q, r_q = iv.s_gauss[None, :, :, None], iv.r_gauss[None, :, :, None]
+        om, dom = om[..., None], dom[..., None]
+
+        def quad(g):
+            return (wq * g).sum(axis=2)  # (3, n_int, 2)
+
+        def ends(g_ring):  # [g omega] over every interval, g given at the rings (n_rings, 2)
+            return om_hi[..., None] * g_ring[None, 1:] - om_lo[..., None] * g_ring[None, :-1]
+
+        sa, sa1 = iv.s_ring[:, None] * a, iv.s_ring[:, None] * a1
+        m2 = (2.0 / v**2) * quad(s_q * ah * om)
+        m1 = (2.0 / v) * (quad(s_q * ah1 * om) + ends(sa) - quad(s_q * ah * dom)) + w * quad(
+            np.pi * r_q * ah * om
+        )
+        m0 = 2.0 * (ends(sa1) - quad(s_q * ah1 * dom)) + v * w * quad(np.pi * r_q * ah1 * om)
+        return tuple(iv.panel_cp(np.stack([m0, m1, m2])))
 
     def unsteady(
         self,

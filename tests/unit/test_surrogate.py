@@ -146,17 +146,93 @@ def test_time_route_keeps_the_open_base_damping_exactly(vehicle, flight):
 
 def test_time_route_damping_terms_on_the_default_mesh(surface, flight, psi):
     """The damping term A1_nn of every default mode (the small part of a pole's shift: pair 2
-    moves the base little) from the time route's operators within 1 % of the exact one on the
-    default mesh (benchmarks/mesh_convergence.py: 8.8e-3 worst, pair 2; before the flux form
-    2.2e-2); what remains is O(h^2) axially and the rings' faceting."""
+    moves the base little) from the time route's operators within 1e-3 of the exact one on the
+    default mesh (measured 3.6e-4, pair 2; adapter version 1.1, each interval's panels carrying
+    its load, 8.8e-3, pair 2; before the flux form 2.2e-2), A0_nn and A2_nn within 1e-4 (1.4e-5
+    and 1.2e-5; version 1.1: 5.6e-4 and 4.5e-4). What remains is O(h^2) axially, not the
+    rings' faceting (the same with 64 panels around)."""
     adapter = SurrogateAdapter()
     D = _discrete_coefficients(adapter, surface, flight, psi[0], psi[1])
     A = adapter.frequency_response_coefficients(surface, flight, psi[0])
     rel = np.abs(np.diag(D[1]) - np.diag(A[1])) / np.abs(np.diag(A[1]))
-    assert rel.max() < 1e-2, rel
+    assert rel.max() < 1e-3, rel
     for k in (0, 2):
         rel = np.abs(np.diag(D[k]) - np.diag(A[k])) / np.abs(np.diag(A[k]))
-        assert rel.max() < 2e-3, (k, rel)
+        assert rel.max() < 1e-4, (k, rel)
+
+
+def _quadratic_section_field(points, coef):
+    """Rigid sections carried by the axis a(x) = c0 + c1 x + c2 x^2 (coef (3, 2): y and z):
+    Psi = (-a'(x) . (y, z), a(x)), the sections turning with the axis slope."""
+    x = points[:, 0]
+    a = coef[0] + coef[1] * x[:, None] + coef[2] * x[:, None] ** 2
+    a1 = coef[1] + 2.0 * coef[2] * x[:, None]
+    return np.column_stack([-(a1 * points[:, 1:]).sum(axis=1), a])
+
+
+def _continuous_coefficients(vehicle, dx, nose_cells, flight, coefs, eta=0.65, cdc=0.35):
+    """A0, A1, A2 of slender-body theory in closed form for the axes a_m(x) (coefs (n, 3, 2)),
+    on the body of revolution through the mesh's rings (R linear between the stations):
+    E_nm = -int l_m . (a_n + R R' a_n') dx, l = (2 / V^2) D (S D a) + pi R W D a (METHOD.md),
+    Gauss-Legendre on every interval (exact for these polynomials)."""
+    from scripts.surface_mesh import axial_stations
+
+    segs = parse_geometry(vehicle["geometry"])
+    xs = axial_stations(segs, dx, nose_cells)
+    rs = body_radius(segs, xs)
+    g, gw = np.polynomial.legendre.leggauss(8)
+    h = np.diff(xs)
+    x = (xs[:-1, None] + 0.5 * h[:, None] * (g + 1)).ravel()
+    wq = (0.5 * h[:, None] * gw).ravel()
+    slope = np.repeat(np.diff(rs) / h, g.size)
+    r = np.repeat(rs[:-1], g.size) + slope * (x - np.repeat(xs[:-1], g.size))
+    s, s1 = np.pi * r**2, 2 * np.pi * r * slope
+    a = (
+        coefs[:, None, 0]
+        + coefs[:, None, 1] * x[None, :, None]
+        + coefs[:, None, 2] * x[None, :, None] ** 2
+    )
+    a1 = coefs[:, None, 1] + 2 * coefs[:, None, 2] * x[None, :, None]
+    a2 = 2 * coefs[:, None, 2] + 0 * x[None, :, None]
+    c = a + (r * slope)[None, :, None] * a1
+    v = flight.speed_m_s
+    w = 4 * eta * cdc * abs(np.radians(flight.alpha_deg)) / (np.pi * v) * np.array([0.5, 1.0])
+    loads = (
+        2 * (s[:, None] * a2 + s1[:, None] * a1) + np.pi * r[:, None] * v * w * a1,
+        (2 / v) * (2 * s[:, None] * a1 + s1[:, None] * a) + np.pi * r[:, None] * w * a,
+        (2 / v**2) * s[:, None] * a,
+    )
+    return [-np.einsum("nqk,mqk,q->nm", c, load, wq) for load in loads]
+
+
+@pytest.mark.parametrize("dx, nc", [(0.3, 16), (0.5, 8)])
+def test_time_route_projects_rigid_section_fields_exactly(vehicle, flight, dx, nc):
+    """The pressure of the time route, projected with Eq. 10 on the flat panels, gives slender-
+    body theory's generalized forces (section load and section rotation's work) of the smooth
+    body to round-off for rigid-section fields whose axis displacement is quadratic in x,
+    driving and projected: the spreading removes the rings' faceting (the panels' section
+    rotation's work is cos^2(pi / n) of the smooth body's for the same lateral load) and the
+    sampling of the modes at the panel centroids. Adapter version 1.1, each interval's panels
+    carrying its load, missed by 2.8e-4 and 1.0e-3 of the largest A0 entry on these meshes."""
+    from scripts.project_forces import project_pressure_on_modes
+
+    mesh = build_surface_mesh(vehicle["geometry"], dx, nc, 6)
+    cents = mesh.panel_geometry().centroid_m
+    rng = np.random.default_rng(7)
+    coefs = rng.normal(size=(3, 3, 2)) * np.array([1.0, 0.1, 0.005])[None, :, None]
+    nodes = np.stack([_quadratic_section_field(mesh.nodes_m, c) for c in coefs])
+    at_cents = np.stack([_quadratic_section_field(cents, c) for c in coefs])
+    adapter = SurrogateAdapter()
+    D = np.zeros((3, 3, 3))
+    for m in range(3):
+        ops = adapter.pressure_operators(mesh, flight, nodes[m])
+        for k in range(3):
+            D[k][:, m] = project_pressure_on_modes(
+                mesh, ops[k][None], np.zeros(1), nodes[m], at_cents
+            )[0]
+    A = _continuous_coefficients(vehicle, dx, 6, flight, coefs)
+    for k in range(3):
+        assert np.abs(D[k] - A[k]).max() < 1e-11 * np.abs(A[k]).max(), k
 
 
 def test_bad_mesh_and_options_are_refused(surface, flight):

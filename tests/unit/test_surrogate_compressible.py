@@ -192,5 +192,5 @@ def test_theory_option_is_validated_and_slender_body_stays_the_default(surface, 
         surface, flight, psi[0][:2], [0.0, 50j]
     )
     assert np.array_equal(a, b)
-    assert SurrogateAdapter().version == "1.1"
-    assert SurrogateAdapter(theory=THEORY).version != "1.1"  # artefacts tell them apart
+    assert SurrogateAdapter().version == "1.2"
+    assert SurrogateAdapter(theory=THEORY).version != "1.2"  # artefacts tell them apart
