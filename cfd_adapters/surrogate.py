@@ -173,7 +173,7 @@ class _RingIntervals:
         B0 = sum A_lat e_r^T,  B1 = sum (xi A_lat - A_x y_c) e_r^T,
         B2 = sum (xi^2 / 2 A_lat - xi A_x y_c) e_r^T
     (A_lat, A_x the lateral and axial parts of a panel's area vector, y_c its centroid's (y, z)).
-    On a ring of n flat panels B1 = -kappa B0, kappa = cos^2(pi / n) R R' (R mid-interval), where
+    On a ring of n flat panels B1 = kappa B0, kappa = cos^2(pi / n) R R' (R mid-interval), where
     the smooth body has R R': whatever the pressure around the ring, the panels' ratio of section
     rotation's work to lateral load is the faceted one. So each interval's load alone cannot be
     right for both; the spreading matrix W (``panel_cp``) takes the a' and a'' terms to the
