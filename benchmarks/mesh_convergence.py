@@ -3,7 +3,8 @@ exact response (the same chain as the workflow: forced runs, Eq. 10, FFT ratio, 
 
 The damping is the small part of a pole's shift, so its relative error is printed per pole
 pair, and, on the default mesh, split into its axial and circumferential parts by refining one
-spacing at a time.
+spacing at a time; then, on the default mesh, per pole of every case of config/flight_points.tsv
+(its CFD point, density, frequency scale and modes).
 
 Run: .venv/bin/python benchmarks/mesh_convergence.py
 """
@@ -71,6 +72,50 @@ def main():
     for i, s in enumerate(ex):
         cells = "  ".join(f"{rows[m][3][i]:+9.1e}" for m in rows)
         print(f"{i + 1:4d}  {s.imag:12.2f}  {-s.real / abs(s):10.2e}  {cells}")
+    per_case(veh, modes)
+
+
+def per_case(veh, modes):
+    """On the default mesh, every case of config/flight_points.tsv: the relative error of each
+    pole's Re(s) (the workflow's chain at the case's CFD point against the exact quadratic
+    eigenproblem of the case: its density, frequency scale and mode subset)."""
+    import pandas as pd
+
+    table = pd.read_csv(ROOT / "config/flight_points.tsv", sep="\t", comment="#")
+    surf = build_surface_mesh(veh["geometry"], *DEFAULT, 12)
+    cents = surf.panel_geometry().centroid_m
+    psi = (
+        expand_rigid_sections(modes.beam_x_m, modes.shapes, surf.nodes_m),
+        expand_rigid_sections(modes.beam_x_m, modes.shapes, cents),
+    )
+    gafs = {}
+    print("\ndefault mesh, per case: relative error of Re(s) per pole (signed, as above)")
+    print(f"{'case':14s}  pole  mode        Im s (rad/s)  zeta exact  Re(s) rel err")
+    for row in table.itertuples():
+        key = (row.mach, row.alpha_deg, row.speed_m_s)
+        fl = FlightCondition(row.mach, row.alpha_deg, row.speed_m_s, 0.842, 2.526)
+        if key not in gafs:
+            gaf, ad = identify_surrogate_gaf(modes, surf, psi, fl)
+            gafs[key] = gaf, ad.frequency_response_coefficients(surf, fl, psi[0])
+        gaf, A = gafs[key]
+        params = {"density_kg_m3": row.density_kg_m3, "speed_m_s": row.speed_m_s}
+        if not pd.isna(row.frequency_scale):
+            params["frequency_scale"] = row.frequency_scale
+        if isinstance(row.modes, str):
+            params["modes"] = row.modes
+        sys_ = system_for(gaf, modes, Variant.from_params(params))
+        idx = [list(modes.mode_id).index(m) for m in sys_.mode_ids]
+        sub = [a[np.ix_(idx, idx)] for a in A]
+        exact = {
+            p.start_mode: p.s for p in exact_quadratic_poles(sys_.M, sys_.K, sys_.q_dyn_pa, *sub)
+        }
+        for p in solve_system(sys_):
+            e = exact[p.start_mode]
+            rel = (p.s.real - e.real) / abs(e.real)
+            print(
+                f"{row.case:14s}  {p.start_mode + 1:4d}  {sys_.mode_ids[p.start_mode]:10s}  "
+                f"{e.imag:12.2f}  {-e.real / abs(e):10.2e}  {rel:+13.1e}"
+            )
 
 
 if __name__ == "__main__":
