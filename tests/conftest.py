@@ -98,13 +98,28 @@ def identified(modes, surface, psi, flight):
     return identify_surrogate_gaf(modes, surface, psi, flight)
 
 
+#: the lanes beside the SLURM tests, which mostly wait for the scheduler: the tests of the real
+#: SU2 (on one core and on two MPI ranks) beside the one that waits for SLURM's time limit, the
+#: SU2 campaign and the bad-input dry runs beside the other SLURM tests; none of them uses the
+#: small campaign's session fixtures, which stay in the main lane (built once)
+BESIDE_SLURM = {
+    "test_su2_real.py": "slurm_time_limit",
+    "test_su2_mpi.py": "slurm_time_limit",
+    "test_su2_workflow.py": "slurm",
+    "test_bad_input.py": "slurm",
+}
+
+
 def pytest_collection_modifyitems(config, items):
     """Three lanes under pytest-xdist (``-n 3 --dist loadgroup``, pyproject's addopts): the SLURM
-    tests, which mostly wait for the scheduler, in one worker; the one that waits for SLURM's
-    time limit in a second; all others in the third, so that every session fixture is built
-    once. The two SLURM lanes use little CPU: the third keeps both cores busy."""
+    tests in one worker, the one that waits for SLURM's time limit in a second, each with the
+    CPU-bound tests of BESIDE_SLURM that need no session fixture of the small campaign; all
+    others in the third, so that every session fixture is built once. Measured in CI: the
+    main lane's tests took 852 s and the two SLURM lanes' 310 s and 199 s before the move."""
     for item in items:
-        if item.path.name != "test_slurm.py":
+        if item.path.name in BESIDE_SLURM:
+            lane = BESIDE_SLURM[item.path.name]
+        elif item.path.name != "test_slurm.py":
             lane = "main"
         elif item.originalname.startswith("test_a_job_over_its_time_limit"):
             lane = "slurm_time_limit"
