@@ -207,13 +207,27 @@ def test_plane_split_of_the_maps(tmp_path):
     assert f"{100 * 0.5 / 7.0:.2g} %" in fig._suptitle.get_text()
 
 
-def test_modes_on_surface_figure(tmp_path, modes, surface, psi):
+@pytest.fixture(scope="module")
+def coarse(vehicle, modes):
+    """A coarse surface mesh (0.5 m x 16 around: 1/8 of the default panels, which the figure
+    draws twice per mode) and the modes on it by rigid sections: (surface, (nodes, centroids))."""
+    from scripts.modes_on_surface import expand_rigid_sections
+    from scripts.surface_mesh import build_surface_mesh
+
+    surface = build_surface_mesh(vehicle["geometry"], 0.5, 16, 6)
+    nodes = expand_rigid_sections(modes.beam_x_m, modes.shapes, surface.nodes_m)
+    cents = expand_rigid_sections(modes.beam_x_m, modes.shapes, surface.panel_geometry().centroid_m)
+    return surface, (nodes, cents)
+
+
+def test_modes_on_surface_figure(tmp_path, modes, coarse):
     """The form of Fig. 5: one panel per selected mode, seen normal to its bending plane, titled
     with its id, frequency and plane, the largest displacement scaled to the given share of the
     vehicle's length."""
     from scripts.artefacts import ModesOnSurface
     from scripts.modes_on_surface_figure import plot_modes_on_surface
 
+    surface, psi = coarse
     mos = ModesOnSurface(np.asarray(modes.mode_id), psi[0], psi[1])
     path = tmp_path / "modes_on_surface.png"
     fig = plot_modes_on_surface(path, surface, mos, modes, 0.05)
@@ -244,12 +258,13 @@ def test_modes_on_surface_figure(tmp_path, modes, surface, psi):
     assert "5%" in fig._suptitle.get_text()
 
 
-def test_modes_on_surface_figure_shows_the_fe_grid_points(tmp_path, modes, surface, psi):
+def test_modes_on_surface_figure_shows_the_fe_grid_points(tmp_path, modes, coarse):
     """With the grid points of the mapping in the file, each panel draws them moved by the same
     scale factor times their own displacement; the title names the mapping."""
     from scripts.artefacts import ModesOnSurface
     from scripts.modes_on_surface_figure import plot_modes_on_surface
 
+    surface, psi = coarse
     x = modes.beam_x_m
     grid = np.column_stack([x, np.zeros_like(x), np.zeros_like(x)])
     mos = ModesOnSurface(
