@@ -13,11 +13,11 @@ import yaml
 
 from cfd_adapters.contract import FlightCondition, panel_area_vectors
 from cfd_adapters.surrogate import SurrogateAdapter
-from scripts.modes_on_surface import expand_rigid_sections
-from scripts.motion import MotionLaw
-from scripts.project_forces import project_pressure_on_modes
-from scripts.structure import build_beam_model, free_free_modes, select_modes
-from scripts.surface_mesh import build_surface_mesh
+from scripts.aero.project_forces import project_pressure_on_modes
+from scripts.cfd.motion import MotionLaw
+from scripts.mesh.modes_on_surface import expand_rigid_sections
+from scripts.mesh.surface_mesh import build_surface_mesh
+from scripts.structure.structure import build_beam_model, free_free_modes, select_modes
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -31,15 +31,15 @@ from surrogate_chain import DEFAULT_MOTION  # noqa: E402
 
 from cfd_adapters import make_adapter  # noqa: E402
 from cfd_adapters.contract import FlightCondition  # noqa: E402
-from scripts.artefacts import ModalForces  # noqa: E402
-from scripts.case_system import Variant, solve_system, system_for  # noqa: E402
-from scripts.cfd_unsteady import run_simultaneous, run_unsteady  # noqa: E402
-from scripts.identify_gaf import identify_gaf, separate_inputs  # noqa: E402
-from scripts.modes_on_surface import expand_rigid_sections  # noqa: E402
-from scripts.motion import Excitation, MotionLaw  # noqa: E402
-from scripts.project_forces import project_pressure_on_modes, project_simultaneous  # noqa: E402
-from scripts.structure import build_beam_model, free_free_modes, select_modes  # noqa: E402
-from scripts.surface_mesh import build_surface_mesh  # noqa: E402
+from scripts.aero.identify_gaf import identify_gaf, separate_inputs  # noqa: E402
+from scripts.aero.project_forces import project_pressure_on_modes, project_simultaneous  # noqa: E402
+from scripts.cfd.cfd_unsteady import run_simultaneous, run_unsteady  # noqa: E402
+from scripts.cfd.motion import Excitation, MotionLaw  # noqa: E402
+from scripts.common.artefacts import ModalForces  # noqa: E402
+from scripts.mesh.modes_on_surface import expand_rigid_sections  # noqa: E402
+from scripts.mesh.surface_mesh import build_surface_mesh  # noqa: E402
+from scripts.stability.case_system import Variant, solve_system, system_for  # noqa: E402
+from scripts.structure.structure import build_beam_model, free_free_modes, select_modes  # noqa: E402
 
 FLIGHT = dict(
     mach=0.855, alpha_deg=1.0, speed_m_s=287.03, density_kg_m3=0.842, reference_length_m=2.526

@@ -46,10 +46,10 @@ sys.path.insert(0, str(ROOT / "tests" / "data"))
 from make_fe_files import write_vega_shell  # noqa: E402
 
 from cfd_adapters.contract import FlightCondition  # noqa: E402
-from scripts.fe_import import import_fe_modes  # noqa: E402
-from scripts.mode_mapping import Mapping, map_modes  # noqa: E402
-from scripts.structure import build_beam_model, free_free_modes, select_modes  # noqa: E402
-from scripts.surface_mesh import build_surface_mesh  # noqa: E402
+from scripts.mesh.mode_mapping import Mapping, map_modes  # noqa: E402
+from scripts.mesh.surface_mesh import build_surface_mesh  # noqa: E402
+from scripts.structure.fe_import import import_fe_modes  # noqa: E402
+from scripts.structure.structure import build_beam_model, free_free_modes, select_modes  # noqa: E402
 
 FLIGHT = dict(
     mach=0.855, alpha_deg=1.0, speed_m_s=287.03, density_kg_m3=0.842, reference_length_m=2.526

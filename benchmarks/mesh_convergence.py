@@ -21,11 +21,11 @@ sys.path.insert(0, str(ROOT / "tests"))
 from surrogate_chain import identify_surrogate_gaf  # noqa: E402
 
 from cfd_adapters.contract import FlightCondition  # noqa: E402
-from scripts.case_system import Variant, modal_matrices, solve_system, system_for  # noqa: E402
-from scripts.flutter import exact_quadratic_poles  # noqa: E402
-from scripts.modes_on_surface import expand_rigid_sections  # noqa: E402
-from scripts.structure import build_beam_model, free_free_modes, select_modes  # noqa: E402
-from scripts.surface_mesh import build_surface_mesh  # noqa: E402
+from scripts.mesh.modes_on_surface import expand_rigid_sections  # noqa: E402
+from scripts.mesh.surface_mesh import build_surface_mesh  # noqa: E402
+from scripts.stability.case_system import Variant, modal_matrices, solve_system, system_for  # noqa: E402
+from scripts.stability.flutter import exact_quadratic_poles  # noqa: E402
+from scripts.structure.structure import build_beam_model, free_free_modes, select_modes  # noqa: E402
 
 MESHES = [(0.3, 16), (0.15, 32), (0.1, 48), (0.075, 64), (0.075, 32), (0.15, 64)]
 DEFAULT = (0.15, 32)

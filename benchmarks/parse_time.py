@@ -25,7 +25,7 @@ from pathlib import Path
 import yaml
 from threadpoolctl import threadpool_info, threadpool_limits
 
-from scripts.structure import selected_mode_ids
+from scripts.structure.structure import selected_mode_ids
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -1,5 +1,5 @@
 """Storage of the Cp histories: size, write and read time of every lossless HDF5 filter of
-scripts/h5io.py (FILTERS) and of three chunk layouts, on the real arrays of a campaign, as
+scripts/common/h5io.py (FILTERS) and of three chunk layouts, on the real arrays of a campaign, as
 ratios against the uncompressed contiguous baseline measured in the same run (never as absolute
 figures: the machine is shared). Every array read back is checked bit for bit.
 
@@ -11,7 +11,7 @@ It reads the raw Cp (results/cfd/<point>/mode_*/cp.h5) and the Cp with the stead
 (results/aero/<point>/mode_*/dcp.h5) of ``--modes`` modes of the point, writes each with every
 filter into a temporary folder (best of ``--repeat`` writes and reads, the page cache warm: the
 times are the filters' CPU cost, not the disk's), and prints one row per filter and layout.
-Chunk layouts: ``tiles`` (scripts/h5io.py, CHUNK_TILE: blocks of 64 time steps x 1024
+Chunk layouts: ``tiles`` (scripts/common/h5io.py, CHUNK_TILE: blocks of 64 time steps x 1024
 panels, the workflow's), ``rows`` (1 MiB blocks of whole time steps), ``rows-2`` (blocks of 2
 whole time steps: what 1 MiB holds on a 50k-panel mesh), ``columns`` (1 MiB blocks of whole
 panel histories) and ``auto`` (h5py's guess, the workflow's layout before this benchmark).
@@ -28,7 +28,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from scripts.h5io import CHUNK_TILE, DEFAULT_FILTER, FILTERS, dataset_options, read_h5
+from scripts.common.h5io import CHUNK_TILE, DEFAULT_FILTER, FILTERS, dataset_options, read_h5
 
 ROOT = Path(__file__).resolve().parents[1]
 BASELINE = ("none", "contiguous")

@@ -4,7 +4,8 @@ For each named setting (surface spacing and points around, gmsh volume growth, f
 step with the pulse kept fixed, inner criterion) this runs the workflow's own chain for the FIRST
 selected mode of the Vega-like vehicle at the reference flight point (M 0.855, alpha 1 deg,
 V 287.03 m/s, rho 0.842 kg/m^3, L_ref 2.526 m): SU2Adapter steady and forced run
-(``scripts.cfd_steady.run_steady``, ``scripts.cfd_unsteady.run_unsteady``), steady subtraction,
+(``scripts.cfd.cfd_steady.run_steady``, ``scripts.cfd.cfd_unsteady.run_unsteady``), steady
+subtraction,
 projection with deformed normals and areas (Eq. 10), FFT ratio (``identify_gaf`` with the
 default ``gaf`` settings) and the g-method pole of the one-mode system at the flight dynamic
 pressure. One row per setting is printed and appended to the CSV at once, so partial results
@@ -136,7 +137,7 @@ def setting(name: str, extra: list[str] | None = None) -> dict:
 
 def first_mode():
     """The first mode the workflow selects (config/vehicles/vega_like.yaml, 2 modes)."""
-    from scripts.structure import compute_fe_modes, select_modes
+    from scripts.structure.structure import compute_fe_modes, select_modes
 
     veh = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
     fe = compute_fe_modes(veh["structure"], geometry=veh["geometry"])
@@ -147,8 +148,8 @@ def first_mode():
 def first_mode_on_surface(veh: dict, modes, p: dict):
     """The surface mesh of setting ``p`` and the first mode on it (rigid sections): nodes and
     panel centroids."""
-    from scripts.modes_on_surface import expand_rigid_sections
-    from scripts.surface_mesh import build_surface_mesh
+    from scripts.mesh.modes_on_surface import expand_rigid_sections
+    from scripts.mesh.surface_mesh import build_surface_mesh
 
     surf = build_surface_mesh(
         veh["geometry"], p["axial_spacing_m"], int(p["n_circumferential"]), int(p["nose_cells"])
@@ -183,15 +184,15 @@ def run_setting(name: str, p: dict, work_dir: Path) -> dict:
     from cfd_adapters.contract import FlightCondition
     from cfd_adapters.su2 import SU2Adapter
     from cfd_adapters.su2_mesh import read_su2
-    from scripts.artefacts import SteadyCp, UnsteadyCp
-    from scripts.cfd_steady import run_steady
-    from scripts.cfd_unsteady import run_unsteady
-    from scripts.motion import MotionLaw
-    from scripts.project_forces import (
+    from scripts.aero.project_forces import (
         area_vector_polynomial,
         project_pressure_on_modes,
         subtract_steady,
     )
+    from scripts.cfd.cfd_steady import run_steady
+    from scripts.cfd.cfd_unsteady import run_unsteady
+    from scripts.cfd.motion import MotionLaw
+    from scripts.common.artefacts import SteadyCp, UnsteadyCp
 
     veh, modes = first_mode()
     mid = str(modes.mode_id[0])
@@ -263,10 +264,10 @@ def run_setting(name: str, p: dict, work_dir: Path) -> dict:
 
 def gaf_and_pole(time_s, q, e, modes):
     """(GAF, E_11(i w1), E_11(0), pole s) of the first mode from its force history e / q_D."""
-    from scripts.artefacts import ModalForces
-    from scripts.case_system import Variant, case_system, solve_system
-    from scripts.flutter import TabulatedGAF
-    from scripts.identify_gaf import identify_gaf
+    from scripts.aero.identify_gaf import identify_gaf
+    from scripts.common.artefacts import ModalForces
+    from scripts.stability.case_system import Variant, case_system, solve_system
+    from scripts.stability.flutter import TabulatedGAF
 
     mid = str(modes.mode_id[0])
     run = ModalForces(mid, np.asarray([mid]), time_s, q, e, ("su2", "1.0"), FLIGHT)
@@ -388,10 +389,10 @@ def e11_contributions(z, omega: float) -> tuple[np.ndarray, complex]:
 def surrogate_fields(name: str) -> dict:
     """The fields of a kept run, from the bundled surrogate on the surface of setting ``name``."""
     from cfd_adapters.contract import FlightCondition
-    from scripts.cfd_steady import run_steady
-    from scripts.cfd_unsteady import run_unsteady
-    from scripts.motion import MotionLaw
-    from scripts.project_forces import area_vector_polynomial
+    from scripts.aero.project_forces import area_vector_polynomial
+    from scripts.cfd.cfd_steady import run_steady
+    from scripts.cfd.cfd_unsteady import run_unsteady
+    from scripts.cfd.motion import MotionLaw
 
     p = setting(name)
     veh, modes = first_mode()

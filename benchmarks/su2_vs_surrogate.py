@@ -22,7 +22,7 @@ sys.path.insert(0, str(ROOT))
 
 from cfd_adapters.contract import FlightCondition, SurfaceMesh  # noqa: E402
 from cfd_adapters.surrogate import SurrogateAdapter  # noqa: E402
-from scripts.artefacts import GAF, ModesOnSurface  # noqa: E402
+from scripts.common.artefacts import GAF, ModesOnSurface  # noqa: E402
 
 
 def compare(results: Path, point: str, omegas, surrogate_options: dict) -> pd.DataFrame:

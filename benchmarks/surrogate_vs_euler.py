@@ -39,7 +39,7 @@ if str(ROOT) not in sys.path:
 
 from cfd_adapters.contract import FlightCondition, SurfaceMesh  # noqa: E402
 from cfd_adapters.surrogate import SurrogateAdapter  # noqa: E402
-from scripts.surface_mesh import build_surface_mesh  # noqa: E402
+from scripts.mesh.surface_mesh import build_surface_mesh  # noqa: E402
 
 EULER_DIR = ROOT.parent / "shared" / "euler-reference"
 FLIGHT = dict(
@@ -173,8 +173,8 @@ def diagnostics(surface: SurfaceMesh | None = None) -> list[str]:
     frequency route, the crossflow term's share, and the steady pressure acting on the deforming
     panels (in the README's F . Psi definition, not in Eq. 10) with the surrogate's steady Cp."""
     from cfd_adapters.contract import PrescribedMotion
-    from scripts.motion import MotionLaw
-    from scripts.project_forces import area_vector_polynomial, project_pressure_on_modes
+    from scripts.aero.project_forces import area_vector_polynomial, project_pressure_on_modes
+    from scripts.cfd.motion import MotionLaw
 
     surface = default_surface() if surface is None else surface
     flight = FlightCondition(**FLIGHT)
@@ -266,7 +266,7 @@ def numerics() -> list[str]:
     a = np.stack([np.zeros_like(b.x_m), beam_mode(BETA_L[1], b.x_m)[0]], axis=1)
     xr, rr = _rings(mesh)
     line = C.DoubletLine(xr, rr, flight.mach, flight.speed_m_s)
-    from scripts.motion import MotionLaw
+    from scripts.cfd.motion import MotionLaw
 
     law = MotionLaw.from_params(cfg["motion"])
     t = law.time_grid()
@@ -321,15 +321,15 @@ def su2_run(mach: float, work_dir: Path, setting_name: str = "demo") -> pd.DataF
     the term the README's F . Psi definition adds to Eq. 10: the steady pressure on the
     deforming panels, -sum Cp0 d(n dS)/dq . Psi_n, from this run's own steady Cp."""
     from benchmarks.su2_convergence import adapter_options, setting
-    from scripts.artefacts import SteadyCp, UnsteadyCp
-    from scripts.cfd_steady import run_steady
-    from scripts.cfd_unsteady import run_unsteady
-    from scripts.motion import MotionLaw
-    from scripts.project_forces import (
+    from scripts.aero.project_forces import (
         area_vector_polynomial,
         project_pressure_on_modes,
         subtract_steady,
     )
+    from scripts.cfd.cfd_steady import run_steady
+    from scripts.cfd.cfd_unsteady import run_unsteady
+    from scripts.cfd.motion import MotionLaw
+    from scripts.common.artefacts import SteadyCp, UnsteadyCp
 
     p = setting(setting_name)
     veh = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
@@ -416,14 +416,14 @@ def vehicle_poles(theory: str, cases=None) -> pd.DataFrame:
     (forced run per mode through run_unsteady, Eq. 10, FFT ratio, case system) at the paper's
     reference point and its perturbations (Mach 0.875 at the reference temperature, alpha 0,
     density +-15 %)."""
-    from scripts.artefacts import ModalForces
-    from scripts.case_system import Variant, case_system, solve_system
-    from scripts.cfd_unsteady import run_unsteady
-    from scripts.identify_gaf import identify_gaf
-    from scripts.modes_on_surface import expand_rigid_sections
-    from scripts.motion import MotionLaw
-    from scripts.project_forces import project_pressure_on_modes
-    from scripts.structure import compute_fe_modes, select_modes
+    from scripts.aero.identify_gaf import identify_gaf
+    from scripts.aero.project_forces import project_pressure_on_modes
+    from scripts.cfd.cfd_unsteady import run_unsteady
+    from scripts.cfd.motion import MotionLaw
+    from scripts.common.artefacts import ModalForces
+    from scripts.mesh.modes_on_surface import expand_rigid_sections
+    from scripts.stability.case_system import Variant, case_system, solve_system
+    from scripts.structure.structure import compute_fe_modes, select_modes
 
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     veh = yaml.safe_load((ROOT / cfg["vehicle"]).read_text())
@@ -513,7 +513,7 @@ def su2_regions(npz: Path, mach: float, setting_name: str = "demo", omegas=(0.0,
     motion, summed per axial region (Eq. 10 with undeformed areas, the DFT ratio per panel)."""
     from benchmarks.su2_convergence import setting
     from cfd_adapters.contract import PrescribedMotion
-    from scripts.project_forces import area_vector_polynomial
+    from scripts.aero.project_forces import area_vector_polynomial
 
     z = np.load(npz)
     if "dcp" not in z.files:

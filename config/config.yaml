@@ -31,7 +31,7 @@ motion:
   # modal amplitude C of Eq. 13 (modes have unit modal mass: about 2 mm peak surface motion)
   amplitude: 0.325
   window_s: 0.05
-  # |Q(125 rad/s)| / |Q(0)| = 0.907 and q(0) / C = 1.4e-11 (see scripts/motion.py)
+  # |Q(125 rad/s)| / |Q(0)| = 0.907 and q(0) / C = 1.4e-11 (see scripts/cfd/motion.py)
   kappa: 0.1
   time_step_s: 2.5e-4
   record_s: 0.2

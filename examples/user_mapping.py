@@ -4,7 +4,7 @@ The contract (docs/mode_mapping.md): ``function(points_m, modes, **parameters)``
 
 - ``points_m``: ndarray (n_points, 3), the surface nodes then the panel centroids, in m, in the
   vehicle frame (x from the nose along the axis);
-- ``modes``: :class:`scripts.modal_data.Modes`, the selected modes at unit modal mass
+- ``modes``: :class:`scripts.structure.modal_data.Modes`, the selected modes at unit modal mass
   (``beam_x_m``, ``shapes`` (n_modes, n_nodes, 6: ux uy uz rx ry rz, m and rad), ``mode_id``,
   ``frequency_hz``, ``payload_x_m``, ``payload_shapes``, and an imported model's surface grids
   ``surface_xyz_m`` (n, 3) and ``surface_shapes`` (n_modes, n, 3), empty for a stick model, ...);
@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from scripts.modes_on_surface import expand_rigid_sections
+from scripts.mesh.modes_on_surface import expand_rigid_sections
 
 
 def section_motion(modes, x_m: float) -> tuple[np.ndarray, np.ndarray]:

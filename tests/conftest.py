@@ -17,9 +17,9 @@ import pytest
 import yaml
 
 from cfd_adapters.contract import FlightCondition
-from scripts.modes_on_surface import expand_rigid_sections
-from scripts.structure import build_beam_model, free_free_modes, select_modes
-from scripts.surface_mesh import build_surface_mesh
+from scripts.mesh.modes_on_surface import expand_rigid_sections
+from scripts.mesh.surface_mesh import build_surface_mesh
+from scripts.structure.structure import build_beam_model, free_free_modes, select_modes
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))

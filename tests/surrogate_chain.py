@@ -3,11 +3,11 @@
 import numpy as np
 
 from cfd_adapters.surrogate import SurrogateAdapter
-from scripts.artefacts import ModalForces
-from scripts.cfd_unsteady import run_simultaneous, run_unsteady
-from scripts.identify_gaf import identify_gaf, separate_inputs
-from scripts.motion import Excitation, MotionLaw
-from scripts.project_forces import project_pressure_on_modes, project_simultaneous
+from scripts.aero.identify_gaf import identify_gaf, separate_inputs
+from scripts.aero.project_forces import project_pressure_on_modes, project_simultaneous
+from scripts.cfd.cfd_unsteady import run_simultaneous, run_unsteady
+from scripts.cfd.motion import Excitation, MotionLaw
+from scripts.common.artefacts import ModalForces
 
 DEFAULT_MOTION = dict(
     law="gaussian", amplitude=0.325, window_s=0.05, kappa=0.1, time_step_s=2.5e-4, record_s=0.2

@@ -19,10 +19,10 @@ from cfd_adapters.contract import FlightCondition, PrescribedMotion, SteadySolut
 from cfd_adapters.su2 import SU2Adapter
 from cfd_adapters.su2_io import SU2Error
 from cfd_adapters.su2_mesh import VolumeMesh, icosphere, wall_triangles, write_su2
-from scripts.cfd_steady import run_steady
-from scripts.cfd_unsteady import run_unsteady
-from scripts.motion import MotionLaw
-from scripts.surface_mesh import build_surface_mesh
+from scripts.cfd.cfd_steady import run_steady
+from scripts.cfd.cfd_unsteady import run_unsteady
+from scripts.cfd.motion import MotionLaw
+from scripts.mesh.surface_mesh import build_surface_mesh
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
@@ -169,7 +169,7 @@ def test_unsteady_resolves_missing_steady(fake, surface, options):
 
 
 def test_through_the_workflow_steps(fake, surface, options):
-    """scripts.cfd_steady / cfd_unsteady drive the adapter exactly as the rules do."""
+    """scripts.cfd.cfd_steady / cfd_unsteady drive the adapter exactly as the rules do."""
     _, st = run_steady(surface, FLIGHT, "su2", options)
     law = MotionLaw.from_params(SHORT_PULSE)
     field = _motion(surface).field_m

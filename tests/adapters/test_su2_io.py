@@ -16,7 +16,7 @@ from cfd_adapters.su2_io import (
     steady_divergence,
     unsteady_divergence,
 )
-from scripts.surface_mesh import build_surface_mesh
+from scripts.mesh.surface_mesh import build_surface_mesh
 
 ROOT = Path(__file__).resolve().parents[2]
 REF = ROOT / "tests" / "data" / "su2-reference"  # real SU2 8.1 files (README there)

@@ -48,7 +48,7 @@ def mpi_env(monkeypatch):
 def _run(work, tasks, n_steps=20):
     import yaml  # noqa: PLC0415
 
-    from scripts.surface_mesh import build_surface_mesh  # noqa: PLC0415
+    from scripts.mesh.surface_mesh import build_surface_mesh  # noqa: PLC0415
 
     veh = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
     surface = build_surface_mesh(veh["geometry"], 1.0, 12, 4)

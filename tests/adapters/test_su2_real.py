@@ -23,7 +23,7 @@ pytest.importorskip("gmsh")
 from cfd_adapters.contract import FlightCondition, PrescribedMotion  # noqa: E402
 from cfd_adapters.su2 import SU2Adapter  # noqa: E402
 from cfd_adapters.su2_io import SU2Error  # noqa: E402
-from scripts.surface_mesh import build_surface_mesh  # noqa: E402
+from scripts.mesh.surface_mesh import build_surface_mesh  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 FLIGHT = dict(
@@ -39,7 +39,7 @@ import logging, sys, numpy as np, yaml
 logging.basicConfig(level=logging.INFO, stream=sys.stdout)
 from cfd_adapters.contract import FlightCondition, PrescribedMotion
 from cfd_adapters.su2 import SU2Adapter
-from scripts.surface_mesh import build_surface_mesh
+from scripts.mesh.surface_mesh import build_surface_mesh
 veh = yaml.safe_load(open(sys.argv[1]))
 surface = build_surface_mesh(veh["geometry"], 1.0, 12, 4)
 adapter = SU2Adapter(work_dir=sys.argv[2], **eval(sys.argv[3]))

@@ -18,7 +18,7 @@ from cfd_adapters.su2_config import FreeStream, unsteady_config, write_cfg
 from cfd_adapters.su2_io import SU2Error
 from cfd_adapters.su2_mesh import VolumeMesh, icosphere, wall_triangles, write_su2
 from cfd_adapters.su2_worker import UnsteadyJob, open_driver, run_unsteady_solver
-from scripts.surface_mesh import build_surface_mesh
+from scripts.mesh.surface_mesh import build_surface_mesh
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]

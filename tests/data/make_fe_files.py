@@ -1,8 +1,10 @@
 """Regenerate the FE import files of tests/data (run from the repository root).
 
 These are *not* Nastran runs: the eigenvectors come from this project's stick-model solver
-(scripts.structure, Hermite beams, consistent mass) of the model that the bulk data describes,
-written in Nastran's real punch layout by scripts.fe_import.write_punch and, for the f06, in the
+(scripts.structure.structure, Hermite beams, consistent mass) of the model that the bulk data
+describes,
+written in Nastran's real punch layout by scripts.structure.fe_import.write_punch and, for the f06,
+in the
 layout of its REAL EIGENVALUES table. They exercise the readers on the real card formats.
 
 free_beam_5node.bdf / .pch / .f06
@@ -25,7 +27,7 @@ vega_like_stick.bdf / .pch / _ese.f06
     1..n along x from the nose; the payload grid 1001 at x = 7.5 m on springs of 1.179e7 N/m to
     the beam grid there), NORM = MASS, modes up to 60 Hz. The _ese.f06 holds the element strain
     energies of the elastic modes (ESE = ALL): CBAR 1..n-1 and the payload's CELAS2 springs
-    2001-2003 (x, y, z), from the element matrices of scripts.beam_model.
+    2001-2003 (x, y, z), from the element matrices of scripts.structure.beam_model.
 
 shell_tube.bdf / .pch / .f06
     A stick with skin grids, as a Nastran user's model of a shell may carry them: an aluminium
@@ -57,8 +59,8 @@ import numpy as np
 import scipy.linalg
 import yaml
 
-from scripts.fe_import import write_punch
-from scripts.structure import assemble, build_beam_model
+from scripts.structure.fe_import import write_punch
+from scripts.structure.structure import assemble, build_beam_model
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
@@ -249,7 +251,7 @@ def _local_components(cd: int, x: float, v: np.ndarray) -> np.ndarray:
 
 def make_free_beam_local() -> None:
     """free_beam_5node in local systems (see the module docstring)."""
-    from scripts.nastran_files import read_punch
+    from scripts.structure.nastran_files import read_punch
 
     basic = read_punch(HERE / "free_beam_5node.pch")
     x = np.arange(5.0)
@@ -322,9 +324,10 @@ def make_vega() -> None:
 
 def element_strain_energies(model, phi, dm) -> tuple[np.ndarray, np.ndarray]:
     """0.5 phi^T K_e phi of every beam element (CBAR 1..n-1: bending in both planes, axial,
-    torsion, the matrices of scripts.beam_model) and of every payload spring (CELAS2 2001-2003
+    torsion, the matrices of scripts.structure.beam_model) and of every payload spring (CELAS2
+    2001-2003
     for x, y, z of payload 1), per mode: (n_modes, n_elements), (n_modes, 3 n_payloads)."""
-    from scripts.beam_model import _BAR_K, PITCH_SIGN, _hermite_matrices
+    from scripts.structure.beam_model import _BAR_K, PITCH_SIGN, _hermite_matrices
 
     beam = dm["beam"]
     le_all = np.diff(model.node_x_m)
@@ -353,7 +356,7 @@ def element_strain_energies(model, phi, dm) -> tuple[np.ndarray, np.ndarray]:
 
 def write_ese_f06(path: Path, model, lam, phi, dm) -> None:
     """The ELEMENT STRAIN ENERGIES tables of a SOL 103 .f06 (ESE = ALL), one per mode and
-    element type (BAR, ELAS2), in the layout scripts.nastran_files.read_f06_strain_energy
+    element type (BAR, ELAS2), in the layout scripts.structure.nastran_files.read_f06_strain_energy
     reads. Rigid-body modes (zero energy) are left out, as their percentages are undefined."""
     bars, springs = element_strain_energies(model, phi, dm)
     rows = []
@@ -588,7 +591,7 @@ def write_vega_shell(dest: Path, ring: int = 16, every: int = 2, max_hz: float =
     ``ring`` skin grids on the aerodynamic surface at every ``every``-th beam grid aft of the
     nose tip, tied by RBE2s, NORM = MASS, modes up to ``max_hz``, written to ``dest``
     (vega_shell.pch / .bdf, all grids in basic). Returns the vehicle's ``structure:`` for it."""
-    from scripts.surface_mesh import body_radius, parse_geometry
+    from scripts.mesh.surface_mesh import body_radius, parse_geometry
 
     vehicle = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
     st = copy.deepcopy(vehicle["structure"])

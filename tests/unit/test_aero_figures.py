@@ -7,7 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from scripts.aero_figures import (
+from scripts.cfd.motion import gaussian_pulse, gaussian_pulse_spectrum
+from scripts.common.artefacts import GAF, ModalForces
+from scripts.figures.aero_figures import (
     band_integral,
     band_maps,
     k_max_of,
@@ -17,8 +19,6 @@ from scripts.aero_figures import (
     plot_pulse,
     pulse_spectrum,
 )
-from scripts.artefacts import GAF, ModalForces
-from scripts.motion import gaussian_pulse, gaussian_pulse_spectrum
 
 IDS = ["m07_pitch", "m08_yaw", "m09_yaw", "m10_pitch"]
 PLANES = {m: m.split("_")[1] for m in IDS}
@@ -211,8 +211,8 @@ def test_plane_split_of_the_maps(tmp_path):
 def coarse(vehicle, modes):
     """A coarse surface mesh (0.5 m x 16 around: 1/8 of the default panels, which the figure
     draws twice per mode) and the modes on it by rigid sections: (surface, (nodes, centroids))."""
-    from scripts.modes_on_surface import expand_rigid_sections
-    from scripts.surface_mesh import build_surface_mesh
+    from scripts.mesh.modes_on_surface import expand_rigid_sections
+    from scripts.mesh.surface_mesh import build_surface_mesh
 
     surface = build_surface_mesh(vehicle["geometry"], 0.5, 16, 6)
     nodes = expand_rigid_sections(modes.beam_x_m, modes.shapes, surface.nodes_m)
@@ -224,8 +224,8 @@ def test_modes_on_surface_figure(tmp_path, modes, coarse):
     """The form of Fig. 5: one panel per selected mode, seen normal to its bending plane, titled
     with its id, frequency and plane, the largest displacement scaled to the given share of the
     vehicle's length."""
-    from scripts.artefacts import ModesOnSurface
-    from scripts.modes_on_surface_figure import plot_modes_on_surface
+    from scripts.common.artefacts import ModesOnSurface
+    from scripts.figures.modes_on_surface_figure import plot_modes_on_surface
 
     surface, psi = coarse
     mos = ModesOnSurface(np.asarray(modes.mode_id), psi[0], psi[1])
@@ -261,8 +261,8 @@ def test_modes_on_surface_figure(tmp_path, modes, coarse):
 def test_modes_on_surface_figure_shows_the_fe_grid_points(tmp_path, modes, coarse):
     """With the grid points of the mapping in the file, each panel draws them moved by the same
     scale factor times their own displacement; the title names the mapping."""
-    from scripts.artefacts import ModesOnSurface
-    from scripts.modes_on_surface_figure import plot_modes_on_surface
+    from scripts.common.artefacts import ModesOnSurface
+    from scripts.figures.modes_on_surface_figure import plot_modes_on_surface
 
     surface, psi = coarse
     x = modes.beam_x_m

@@ -3,7 +3,7 @@
 import functools
 from pathlib import Path
 
-from scripts.code_hash import code_hash, import_closure
+from scripts.common.code_hash import code_hash, import_closure
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -13,23 +13,27 @@ def _names(roots):
 
 
 def test_closure_follows_imports_through_libraries():
-    cfd = _names(["scripts/cfd_unsteady.py", "cfd_adapters/su2.py"])
+    cfd = _names(["scripts/cfd/cfd_unsteady.py", "cfd_adapters/su2.py"])
     # su2.py imports the worker, which imports su2_io; none of them is named by a rule
     for f in (
         "cfd_adapters/su2_worker.py",
         "cfd_adapters/su2_io.py",
         "cfd_adapters/contract.py",
-        "scripts/motion.py",
-        "scripts/artefacts.py",
-        "scripts/h5io.py",
-        "scripts/logs.py",
+        "scripts/cfd/motion.py",
+        "scripts/common/artefacts.py",
+        "scripts/common/h5io.py",
+        "scripts/common/logs.py",
         "scripts/__init__.py",
         "cfd_adapters/__init__.py",
     ):
         assert f in cfd, f
-    assert "scripts/flutter.py" not in cfd
-    stab = _names(["scripts/stability.py"])
-    assert {"scripts/case_system.py", "scripts/flutter.py", "scripts/pk.py"} <= stab
+    assert "scripts/stability/flutter.py" not in cfd
+    stab = _names(["scripts/stability/stability.py"])
+    assert {
+        "scripts/stability/case_system.py",
+        "scripts/stability/flutter.py",
+        "scripts/stability/pk.py",
+    } <= stab
     assert "cfd_adapters/su2_worker.py" not in stab
 
 
@@ -51,29 +55,29 @@ def test_structure_stage_covers_every_module_it_runs():
     """The structural stage's steps reach the stick model, thrust softening, the FE-mode data
     model, the classification, the selection, the config checks and both FE formats through
     their imports: an edit to any of them changes the stage's code hash."""
-    st = _names(["scripts/fe_modes.py", "scripts/select_modes.py"])
+    st = _names(["scripts/structure/fe_modes.py", "scripts/structure/select_modes.py"])
     for f in (
-        "scripts/structure.py",
-        "scripts/beam_model.py",
-        "scripts/thrust.py",
-        "scripts/modal_data.py",
-        "scripts/mode_classification.py",
-        "scripts/mode_selection.py",
-        "scripts/structure_config.py",
-        "scripts/fe_import.py",
-        "scripts/nastran_files.py",
-        "scripts/neutral_file.py",
+        "scripts/structure/structure.py",
+        "scripts/structure/beam_model.py",
+        "scripts/structure/thrust.py",
+        "scripts/structure/modal_data.py",
+        "scripts/structure/mode_classification.py",
+        "scripts/structure/mode_selection.py",
+        "scripts/structure/structure_config.py",
+        "scripts/structure/fe_import.py",
+        "scripts/structure/nastran_files.py",
+        "scripts/structure/neutral_file.py",
     ):
         assert f in st, f
     # the mesh stage reads modes.h5 through the data model
-    assert "scripts/modal_data.py" in _names(["scripts/modes_on_surface.py"])
+    assert "scripts/structure/modal_data.py" in _names(["scripts/mesh/modes_on_surface.py"])
 
 
 def test_the_line_scan_finds_every_import_the_syntax_tree_has(monkeypatch):
     """The fast scan of import lines gives every name the whole module's syntax tree gives (a
     docstring line that reads as an import may add one, never remove one), and the same closure
     of every step script of the workflow."""
-    from scripts import code_hash as ch
+    from scripts.common import code_hash as ch
 
     files = sorted(ROOT.glob("scripts/*.py")) + sorted(ROOT.glob("cfd_adapters/*.py"))
     for f in files:
@@ -85,7 +89,7 @@ def test_the_line_scan_finds_every_import_the_syntax_tree_has(monkeypatch):
 
 
 def test_the_line_scan_reads_every_form_of_import(tmp_path):
-    from scripts.code_hash import _imported_names
+    from scripts.common.code_hash import _imported_names
 
     (tmp_path / "scripts").mkdir()
     f = tmp_path / "scripts" / "step.py"

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from scripts.config_check import validate
+from scripts.common.config_check import validate
 
 ROOT = Path(__file__).resolve().parents[2]
 SCHEMA = ROOT / "workflow/schemas/config.schema.yaml"
@@ -72,7 +72,7 @@ POINTS = {"reference": "M0.855_a1_V287.03", "mach_0.875": "M0.875_a1_V293.744"}
 
 
 def test_mesh_study_plan_resolves_meshes_point_and_driving_modes():
-    from scripts.config_check import mesh_study_plan
+    from scripts.common.config_check import mesh_study_plan
 
     assert mesh_study_plan(None, MESH, IDS, POINTS, "reference") is None
     cfg = {"mesh_study": dict(STUDY)}
@@ -99,7 +99,7 @@ def test_mesh_study_plan_resolves_meshes_point_and_driving_modes():
     ],
 )
 def test_a_bad_mesh_study_fails_with_one_line_naming_field_and_fix(change, field):
-    from scripts.config_check import mesh_study_plan
+    from scripts.common.config_check import mesh_study_plan
 
     with pytest.raises(ValueError) as err:
         mesh_study_plan({**STUDY, **change}, MESH, IDS, POINTS, "reference")
@@ -133,7 +133,7 @@ def test_a_mesh_study_of_the_wrong_form_fails_in_the_schema(study, field):
 
 
 def test_the_mesh_study_su2_volume_mesh_of_a_user_file_is_refused():
-    from scripts.config_check import mesh_study_plan
+    from scripts.common.config_check import mesh_study_plan
 
     with pytest.raises(ValueError, match=r"^config.mesh_study with cfd.options.su2.mesh_file"):
         mesh_study_plan(STUDY, MESH, IDS, POINTS, "reference", "su2", {"mesh_file": "v.su2"})

@@ -15,10 +15,10 @@ from surrogate_chain import (
 
 from cfd_adapters.contract import PrescribedMotion, panel_area_vectors
 from cfd_adapters.surrogate import SurrogateAdapter
-from scripts.case_system import Variant, solve_system, system_for
-from scripts.identify_gaf import free_decay_tail, separate_inputs
-from scripts.motion import Excitation, MotionLaw
-from scripts.project_forces import project_pressure_on_modes, project_simultaneous
+from scripts.aero.identify_gaf import free_decay_tail, separate_inputs
+from scripts.aero.project_forces import project_pressure_on_modes, project_simultaneous
+from scripts.cfd.motion import Excitation, MotionLaw
+from scripts.stability.case_system import Variant, solve_system, system_for
 
 SPACING_S = 0.05  # the pulse window T: the surrogate's response has no memory beyond it
 

@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 import yaml
 
-from scripts.fe_import import (
+from scripts.structure.fe_import import (
     import_fe_modes,
     read_f06_eigenvalues,
     read_grids,
@@ -27,7 +27,7 @@ from scripts.fe_import import (
     write_neutral,
     write_punch,
 )
-from scripts.structure import (
+from scripts.structure.structure import (
     FEModes,
     assemble,
     build_beam_model,
@@ -331,7 +331,7 @@ def test_internal_springs_give_the_strain_energy_split(nastran_vehicle):
 
 
 def test_parse_time_ids_and_step_main(nastran_vehicle, tmp_path):
-    from scripts import fe_modes as fe_step
+    from scripts.structure import fe_modes as fe_step
 
     sel = {"n_modes": 8, "strain_energy_threshold": 0.2}
     ids = selected_mode_ids(nastran_vehicle["structure"], sel)

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from scripts.case_system import Variant, modal_matrices, solve_system, system_for
-from scripts.flutter import TabulatedGAF, exact_quadratic_poles, g_method, quadratic_eigen
-from scripts.stability import eigenvector_table, pole_table
+from scripts.stability.case_system import Variant, modal_matrices, solve_system, system_for
+from scripts.stability.flutter import TabulatedGAF, exact_quadratic_poles, g_method, quadratic_eigen
+from scripts.stability.stability import eigenvector_table, pole_table
 
 
 def _exact(modes, surface, flight, psi, adapter):

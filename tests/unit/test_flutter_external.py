@@ -4,8 +4,14 @@ import h5py
 import numpy as np
 import pytest
 
-from scripts.external_gaf import OUTPUTS, analyse, cli, default_flutter_config, write_external
-from scripts.typical_section import FLUTTER_FREQUENCY, FLUTTER_SPEED, TypicalSection
+from scripts.flutter.external_gaf import (
+    OUTPUTS,
+    analyse,
+    cli,
+    default_flutter_config,
+    write_external,
+)
+from scripts.stability.typical_section import FLUTTER_FREQUENCY, FLUTTER_SPEED, TypicalSection
 
 
 @pytest.fixture()

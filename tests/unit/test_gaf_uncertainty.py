@@ -15,14 +15,14 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from scripts.artefacts import GAF, ModalForces
-from scripts.case_system import CaseSystem, Variant, solve_system, system_for
-from scripts.flutter import TabulatedGAF, g_method
-from scripts.identify_gaf import identify_gaf
-from scripts.linearity import compare_gafs, linearity_uncertainty
-from scripts.motion import MotionLaw
-from scripts.sensitivity import gaf_perturbation_bound
-from scripts.stability import damping_uncertainty, flag_poles, pole_table
+from scripts.aero.identify_gaf import identify_gaf
+from scripts.aero.linearity import compare_gafs, linearity_uncertainty
+from scripts.cfd.motion import MotionLaw
+from scripts.common.artefacts import GAF, ModalForces
+from scripts.sensitivity.sensitivity import gaf_perturbation_bound
+from scripts.stability.case_system import CaseSystem, Variant, solve_system, system_for
+from scripts.stability.flutter import TabulatedGAF, g_method
+from scripts.stability.stability import damping_uncertainty, flag_poles, pole_table
 
 MOTION = dict(
     law="gaussian", amplitude=0.325, window_s=0.05, kappa=0.1, time_step_s=2.5e-4, record_s=0.2
@@ -312,8 +312,8 @@ def restore_logging():
 
 
 def _run_stability_step(folder, gaf, modes, linearity: pd.DataFrame | None = None):
-    """scripts/stability.py's main on files, as Snakemake calls it."""
-    from scripts import stability
+    """scripts/stability/stability.py's main on files, as Snakemake calls it."""
+    from scripts.stability import stability
 
     folder.mkdir()
     gaf.to_h5(folder / "gaf.h5", params={})
@@ -399,7 +399,7 @@ def test_step_with_the_linearity_input_flags_open_signs(tmp_path, runs, modes, r
     assert len(lines) == len(unknown)
     assert all(" WARNING " in line for line in lines)
     assert not t["unstable"].any()
-    from scripts.h5io import read_h5
+    from scripts.common.h5io import read_h5
 
     d, a = read_h5(folder / "poles.h5")
     assert np.allclose(d["damping_uncertainty_rad_s"], t["damping_uncertainty_rad_s"])

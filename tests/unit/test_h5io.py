@@ -10,8 +10,8 @@ import h5py
 import numpy as np
 import pytest
 
-from scripts.artefacts import UnsteadyCp
-from scripts.h5io import (
+from scripts.common.artefacts import UnsteadyCp
+from scripts.common.h5io import (
     CHUNK_TILE,
     DEFAULT_FILTER,
     FILTERS,
@@ -55,7 +55,7 @@ def test_a_killed_writer_leaves_no_target_and_the_next_write_removes_its_tempora
     target = tmp_path / "poles.h5"
     code = (
         "import os, signal, sys\n"
-        "from scripts.h5io import atomic_path\n"
+        "from scripts.common.h5io import atomic_path\n"
         "with atomic_path(sys.argv[1]) as tmp:\n"
         "    open(tmp, 'w').write('half')\n"
         "    os.kill(os.getpid(), signal.SIGKILL)\n"

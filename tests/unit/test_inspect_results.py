@@ -4,9 +4,9 @@ one-line errors."""
 import numpy as np
 import pytest
 
-from scripts.h5io import write_h5
-from scripts.inspect_results import dependencies, frame, load, main, tree
-from scripts.reuse_map import REUSE_MAP, depends_on
+from scripts.common.h5io import write_h5
+from scripts.common.inspect_results import dependencies, frame, load, main, tree
+from scripts.common.reuse_map import REUSE_MAP, depends_on
 
 
 def _gaf_like(path, n=3, n_omega=5):

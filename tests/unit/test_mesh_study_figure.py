@@ -4,9 +4,9 @@ numbers of the full GAF; the band difference of the figure's legend; the figure 
 import numpy as np
 import pytest
 
-from scripts.artefacts import GAF, ModalForces
-from scripts.identify_gaf import identify_gaf
-from scripts.motion import gaussian_pulse
+from scripts.aero.identify_gaf import identify_gaf
+from scripts.cfd.motion import gaussian_pulse
+from scripts.common.artefacts import GAF, ModalForces
 
 IDS = np.array(["m07_pitch", "m08_yaw", "m09_pitch"])
 FLIGHT = dict(mach=0.855, alpha_deg=1.0, speed_m_s=287.03, reference_length_m=2.526)
@@ -57,7 +57,7 @@ def test_a_gaf_of_some_driving_modes_has_the_full_gafs_columns_bit_for_bit(tmp_p
 
 
 def test_band_difference_is_the_relative_change_over_the_band():
-    from scripts.mesh_study_figure import band_difference
+    from scripts.mesh_study.mesh_study_figure import band_difference
 
     gaf = _identify(_runs())
     other = _identify(_runs())
@@ -71,7 +71,7 @@ def test_band_difference_is_the_relative_change_over_the_band():
 
 
 def test_the_mesh_study_figure_has_one_curve_per_mesh_and_the_band_limit(tmp_path):
-    from scripts.mesh_study_figure import mesh_label, plot_mesh_study
+    from scripts.mesh_study.mesh_study_figure import mesh_label, plot_mesh_study
 
     runs = _runs()
     a = _identify(runs)

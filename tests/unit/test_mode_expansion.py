@@ -8,9 +8,9 @@ import meshio
 import numpy as np
 import pytest
 
-from scripts.h5io import read_h5, units_of
-from scripts.modes_on_surface import expand_rigid_sections, main
-from scripts.structure import build_beam_model, free_free_modes, select_modes
+from scripts.common.h5io import read_h5, units_of
+from scripts.mesh.modes_on_surface import expand_rigid_sections, main
+from scripts.structure.structure import build_beam_model, free_free_modes, select_modes
 
 RNG = np.random.default_rng(7)
 X_NODES = np.sort(np.r_[0.0, RNG.uniform(0.0, 10.0, 17), 10.0])

@@ -1,4 +1,4 @@
-"""The spatial mapping of the modes onto the surface (scripts/mode_mapping.py): rigid-body
+"""The spatial mapping of the modes onto the surface (scripts/mesh/mode_mapping.py): rigid-body
 motion reproduced exactly by the RBF mapping from arbitrary and from stick-model grid points,
 a rigid-section field reproduced at the grid points and converging between them against a
 closed form, the user's module:function contract, and the one-line errors."""
@@ -13,14 +13,14 @@ import meshio
 import numpy as np
 import pytest
 
-from scripts.h5io import read_h5
-from scripts.mode_mapping import (
+from scripts.common.h5io import read_h5
+from scripts.mesh.mode_mapping import (
     Mapping,
     map_modes,
     rbf_interpolate,
     section_augmented_points,
 )
-from scripts.modes_on_surface import expand_rigid_sections
+from scripts.mesh.modes_on_surface import expand_rigid_sections
 
 ROOT = Path(__file__).resolve().parents[2]
 RNG = np.random.default_rng(11)
@@ -260,8 +260,8 @@ def test_rule_params_hold_only_what_the_method_uses():
 
 
 def test_step_writes_the_grid_points_of_the_mapping(tmp_path, modes, vehicle):
-    from scripts.modes_on_surface import main
-    from scripts.surface_mesh import build_surface_mesh
+    from scripts.mesh.modes_on_surface import main
+    from scripts.mesh.surface_mesh import build_surface_mesh
 
     surface = build_surface_mesh(vehicle["geometry"], 0.6, 12, 4)  # coarse: the step only
 

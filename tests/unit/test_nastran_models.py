@@ -13,8 +13,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from scripts.fe_import import import_fe_modes
-from scripts.nastran_files import read_bulk_grids, read_coord_systems, read_punch
+from scripts.structure.fe_import import import_fe_modes
+from scripts.structure.nastran_files import read_bulk_grids, read_coord_systems, read_punch
 
 DATA = Path(__file__).resolve().parents[2] / "tests" / "data"
 
@@ -155,7 +155,7 @@ def _vega_nastran_structure() -> dict:
 
 
 def test_ese_tables_are_read():
-    from scripts.nastran_files import read_f06_strain_energy
+    from scripts.structure.nastran_files import read_f06_strain_energy
 
     t = read_f06_strain_energy(DATA / "vega_like_stick_ese.f06")
     pch = read_punch(DATA / "vega_like_stick.pch")
@@ -172,7 +172,7 @@ def test_ese_external_fraction_matches_the_springs_and_the_stick_model():
     """From the .f06 element strain energies with the payload's CELAS2 springs as the internal
     structure, the external fraction is the one of the exact spring formula and of the stick
     model's own K_external / K split."""
-    from scripts.structure import compute_fe_modes
+    from scripts.structure.structure import compute_fe_modes
 
     springs = import_fe_modes(_vega_nastran_structure())
     s = _vega_nastran_structure()

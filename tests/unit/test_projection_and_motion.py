@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from cfd_adapters.contract import panel_centroids
-from scripts.identify_gaf import fft_ratio
-from scripts.motion import MotionLaw, gaussian_pulse, gaussian_pulse_spectrum, kappa_for_ratio
-from scripts.project_forces import area_vector_polynomial, project_pressure_on_modes
+from scripts.aero.identify_gaf import fft_ratio
+from scripts.aero.project_forces import area_vector_polynomial, project_pressure_on_modes
+from scripts.cfd.motion import MotionLaw, gaussian_pulse, gaussian_pulse_spectrum, kappa_for_ratio
 
 
 def _rigid_fields(surface):
@@ -144,7 +144,7 @@ def test_a_user_law_is_known_by_its_source_file(tmp_path, monkeypatch):
     import importlib
     import sys
 
-    from scripts.motion import MotionLaw
+    from scripts.cfd.motion import MotionLaw
 
     law_file = tmp_path / "my_law.py"
     law_file.write_text("import numpy as np\n\ndef q(t):\n    return np.sin(t)\n")

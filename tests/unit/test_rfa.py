@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 from cfd_adapters.surrogate import SurrogateAdapter
-from scripts.case_system import Variant, case_system, modal_matrices, solve_system
-from scripts.flutter import TabulatedGAF, g_method
-from scripts.rfa import compare_with_g, fit_aaa, fit_roger, state_space
+from scripts.flutter.rfa import compare_with_g, fit_aaa, fit_roger, state_space
+from scripts.stability.case_system import Variant, case_system, modal_matrices, solve_system
+from scripts.stability.flutter import TabulatedGAF, g_method
 
 LAG_A = np.array([0.165, 0.335])
 LAG_B = np.array([0.0455, 0.3])

@@ -6,8 +6,7 @@ import pandas as pd
 import pytest
 
 from cfd_adapters.contract import FlightCondition
-from scripts.case_system import Variant, case_system, solve_system
-from scripts.sensitivity import (
+from scripts.sensitivity.sensitivity import (
     analytic_derivatives,
     finite_difference_derivatives,
     first_order_std,
@@ -16,6 +15,7 @@ from scripts.sensitivity import (
     ranking,
     shift_table,
 )
+from scripts.stability.case_system import Variant, case_system, solve_system
 
 
 def _system(gaf, fe, **kw):

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 import yaml
 
-from scripts.h5io import read_h5, units_of
-from scripts.structure import (
+from scripts.common.h5io import read_h5, units_of
+from scripts.structure.structure import (
     FEModes,
     Modes,
     assemble,
@@ -296,8 +296,8 @@ def test_h5_round_trip(tmp_path, vega):
 def test_step_mains(tmp_path, vega_structure):
     from types import SimpleNamespace
 
-    from scripts import fe_modes
-    from scripts import select_modes as select_step
+    from scripts.structure import fe_modes
+    from scripts.structure import select_modes as select_step
 
     selection = {"n_modes": 8, "strain_energy_threshold": 0.2, "max_frequency_hz": None}
     expected = selected_mode_ids(vega_structure, selection)

@@ -11,8 +11,8 @@ import pytest
 import scipy.linalg
 import yaml
 
-from scripts.config_check import validate
-from scripts.structure import (
+from scripts.common.config_check import validate
+from scripts.structure.structure import (
     FEModes,
     assemble,
     axial_compression,
@@ -181,7 +181,7 @@ def test_thrust_softening_on_the_vehicle(vehicle, vega, tmp_path):
     # the first pair's drop against a Rayleigh estimate: delta(omega^2) = phi^T K_G phi
     model = build_beam_model(s)
     kg = geometric_stiffness(model, axial_compression(model, thrust_options(s)))
-    from scripts.structure import dof_map
+    from scripts.structure.structure import dof_map
 
     beam = dof_map(model)["beam"]
     phi = np.zeros(model.n_dof)

@@ -24,12 +24,12 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from scripts.fe_import import import_fe_modes, write_neutral
-from scripts.modal_data import FEModes, Modes
-from scripts.mode_mapping import Mapping, map_modes
-from scripts.modes_on_surface import expand_rigid_sections
-from scripts.nastran_files import read_punch
-from scripts.structure import select_modes
+from scripts.mesh.mode_mapping import Mapping, map_modes
+from scripts.mesh.modes_on_surface import expand_rigid_sections
+from scripts.structure.fe_import import import_fe_modes, write_neutral
+from scripts.structure.modal_data import FEModes, Modes
+from scripts.structure.nastran_files import read_punch
+from scripts.structure.structure import select_modes
 
 ROOT = Path(__file__).resolve().parents[2]
 DATA = ROOT / "tests" / "data"
@@ -341,7 +341,7 @@ def test_fe_grids_settings_and_missing_grids_are_one_line():
 def test_parse_time_check_of_fe_grids(tmp_path, fe):
     """mapping.points: fe_grids needs a structure with surface grids: checked when the
     workflow is parsed (workflow/rules/common.smk), one line each."""
-    from scripts.fe_import import check_surface_grids_given
+    from scripts.structure.fe_import import check_surface_grids_given
 
     check_surface_grids_given(shell())  # a punch with surface_grids
     bad_neutral = tmp_path / "no_skin.h5"

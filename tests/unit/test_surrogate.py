@@ -6,7 +6,7 @@ import pytest
 
 from cfd_adapters.contract import FlightCondition, PrescribedMotion, SteadySolution
 from cfd_adapters.surrogate import SurrogateAdapter
-from scripts.surface_mesh import body_radius, build_surface_mesh, parse_geometry
+from scripts.mesh.surface_mesh import body_radius, build_surface_mesh, parse_geometry
 
 
 def _analytic_body(vehicle, n=400001):
@@ -110,7 +110,7 @@ def test_identified_gaf_matches_exact_response(identified, psi, surface, flight)
 
 def _discrete_coefficients(adapter, surface, flight, fields, fields_at_centroids):
     """A0, A1, A2 of the time route: its per-panel pressure operators projected with Eq. 10."""
-    from scripts.project_forces import area_vector_polynomial
+    from scripts.aero.project_forces import area_vector_polynomial
 
     out = np.zeros((3, len(fields), len(fields)))
     for m, field in enumerate(fields):
@@ -175,7 +175,7 @@ def _continuous_coefficients(vehicle, dx, nose_cells, flight, coefs, eta=0.65, c
     on the body of revolution through the mesh's rings (R linear between the stations):
     E_nm = -int l_m . (a_n + R R' a_n') dx, l = (2 / V^2) D (S D a) + pi R W D a (METHOD.md),
     Gauss-Legendre on every interval (exact for these polynomials)."""
-    from scripts.surface_mesh import axial_stations
+    from scripts.mesh.surface_mesh import axial_stations
 
     segs = parse_geometry(vehicle["geometry"])
     xs = axial_stations(segs, dx, nose_cells)
@@ -214,7 +214,7 @@ def test_time_route_projects_rigid_section_fields_exactly(vehicle, flight, dx, n
     rotation's work is cos^2(pi / n) of the smooth body's for the same lateral load) and the
     sampling of the modes at the panel centroids. Adapter version 1.1, each interval's panels
     carrying its load, missed by 2.8e-4 and 1.0e-3 of the largest A0 entry on these meshes."""
-    from scripts.project_forces import project_pressure_on_modes
+    from scripts.aero.project_forces import project_pressure_on_modes
 
     mesh = build_surface_mesh(vehicle["geometry"], dx, nc, 6)
     cents = mesh.panel_geometry().centroid_m

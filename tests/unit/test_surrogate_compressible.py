@@ -10,8 +10,8 @@ from scipy.special import kv
 from cfd_adapters import surrogate_compressible as C
 from cfd_adapters.contract import FlightCondition, PrescribedMotion, SurfaceMesh
 from cfd_adapters.surrogate import SurrogateAdapter
-from scripts.project_forces import project_pressure_on_modes
-from scripts.surface_mesh import build_surface_mesh
+from scripts.aero.project_forces import project_pressure_on_modes
+from scripts.mesh.surface_mesh import build_surface_mesh
 
 THEORY = "compressible_potential"
 

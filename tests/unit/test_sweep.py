@@ -6,7 +6,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from scripts.sweep import gafs_on_common_k, interpolate_gaf, sweep_poles
+from scripts.sensitivity.sweep import gafs_on_common_k, interpolate_gaf, sweep_poles
 
 
 def _grid(gaf, values, law):
@@ -51,7 +51,7 @@ def test_reduced_frequency_resampling_and_range_checks(identified):
 def test_margin_over_the_sweep_follows_the_operator(identified, modes):
     """Divergence q_D scales as 1 / (size of E(0)): with E(p) = E law(p), q_div(p) law(p) is
     constant along the sweep."""
-    from scripts.sweep import margin_over_sweep
+    from scripts.sensitivity.sweep import margin_over_sweep
 
     gaf, _ = identified
     grid = np.array([0.80, 0.85, 0.90, 0.95])
@@ -74,7 +74,7 @@ def test_margin_over_the_sweep_follows_the_operator(identified, modes):
 
 
 def test_linearity_comparison_measures_a_known_change(identified):
-    from scripts.linearity import compare_gafs
+    from scripts.aero.linearity import compare_gafs
 
     gaf, _ = identified
     same = compare_gafs(gaf, gaf)

@@ -7,10 +7,10 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from scripts.case_system import rescale_gaf_speed
-from scripts.flutter import TabulatedGAF, g_method, g_sweep
-from scripts.flutter_margin import margin_sweep
-from scripts.typical_section import (
+from scripts.flutter.flutter_margin import margin_sweep
+from scripts.stability.case_system import rescale_gaf_speed
+from scripts.stability.flutter import TabulatedGAF, g_method, g_sweep
+from scripts.stability.typical_section import (
     FLUTTER_FREQUENCY,
     FLUTTER_SPEED,
     METHODS,

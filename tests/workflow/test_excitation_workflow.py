@@ -6,8 +6,8 @@ import numpy as np
 import yaml
 from workflow_helpers import SMALL, merged, planned_jobs, snakemake
 
-from scripts.artefacts import GAF, ModalForces
-from scripts.h5io import read_h5
+from scripts.common.artefacts import GAF, ModalForces
+from scripts.common.h5io import read_h5
 
 POINT = "M0.855_a1_V287.03"
 SIMULTANEOUS = merged(SMALL, {"motion": {"excitation": "simultaneous"}})

@@ -6,7 +6,7 @@ import pandas as pd
 import yaml
 from workflow_helpers import SMALL, planned_jobs, snakemake
 
-from scripts.h5io import read_h5
+from scripts.common.h5io import read_h5
 
 TARGET = "results/stability/reference/poles.csv"
 

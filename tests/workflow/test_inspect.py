@@ -9,12 +9,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from scripts.h5io import read_h5
+from scripts.common.h5io import read_h5
 
 
 def _inspect(*args, cwd):
     exe = shutil.which("lvae-inspect", path=str(Path(sys.executable).parent))
-    cmd = [exe] if exe else [sys.executable, "-m", "scripts.inspect_results"]
+    cmd = [exe] if exe else [sys.executable, "-m", "scripts.common.inspect_results"]
     res = subprocess.run([*cmd, *args], cwd=cwd, capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stderr
     return res.stdout

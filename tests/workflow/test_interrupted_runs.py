@@ -25,12 +25,12 @@ from pathlib import Path
 import pytest
 from workflow_helpers import ROOT, assert_same_h5, planned_jobs, snakemake
 
-from scripts.h5io import read_h5
+from scripts.common.h5io import read_h5
 
 POINT = "M0.855_a1_V287.03"
 TARGETS = [f"results/aero/{POINT}/gaf.h5", "results/stability/reference/poles.h5"]
 STABILITY = "results/stability/reference"
-# the outputs of rule stability in the order scripts/stability.py writes them
+# the outputs of rule stability in the order scripts/stability/stability.py writes them
 STABILITY_OUTPUTS = [
     "eigenvectors.csv",
     "poles.h5",

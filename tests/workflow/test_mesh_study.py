@@ -8,8 +8,8 @@ import numpy as np
 import yaml
 from workflow_helpers import REUSE_MAP, SMALL, assert_same_h5, planned_jobs, snakemake
 
-from scripts.artefacts import GAF
-from scripts.h5io import read_h5
+from scripts.common.artefacts import GAF
+from scripts.common.h5io import read_h5
 
 POINT = "M0.855_a1_V287.03"
 ENTRY = ["m07_pitch", "m07_pitch"]

@@ -107,8 +107,8 @@ def _dry_run_with(snakefile, run_dir, *extra):
 
 
 def test_editing_an_imported_module_reruns_its_stage_and_dependents_only(small_run, tmp_path):
-    """The code hash of a stage follows the imports of its step scripts: scripts/pk.py is
-    imported by the stability step only through scripts/case_system.py, never named in a
+    """The code hash of a stage follows the imports of its step scripts: scripts/stability/pk.py is
+    imported by the stability step only through scripts/stability/case_system.py, never named in a
     rule; editing it reruns the stability stage and what depends on it, no CFD, no GAF."""
     snakefile = workflow_copy(tmp_path)
     assert _dry_run_with(snakefile, small_run) == {}  # the copy itself changes nothing

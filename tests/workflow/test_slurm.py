@@ -240,7 +240,7 @@ def test_su2_on_two_mpi_ranks_inside_a_slurm_job(tmp_path):
     from test_su2_workflow import POINT
 
     from cfd_adapters.su2 import SU2Adapter
-    from scripts.h5io import read_h5
+    from scripts.common.h5io import read_h5
 
     cfg = copy.deepcopy(SU2_CONFIG)
     cfg["cfd"]["options"]["su2"]["mpi_tasks"] = 2

@@ -107,10 +107,10 @@ def test_lean_a_change_reruns_its_stage_and_dependents_only(lean_run, tmp_path, 
 @pytest.mark.parametrize(
     "module,rerun",
     [
-        ("scripts/identify_gaf.py", GAF_ON),
+        ("scripts/aero/identify_gaf.py", GAF_ON),
         # the projection needs the Cp histories again: in lean mode, the forced runs too
-        ("scripts/project_forces.py", FORCED_RUNS_ON),
-        ("scripts/cfd_unsteady.py", CFD_ON),
+        ("scripts/aero/project_forces.py", FORCED_RUNS_ON),
+        ("scripts/cfd/cfd_unsteady.py", CFD_ON),
     ],
 )
 def test_lean_an_edited_module_reruns_its_stage_and_dependents_only(
@@ -171,7 +171,7 @@ def test_deleted_cp_histories_a_change_reruns_its_stage_and_dependents_only(
 def test_deleted_cp_histories_an_edited_projection_reruns_the_forced_runs(deleted_cp_run, tmp_path):
     """The projection reads the Cp histories: an edit of its code needs them again."""
     snakefile = workflow_copy(tmp_path)
-    path = tmp_path / "scripts/project_forces.py"
+    path = tmp_path / "scripts/aero/project_forces.py"
     path.write_text(path.read_text() + "\n# edited\n")
     jobs = _plan(deleted_cp_run, SMALL, tmp_path, snakefile=snakefile)
     _assert_whole_stages(jobs, FORCED_RUNS_ON, deleted_cp_run, SMALL, tmp_path)

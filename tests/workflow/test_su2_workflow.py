@@ -18,7 +18,7 @@ import pytest
 import yaml
 from workflow_helpers import planned_jobs, snakemake
 
-from scripts.h5io import read_h5
+from scripts.common.h5io import read_h5
 
 pytestmark = [
     pytest.mark.skipif(

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from workflow_helpers import ROOT, assert_same_h5, planned_jobs, snakemake
 
-from scripts.h5io import read_h5, units_of
+from scripts.common.h5io import read_h5, units_of
 
 
 def test_default_campaign_dry_run(tmp_path):

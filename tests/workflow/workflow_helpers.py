@@ -7,7 +7,7 @@ import sys
 from collections import defaultdict
 from pathlib import Path
 
-from scripts.reuse_map import EVERYTHING, FORCED_RUNS_ON, GAF_ON, MODES_ON, REUSE_MAP  # noqa: F401
+from scripts.common.reuse_map import EVERYTHING, FORCED_RUNS_ON, GAF_ON, MODES_ON, REUSE_MAP  # noqa: F401
 
 ROOT = Path(__file__).resolve().parents[2]
 SMALL = {
@@ -17,7 +17,7 @@ SMALL = {
 }
 
 
-#: the rules of each stage and of the stages after it: the reuse map of scripts/reuse_map.py,
+#: the rules of each stage and of the stages after it: the reuse map of scripts/common/reuse_map.py,
 #: which tests/workflow/test_reuse_map.py checks against Snakemake's dry runs
 CFD_RULES = ("cfd_steady", "cfd_unsteady", "project_forces", "identify_gaf")
 FLUTTER_ON = REUSE_MAP["flutter.tolerance"]
@@ -81,7 +81,7 @@ def assert_same_h5(path_a, path_b, attrs=True, what=""):
     attributes but the creation time."""
     import numpy as np
 
-    from scripts.h5io import read_h5
+    from scripts.common.h5io import read_h5
 
     a, attrs_a = read_h5(path_a)
     b, attrs_b = read_h5(path_b)

@@ -19,7 +19,7 @@ rule project_forces:
     params:
         code=CODE["forces"],
     script:
-        "../../scripts/project_forces.py"
+        "../../scripts/aero/project_forces.py"
 
 
 # the one forced run of all modes (motion.excitation: simultaneous), subtracted and projected
@@ -51,7 +51,7 @@ rule identify_gaf:
         speed_m_s=lambda wildcards: POINTS[wildcards.point]["speed_m_s"],
         code=CODE["gaf"],
     script:
-        "../../scripts/identify_gaf.py"
+        "../../scripts/aero/identify_gaf.py"
 
 
 rule all_gaf:
@@ -91,7 +91,7 @@ rule linearity_check:
         speed_m_s=lambda wildcards: POINTS[wildcards.point]["speed_m_s"],
         code=CODE["gaf"],
     script:
-        "../../scripts/linearity.py"
+        "../../scripts/aero/linearity.py"
 
 
 rule all_linearity:

@@ -23,7 +23,7 @@ rule cfd_steady:
         adapter_options=workflow_adapter_options(ADAPTER, ADAPTER_OPTIONS, "steady"),
         code=CODE["cfd"],
     script:
-        "../../scripts/cfd_steady.py"
+        "../../scripts/cfd/cfd_steady.py"
 
 
 rule cfd_unsteady:
@@ -52,7 +52,7 @@ rule cfd_unsteady:
         adapter_options=workflow_adapter_options(ADAPTER, ADAPTER_OPTIONS),
         code=CODE["cfd"],
     script:
-        "../../scripts/cfd_unsteady.py"
+        "../../scripts/cfd/cfd_unsteady.py"
 
 
 use rule cfd_unsteady as cfd_unsteady_second_amplitude with:
@@ -74,7 +74,7 @@ use rule cfd_unsteady as cfd_unsteady_second_amplitude with:
         code=CODE["cfd"],
 
 
-# all modes in one run: mode m's pulse shifted by m pulse spacings (scripts/motion.py Excitation)
+# all modes in one run: mode m's pulse shifted by m pulse spacings (scripts/cfd/motion.py Excitation)
 use rule cfd_unsteady as cfd_simultaneous with:
     output:
         cp_history("results/cfd/{point}/simultaneous/cp.h5"),

@@ -9,13 +9,13 @@ import yaml
 from threadpoolctl import threadpool_limits
 
 from cfd_adapters import adapter_class
-from scripts.code_hash import code_hash, file_hash
-from scripts.config_check import mesh_study_plan
-from scripts.config_check import validate as _validate
-from scripts.mode_mapping import Mapping
-from scripts.motion import EXCITATION_KEYS, Excitation, MotionLaw, law_params
-from scripts.structure import selected_mode_ids
-from scripts.surface_mesh import parse_geometry
+from scripts.common.code_hash import code_hash, file_hash
+from scripts.common.config_check import mesh_study_plan
+from scripts.common.config_check import validate as _validate
+from scripts.mesh.mode_mapping import Mapping
+from scripts.cfd.motion import EXCITATION_KEYS, Excitation, MotionLaw, law_params
+from scripts.structure.structure import selected_mode_ids
+from scripts.mesh.surface_mesh import parse_geometry
 
 
 def _workflow_file(path):
@@ -121,7 +121,7 @@ MAPPING = _checked(Mapping.from_params, config["mapping"])
 MAPPING_CODE = MAPPING.source_hash()
 if MAPPING.points == "fe_grids":
     # the FE model's surface grids: only an imported model with structure.surface_grids
-    from scripts.fe_import import check_surface_grids_given
+    from scripts.structure.fe_import import check_surface_grids_given
 
     _checked(check_surface_grids_given, VEHICLE["structure"])
 # the time law alone: what a per-mode forced run depends on (not the excitation's keys)
@@ -163,38 +163,42 @@ else:
 
 def stage_code(*roots):
     """Hash of the code a stage runs: its step scripts and every project module they import,
-    found from the imports themselves (scripts.code_hash), so the list cannot drift.
+    found from the imports themselves (scripts.common.code_hash), so the list cannot drift.
     Snakemake's code trigger sees only a rule's own script; this goes in as the ``code`` param.
     """
     return code_hash(roots, workflow.basedir)
 
 
 CODE = {
-    "structure": stage_code("scripts/fe_modes.py", "scripts/select_modes.py"),
+    "structure": stage_code(
+        "scripts/structure/fe_modes.py", "scripts/structure/select_modes.py"
+    ),
     "su2_mesh": stage_code("cfd_adapters/su2_mesh.py"),
-    "mesh": stage_code("scripts/surface_mesh.py"),
-    "mapping": stage_code("scripts/modes_on_surface.py"),
+    "mesh": stage_code("scripts/mesh/surface_mesh.py"),
+    "mapping": stage_code("scripts/mesh/modes_on_surface.py"),
     # the adapter is imported by name at run time (registry): its module is a root (a user's
     # adapter outside the project: its file's hash)
     "cfd": stage_code(
-        "scripts/cfd_steady.py", "scripts/cfd_unsteady.py", *_ADAPTER_ROOT
+        "scripts/cfd/cfd_steady.py", "scripts/cfd/cfd_unsteady.py", *_ADAPTER_ROOT
     )
     + f" {ADAPTER} {ADAPTER_CLASS.version}{_ADAPTER_FILE_HASH}",
     # the projection apart from the GAF: an edit of the GAF's code alone does not rerun the
     # projection (nor, with the Cp histories gone, the forced runs it reads)
-    "forces": stage_code("scripts/project_forces.py"),
-    "gaf": stage_code("scripts/identify_gaf.py", "scripts/linearity.py"),
-    "stability": stage_code("scripts/stability.py"),
-    "figures": stage_code("scripts/aero_figures.py"),
-    "mapping_figure": stage_code("scripts/modes_on_surface_figure.py"),
-    "mesh_study": stage_code("scripts/mesh_study_figure.py"),
+    "forces": stage_code("scripts/aero/project_forces.py"),
+    "gaf": stage_code("scripts/aero/identify_gaf.py", "scripts/aero/linearity.py"),
+    "stability": stage_code("scripts/stability/stability.py"),
+    "figures": stage_code("scripts/figures/aero_figures.py"),
+    "mapping_figure": stage_code("scripts/figures/modes_on_surface_figure.py"),
+    "mesh_study": stage_code("scripts/mesh_study/mesh_study_figure.py"),
     "flutter": stage_code(
-        "scripts/rfa.py", "scripts/flutter_margin.py", "scripts/external_gaf.py"
+        "scripts/flutter/rfa.py",
+        "scripts/flutter/flutter_margin.py",
+        "scripts/flutter/external_gaf.py",
     ),
     "sensitivity": stage_code(
-        "scripts/sensitivity_summary.py",
-        "scripts/pole_sensitivity.py",
-        "scripts/sweep.py",
+        "scripts/sensitivity/sensitivity_summary.py",
+        "scripts/sensitivity/pole_sensitivity.py",
+        "scripts/sensitivity/sweep.py",
     ),
 }
 

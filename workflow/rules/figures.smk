@@ -40,7 +40,7 @@ rule aero_figures:
         },
         code=CODE["figures"],
     script:
-        "../../scripts/aero_figures.py"
+        "../../scripts/figures/aero_figures.py"
 
 
 # the CFD points of config.figures.aero_points (default: the reference case's)
@@ -69,4 +69,4 @@ rule modes_on_surface_figure:
         scale_fraction=0.05,
         code=CODE["mapping_figure"],
     script:
-        "../../scripts/modes_on_surface_figure.py"
+        "../../scripts/figures/modes_on_surface_figure.py"

@@ -19,7 +19,7 @@ rule rfa:
         rfa=config["flutter"]["rfa"],
         code=CODE["flutter"],
     script:
-        "../../scripts/rfa.py"
+        "../../scripts/flutter/rfa.py"
 
 
 rule flutter_margin:
@@ -61,7 +61,7 @@ rule flutter_margin:
         tolerance=config["flutter"]["tolerance"],
         code=CODE["flutter"],
     script:
-        "../../scripts/flutter_margin.py"
+        "../../scripts/flutter/flutter_margin.py"
 
 
 rule all_rfa:
@@ -78,7 +78,7 @@ EXTERNAL_GAF = config["flutter"]["external_gaf"]
 EXTERNAL_NAME = Path(EXTERNAL_GAF).stem if EXTERNAL_GAF else None
 if EXTERNAL_GAF:
     # its layout and content are checked before any job runs (a small file)
-    from scripts.external_gaf import read_external
+    from scripts.flutter.external_gaf import read_external
 
     _checked(read_external, str(_workflow_file(EXTERNAL_GAF)))
 
@@ -126,7 +126,7 @@ rule external_gaf_stability:
         flutter=config["flutter"],
         code=CODE["flutter"],
     script:
-        "../../scripts/external_gaf.py"
+        "../../scripts/flutter/external_gaf.py"
 
 
 rule external_stability:

@@ -14,7 +14,7 @@ rule surface_mesh:
         mesh=config["mesh"],
         code=CODE["mesh"],
     script:
-        "../../scripts/surface_mesh.py"
+        "../../scripts/mesh/surface_mesh.py"
 
 
 rule modes_on_surface:
@@ -33,4 +33,4 @@ rule modes_on_surface:
         mapping_code=MAPPING_CODE,
         code=CODE["mapping"],
     script:
-        "../../scripts/modes_on_surface.py"
+        "../../scripts/mesh/modes_on_surface.py"

@@ -85,7 +85,7 @@ use rule project_forces as mesh_study_project_forces with:
 
 
 # the columns of the entries' driving modes only, each the same numbers as the full GAF's
-# column from the same forced run (scripts/identify_gaf.py, driving_modes)
+# column from the same forced run (scripts/aero/identify_gaf.py, driving_modes)
 use rule identify_gaf as mesh_study_identify_gaf with:
     input:
         forces=expand(
@@ -139,7 +139,7 @@ rule mesh_study_figure:
         entries=MESH_STUDY["entries"] if MESH_STUDY else [],
         code=CODE["mesh_study"],
     script:
-        "../../scripts/mesh_study_figure.py"
+        "../../scripts/mesh_study/mesh_study_figure.py"
 
 
 rule all_mesh_study:

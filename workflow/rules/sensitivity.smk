@@ -29,7 +29,7 @@ rule sensitivity_summary:
         descriptions=CASE_DESCRIPTIONS,
         code=CODE["sensitivity"],
     script:
-        "../../scripts/sensitivity_summary.py"
+        "../../scripts/sensitivity/sensitivity_summary.py"
 
 
 rule pole_sensitivity:
@@ -55,7 +55,7 @@ rule pole_sensitivity:
         flutter=config["flutter"],
         code=CODE["sensitivity"],
     script:
-        "../../scripts/pole_sensitivity.py"
+        "../../scripts/sensitivity/pole_sensitivity.py"
 
 
 rule sweep:
@@ -90,7 +90,7 @@ rule sweep:
         tolerance=config["flutter"]["tolerance"],
         code=CODE["sensitivity"],
     script:
-        "../../scripts/sweep.py"
+        "../../scripts/sensitivity/sweep.py"
 
 
 rule all_sensitivity:

@@ -38,7 +38,7 @@ rule stability:
         judgement=config["stability"],
         code=CODE["stability"],
     script:
-        "../../scripts/stability.py"
+        "../../scripts/stability/stability.py"
 
 
 rule all_flutter:

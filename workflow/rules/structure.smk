@@ -1,5 +1,5 @@
 # Structural stage: free-free stick model or imported FE modes -> all FE modes -> selected modes.
-from scripts.fe_import import check_against_geometry, source_files
+from scripts.structure.fe_import import check_against_geometry, source_files
 
 # an imported model is checked against the vehicle geometry (units, length) at parse time
 _checked(check_against_geometry, VEHICLE["structure"], VEHICLE["geometry"])
@@ -20,7 +20,7 @@ rule fe_modes:
         geometry=VEHICLE["geometry"],
         code=CODE["structure"],
     script:
-        "../../scripts/fe_modes.py"
+        "../../scripts/structure/fe_modes.py"
 
 
 rule select_modes:
@@ -37,4 +37,4 @@ rule select_modes:
         expected=MODE_IDS,
         code=CODE["structure"],
     script:
-        "../../scripts/select_modes.py"
+        "../../scripts/structure/select_modes.py"

@@ -116,7 +116,7 @@ properties:
         type: object
         additionalProperties: false
         default: {}
-        description: "measured uncertainty of E per entry and frequency, stored in gaf.h5 (E_uncertainty/noise, E_uncertainty/truncation) from what is left in the last part of each forced record (scripts/identify_gaf.py)"
+        description: "measured uncertainty of E per entry and frequency, stored in gaf.h5 (E_uncertainty/noise, E_uncertainty/truncation) from what is left in the last part of each forced record (scripts/aero/identify_gaf.py)"
         properties:
           tail_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.1, description: "share of the record, at its end, taken as unexplained (noise, undecayed response, drift); the pulse and its response must be over before it"}
           noise_coverage: {type: number, exclusiveMinimum: 0, default: 3.0, description: "coverage factor of the noise term c sigma sqrt(N) / |Q(omega)| (3: exceeded with probability 1.2e-4 per entry and frequency)"}

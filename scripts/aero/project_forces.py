@@ -1,0 +1,162 @@
+"""Step: steady-state subtraction and generalized aerodynamic forces by projection of the
+pressure on every mode (Eq. 10), one job per forced run.
+
+    dCp_m(t) = Cp_m(t) - Cp_steady   (the linear part)
+
+    e_n^(m)(t) = -q_D sum_k dCp_k^(m)(t) n_k^(m)(t) . Psi_n(xi_k) A_k^(m)(t)
+
+with the normals and areas of the surface deformed by the known motion x = x0 + Psi_m q_m(t).
+The area vector of a panel is a quadratic polynomial of q (quads: half the cross product of the
+diagonals; triangles: of two edges), a(q) = a0 + a1 q + a2 q^2, recovered exactly from q = 0, +1,
+-1; so the whole history is three matrix products, no loop over time steps. Stored per unit
+dynamic pressure (e_n / q_D).
+"""
+
+import logging
+
+import numpy as np
+
+from cfd_adapters.contract import SurfaceMesh, panel_area_vectors
+from scripts.common.artefacts import ModalForces, ModesOnSurface, SteadyCp, UnsteadyCp
+
+log = logging.getLogger(__name__)
+
+
+def subtract_steady(run: UnsteadyCp, steady: SteadyCp) -> UnsteadyCp:
+    """Remove the steady reference solution from an unsteady Cp history."""
+    if run.cp.shape[1] != steady.cp.shape[0]:
+        raise ValueError(
+            f"cp.h5 of mode {run.mode_id} has {run.cp.shape[1]} panels, steady.h5 has "
+            f"{steady.cp.shape[0]}: both must come from the same surface mesh; rerun the CFD"
+        )
+    dcp = run.cp - steady.cp[None, :]
+    return UnsteadyCp(
+        run.mode_id,
+        run.time_s,
+        run.q,
+        dcp,
+        run.flight,
+        run.adapter,
+        run.inner_residual,
+        "dcp",
+        run.window_steps,
+    )
+
+
+def area_vector_polynomial(surface: SurfaceMesh, field_m: np.ndarray):
+    """(a0, a1, a2), each (n_panels, 3): area vectors of x0 + field q are a0 + a1 q + a2 q^2."""
+    x0 = surface.nodes_m
+    a0 = panel_area_vectors(x0, surface.blocks)
+    ap = panel_area_vectors(x0 + field_m, surface.blocks)
+    am = panel_area_vectors(x0 - field_m, surface.blocks)
+    return a0, 0.5 * (ap - am), 0.5 * (ap + am) - a0
+
+
+def project_pressure_on_modes(
+    surface: SurfaceMesh,
+    dcp: np.ndarray,
+    q: np.ndarray,
+    driving_field_m: np.ndarray,
+    psi_centroids_m: np.ndarray,
+) -> np.ndarray:
+    """e_n(t) / q_D for every projection mode n (Eq. 10 with deformed normals and areas).
+
+    Parameters
+    ----------
+    dcp : (n_steps, n_panels) pressure coefficient with the steady part removed.
+    q : (n_steps,) modal coordinate of the driving mode.
+    driving_field_m : (n_nodes, 3) surface-node shape of the driving mode.
+    psi_centroids_m : (n_modes, n_panels, 3) every projection mode at the panel centroids.
+
+    Returns
+    -------
+    (n_steps, n_modes) generalized force per unit dynamic pressure, m^3.
+    """
+    a0, a1, a2 = area_vector_polynomial(surface, driving_field_m)
+    g = [np.einsum("pk,npk->pn", a, psi_centroids_m) for a in (a0, a1, a2)]
+    return -(dcp @ g[0] + q[:, None] * (dcp @ g[1]) + (q**2)[:, None] * (dcp @ g[2]))
+
+
+def project_simultaneous(
+    surface: SurfaceMesh,
+    dcp: np.ndarray,
+    q: np.ndarray,
+    driving_fields_m: np.ndarray,
+    psi_centroids_m: np.ndarray,
+) -> np.ndarray:
+    """Eq. 10 for a run of several inputs at once, x = x0 + sum_m Psi_m q_m(t).
+
+    The area vector of a panel is a quadratic form of the vector q: a0 + sum_m a1_m q_m +
+    sum_m a2_mm q_m^2 + sum_{m<l} a2_ml q_m q_l, with a1_m and a2_mm from x0 +- Psi_m (as
+    :func:`area_vector_polynomial`) and the cross terms from x0 + Psi_m + Psi_l. Exact for any
+    inputs (with time-shifted pulses the cross products q_m q_l are negligible, not neglected).
+
+    Parameters
+    ----------
+    dcp : (n_steps, n_panels); q : (n_steps, n_inputs); driving_fields_m : (n_inputs, n_nodes,
+    3); psi_centroids_m : (n_modes, n_panels, 3).
+
+    Returns
+    -------
+    (n_steps, n_modes) generalized force per unit dynamic pressure, m^3.
+    """
+    x0 = surface.nodes_m
+    n_in = driving_fields_m.shape[0]
+    polys = [area_vector_polynomial(surface, f) for f in driving_fields_m]
+    a0 = polys[0][0]
+    terms = [a0] + [p[1] for p in polys] + [p[2] for p in polys]
+    coef = (
+        [np.ones(q.shape[0])] + [q[:, m] for m in range(n_in)] + [q[:, m] ** 2 for m in range(n_in)]
+    )
+    for m in range(n_in):
+        for k in range(m + 1, n_in):
+            both = panel_area_vectors(
+                x0 + driving_fields_m[m] + driving_fields_m[k], surface.blocks
+            )
+            cross = both - a0 - polys[m][1] - polys[k][1] - polys[m][2] - polys[k][2]
+            terms.append(cross)
+            coef.append(q[:, m] * q[:, k])
+    g = np.einsum("jpk,npk->pjn", np.stack(terms), psi_centroids_m)  # (n_panels, n_terms, n)
+    proj = (dcp @ g.reshape(g.shape[0], -1)).reshape(dcp.shape[0], len(terms), -1)
+    return -np.einsum("tj,tjn->tn", np.stack(coef, axis=1), proj)
+
+
+def main(snakemake) -> None:
+    from scripts.common.logs import setup_logging
+
+    setup_logging(snakemake)
+    surface = SurfaceMesh.read(snakemake.input.surface)
+    modes = ModesOnSurface.from_h5(snakemake.input.modes)
+    run = subtract_steady(
+        UnsteadyCp.from_h5(snakemake.input.cp), SteadyCp.from_h5(snakemake.input.steady)
+    )
+    # a run that does not start from the steady state shows here: dCp at t = 0 should vanish
+    log.info(
+        "mode %s: max |dCp| %.3e, |dCp(t=0)| %.3e",
+        run.mode_id,
+        np.abs(run.cp).max(),
+        np.abs(run.cp[0]).max(),
+    )
+    if run.window_steps is None:
+        m = modes.index(run.mode_id)
+        f = project_pressure_on_modes(
+            surface, run.cp, run.q, modes.psi_nodes_m[m], modes.psi_centroids_m
+        )
+    else:  # all modes in one run
+        fields = modes.psi_nodes_m[[modes.index(m) for m in run.driving_modes]]
+        f = project_simultaneous(surface, run.cp, run.q, fields, modes.psi_centroids_m)
+    log.info("mode %s: max |e_n / q_D| = %s m^3", run.mode_id, np.abs(f).max(axis=0))
+    ModalForces(
+        run.mode_id,
+        modes.mode_ids,
+        run.time_s,
+        run.q,
+        f,
+        run.adapter,
+        run.flight,
+        run.window_steps,
+    ).to_h5(snakemake.output[0], params={})
+
+
+if "snakemake" in globals():
+    main(snakemake)  # noqa: F821

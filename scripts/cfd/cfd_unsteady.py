@@ -1,0 +1,141 @@
+"""Step: one unsteady CFD run per mode, the surface moved as x = x0 + Psi_m q_m(t); or, with
+``motion.excitation: simultaneous``, one run of all modes, x = x0 + sum_m Psi_m q_m(t), each mode's
+pulse in its own time window (scripts.cfd.motion.Excitation)."""
+
+import logging
+
+import numpy as np
+
+from cfd_adapters import (
+    FlightCondition,
+    PrescribedMotion,
+    SteadySolution,
+    SurfaceMesh,
+    make_adapter,
+)
+from scripts.cfd.motion import Excitation, MotionLaw
+from scripts.common.artefacts import ModesOnSurface, SteadyCp, UnsteadyCp
+
+log = logging.getLogger(__name__)
+
+
+def _drive(surface, flight, motion: PrescribedMotion, steady_cp, adapter_name: str, options: dict):
+    """One forced run of the adapter: (adapter, motion, solution), or a one-line error where it
+    did not converge or returned a bad Cp history (nothing is written then)."""
+    adapter = make_adapter(adapter_name, options)
+    sol = adapter.unsteady(surface, flight, motion, SteadySolution(cp=steady_cp))
+    if not sol.converged:
+        raise RuntimeError(
+            f"unsteady {adapter_name} run: inner iterations did not converge; no cp.h5 written"
+        )
+    if sol.cp.shape != (motion.time_s.size, surface.n_panels) or not np.all(np.isfinite(sol.cp)):
+        raise RuntimeError(f"unsteady {adapter_name} run returned a bad Cp history (NaN or shape)")
+    return adapter, motion, sol
+
+
+def run_unsteady(
+    surface: SurfaceMesh,
+    flight: FlightCondition,
+    field_m: np.ndarray,
+    law: MotionLaw,
+    steady_cp: np.ndarray,
+    adapter_name: str,
+    options: dict,
+):
+    """Drive the adapter with the prescribed motion of one surface field."""
+    t = law.time_grid()
+    motion = PrescribedMotion(field_m=field_m, time_s=t, q=law.q(t))
+    return _drive(surface, flight, motion, steady_cp, adapter_name, options)
+
+
+def run_simultaneous(
+    surface: SurfaceMesh,
+    flight: FlightCondition,
+    fields_m: np.ndarray,
+    law: MotionLaw,
+    excitation: Excitation,
+    steady_cp: np.ndarray,
+    adapter_name: str,
+    options: dict,
+):
+    """Drive the adapter once with every field (n_inputs, n_nodes, 3), input m's pulse shifted
+    by m pulse spacings."""
+    n_in = fields_m.shape[0]
+    t = excitation.time_grid(law, n_in)
+    motion = PrescribedMotion(field_m=fields_m, time_s=t, q=excitation.q(law, n_in))
+    return _drive(surface, flight, motion, steady_cp, adapter_name, options)
+
+
+def main_simultaneous(snakemake) -> None:
+    p = snakemake.params
+    flight = FlightCondition(**p.flight)
+    surface = SurfaceMesh.read(snakemake.input.surface)
+    modes = ModesOnSurface.from_h5(snakemake.input.modes)
+    ids = list(p.mode_ids)
+    fields = modes.psi_nodes_m[[modes.index(m) for m in ids]]
+    steady = SteadyCp.from_h5(snakemake.input.steady)
+    law = MotionLaw.from_params(p.motion)
+    exc = Excitation.from_params({**p.motion, **p.excitation})
+    adapter, motion, sol = run_simultaneous(
+        surface, flight, fields, law, exc, steady.cp, p.adapter, p.adapter_options
+    )
+    log.info(
+        "modes %s in one run: %d steps of %.3g s, one pulse every %d steps",
+        ",".join(ids),
+        motion.time_s.size,
+        motion.dt_s,
+        exc.window_steps(law),
+    )
+    UnsteadyCp(
+        ",".join(ids),
+        sol.time_s,
+        motion.q,
+        sol.cp,
+        flight.as_dict(),
+        (adapter.name, adapter.version),
+        sol.inner_residual,
+        window_steps=exc.window_steps(law),
+    ).to_h5(
+        snakemake.output[0],
+        params={"motion": p.motion, "excitation": p.excitation, "flight": p.flight},
+    )
+
+
+def main(snakemake) -> None:
+    from scripts.common.logs import setup_logging
+
+    setup_logging(snakemake, capture_console=True)
+    p = snakemake.params
+    if "mode_ids" in p.keys():
+        main_simultaneous(snakemake)
+        return
+    flight = FlightCondition(**p.flight)
+    surface = SurfaceMesh.read(snakemake.input.surface)
+    modes = ModesOnSurface.from_h5(snakemake.input.modes)
+    field_m = modes.psi_nodes_m[modes.index(p.mode_id)]
+    steady = SteadyCp.from_h5(snakemake.input.steady)
+    law = MotionLaw.from_params(p.motion)
+    adapter, motion, sol = run_unsteady(
+        surface, flight, field_m, law, steady.cp, p.adapter, p.adapter_options
+    )
+    peak = np.abs(field_m).max() * np.abs(motion.q).max()
+    log.info(
+        "mode %s: %d steps of %.3g s, peak surface displacement %.3g m",
+        p.mode_id,
+        motion.time_s.size,
+        motion.dt_s,
+        peak,
+    )
+    UnsteadyCp(
+        p.mode_id,
+        sol.time_s,
+        motion.q,
+        sol.cp,
+        flight.as_dict(),
+        (adapter.name, adapter.version),
+        sol.inner_residual,
+    ).to_h5(snakemake.output[0], params={"motion": p.motion, "flight": p.flight})
+
+
+if "snakemake" in globals():
+    main(snakemake)  # noqa: F821

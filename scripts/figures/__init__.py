@@ -1,0 +1,1 @@
+"""Stage figures (workflow/rules/figures.smk): GAF and mode-shape figures."""

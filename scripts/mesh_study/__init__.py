@@ -1,0 +1,1 @@
+"""Stage mesh_study (workflow/rules/mesh_study.smk): the mesh-convergence figure."""

@@ -1,0 +1,2 @@
+"""Stage sensitivity (workflow/rules/sensitivity.smk): pole sensitivities, sweeps and their
+summary."""

@@ -1,0 +1,345 @@
+"""Sensitivity of the aeroelastic poles: variant-against-reference shifts, analytic first-order
+derivatives (left and right eigenvectors), and uncertainty propagation.
+
+Pole derivative (METHOD.md): ds/dp = -v^H (dF/dp) u / v^H (dF/ds) u for F(s) = s^2 M + s C + K
+- q_D E(s), with dF/ds = 2 s M + C - q_D E'(s), dF/d rho = -(V^2/2) E(s), dF/d omega_i =
+2 omega_i m_i e_i e_i^T, and, with the GAF read in reduced frequency at fixed Mach and incidence
+(E(s; V) = E(s V0 / V; V0)), dF/dV = -rho V E(s) + q_D (s / V) E'(s). Near the axis E(s) is the
+g-method's first-order continuation E(i omega) + sigma E'(i omega); the derivatives here are
+those of the g-method's own roots (see :func:`analytic_derivatives`).
+"""
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pandas as pd
+import scipy.linalg as sla
+
+from scripts.stability.case_system import CaseSystem, solve_system
+from scripts.stability.flutter import Pole
+
+PARAMETERS = ("density_kg_m3", "speed_m_s")
+
+
+# ---------------------------------------------------------------------------- shift tables
+def pole_frame(mode_ids, planes, s: np.ndarray, omega_ref: float) -> pd.DataFrame:
+    """Poles of one case keyed by their dominant structural mode."""
+    s = np.asarray(s)
+    return pd.DataFrame(
+        {
+            "mode": list(mode_ids),
+            "plane": list(planes),
+            "s_real_rad_s": s.real,
+            "s_imag_rad_s": s.imag,
+            "frequency_hz": s.imag / (2 * math.pi),
+            "zeta": -s.real / np.abs(s),
+            "real_over_omega1": s.real / omega_ref,
+            "imag_over_omega1": s.imag / omega_ref,
+        }
+    )
+
+
+def shift_table(reference: pd.DataFrame, cases: dict[str, pd.DataFrame]) -> pd.DataFrame:
+    """Per variant and pole: reference and perturbed pole, change of frequency and damping.
+
+    Poles are matched through the structural mode each root started from (the g-method follows
+    one root per structural mode), so a mode subset compares only its own poles.
+    """
+    rows = []
+    ref = reference.set_index("mode")
+    for name, df in cases.items():
+        for _, r in df.iterrows():
+            if r["mode"] not in ref.index:
+                continue
+            q = ref.loc[r["mode"]]
+            rows.append(
+                {
+                    "case": name,
+                    "mode": r["mode"],
+                    "plane": r["plane"],
+                    "s_ref_real_rad_s": q["s_real_rad_s"],
+                    "s_ref_imag_rad_s": q["s_imag_rad_s"],
+                    "s_real_rad_s": r["s_real_rad_s"],
+                    "s_imag_rad_s": r["s_imag_rad_s"],
+                    "delta_frequency_hz": r["frequency_hz"] - q["frequency_hz"],
+                    "delta_frequency_rel": r["frequency_hz"] / q["frequency_hz"] - 1.0,
+                    "zeta_ref": q["zeta"],
+                    "zeta": r["zeta"],
+                    "delta_zeta": r["zeta"] - q["zeta"],
+                    "delta_zeta_rel": r["zeta"] / q["zeta"] - 1.0,
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def ranking(shifts: pd.DataFrame) -> pd.DataFrame:
+    """For every pole, the variants ordered by how much they move its damping ratio."""
+    if shifts.empty:
+        return shifts
+    df = shifts.assign(abs_delta_zeta=shifts["delta_zeta"].abs())
+    df = df.sort_values(["mode", "abs_delta_zeta"], ascending=[True, False])
+    df["rank"] = df.groupby("mode").cumcount() + 1
+    cols = ["mode", "rank", "case", "delta_zeta", "delta_zeta_rel", "delta_frequency_rel"]
+    return df[cols].reset_index(drop=True)
+
+
+def plot_comparison(path, reference: pd.DataFrame, case: pd.DataFrame, title: str) -> None:
+    """Reference vs perturbed poles, nondimensional (the form of the paper's Figs. 15-18)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from scripts.common.h5io import atomic_path
+
+    fig, ax = plt.subplots(figsize=(6.4, 6.0), constrained_layout=True)
+    ax.scatter(
+        reference["real_over_omega1"],
+        reference["imag_over_omega1"],
+        marker="o",
+        facecolors="none",
+        edgecolors="k",
+        s=60,
+        label="reference",
+    )
+    ax.scatter(
+        case["real_over_omega1"],
+        case["imag_over_omega1"],
+        marker="^",
+        c="tab:red",
+        s=30,
+        label="perturbed",
+    )
+    ref = reference.set_index("mode")
+    for _, r in case.iterrows():
+        if r["mode"] in ref.index:
+            q = ref.loc[r["mode"]]
+            ax.annotate(
+                "",
+                (r["real_over_omega1"], r["imag_over_omega1"]),
+                (q["real_over_omega1"], q["imag_over_omega1"]),
+                arrowprops=dict(arrowstyle="->", color="0.4", lw=0.7),
+            )
+        pitch = r["plane"] == "pitch"
+        ax.annotate(
+            r["mode"],
+            (r["real_over_omega1"], r["imag_over_omega1"]),
+            textcoords="offset points",
+            xytext=(0, 8) if pitch else (0, -12),
+            ha="center",
+            fontsize=7,
+            color="tab:blue" if pitch else "tab:orange",
+        )
+    ax.axvline(0.0, color="0.5", lw=0.8)
+    top = float(max(reference["imag_over_omega1"].max(), case["imag_over_omega1"].max()))
+    ax.set_ylim(-0.05 * top, 1.08 * top)
+    ax.set_xlabel(r"Re$(s)/\omega_1$  [-]   ($\omega_1$: reference first natural frequency)")
+    ax.set_ylabel(r"Im$(s)/\omega_1$  [-]   (labels: pitch above, yaw below)")
+    ax.set_title(title, fontsize=9)
+    ax.grid(True, lw=0.4, alpha=0.5)
+    ax.legend(fontsize=8, loc="lower left")
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=150, format="png")
+    plt.close(fig)
+
+
+# --------------------------------------------------------------------- analytic derivatives
+def _g_model(sys_: CaseSystem, s: complex):
+    """The g-method's continuation near the axis and its derivatives in omega.
+
+    E_g(sigma, omega) = E(i omega) + sigma E'(i omega), E' = -i dE/domega. Returns E_g, E',
+    dE/domega and dE'/domega (the last by a central difference of the spline derivative).
+    """
+    w = s.imag
+    tab = sys_.tabulated
+    dE_dw = tab.d_domega(w)
+    de = -1j * dE_dw
+    h = 1e-4 * max(abs(w), 1.0)
+    dde_dw = -1j * (tab.d_domega(w + h) - tab.d_domega(w - h)) / (2 * h)
+    return tab(w) + s.real * de, de, dE_dw, dde_dw
+
+
+def _null_vectors(F: np.ndarray):
+    """Right and left null vectors of a (numerically) singular matrix, by SVD."""
+    u_, _, vh = sla.svd(F)
+    return vh[-1].conj(), u_[:, -1]
+
+
+def _linearisation(sys_: CaseSystem, p: Pole):
+    """The g-method's equations linearised at a pole: (E_g, E', dE/domega, dE'/domega, u, v, A).
+
+    u, v are the right and left null vectors of G(sigma, omega) = s^2 M + s C + K - q_D E_g and
+    A the real 2 x 2 matrix taking (d sigma, d omega) to (Re, Im) of v^H dG u.
+    """
+    s = p.s
+    q = sys_.q_dyn_pa
+    E, dE, dE_dw, ddE_dw = _g_model(sys_, s)
+    F = s**2 * sys_.M + s * sys_.C + sys_.K - q * E
+    u, v = _null_vectors(F)
+    dyn = 2 * s * sys_.M + sys_.C
+    g_sigma = dyn - q * dE
+    g_omega = 1j * dyn - q * (dE_dw + s.real * ddE_dw)
+    a = v.conj() @ g_sigma @ u
+    b = v.conj() @ g_omega @ u
+    A = np.array([[a.real, b.real], [a.imag, b.imag]])
+    return E, dE, dE_dw, ddE_dw, u, v, A
+
+
+def analytic_derivatives(
+    sys_: CaseSystem, poles: list[Pole], density_kg_m3: float, speed_m_s: float
+) -> pd.DataFrame:
+    """ds/dp of every g-method pole for p = density, speed and each natural frequency omega_i.
+
+    The pole solves G(sigma, omega; p) u = 0 with G = s^2 M + s C + K - q_D E_g(sigma, omega).
+    With v, u the left and right null vectors, v^H (G_sigma d sigma + G_omega d omega + G_p dp) u
+    = 0 is one complex equation for the two real unknowns (d sigma, d omega). Were E_g analytic
+    in s, this would reduce to ds/dp = -v^H G_p u / v^H (dF/ds) u; the g-method's continuation
+    adds sigma dE'/domega to G_omega, which matters for the small damping derivatives.
+    """
+    rows = []
+    m_diag = np.diag(sys_.M)
+    q = sys_.q_dyn_pa
+    for p in poles:
+        s = p.s
+        E, dE, dE_dw, ddE_dw, u, v, A = _linearisation(sys_, p)
+        w = s.imag
+        derivs = {
+            "density_kg_m3": -(speed_m_s**2 / 2) * E,
+            # E_g(sigma, omega; V) = E_g read at omega V0 / V, with the sigma E' term scaled too
+            "speed_m_s": -density_kg_m3 * speed_m_s * E
+            + (q / speed_m_s) * (w * dE_dw + s.real * dE + s.real * w * ddE_dw),
+        }
+        for i, mid in enumerate(sys_.mode_ids):
+            d = np.zeros_like(sys_.M)
+            d[i, i] = 2 * sys_.omega_rad_s[i] * m_diag[i]
+            derivs[f"omega_{mid}"] = d
+        row = {"mode": sys_.mode_ids[p.start_mode]}
+        for name, dG in derivs.items():
+            c = v.conj() @ dG @ u
+            d_sigma, d_omega = np.linalg.solve(A, -np.array([c.real, c.imag]))
+            row[name] = complex(d_sigma, d_omega)
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def gaf_perturbation_bound(sys_: CaseSystem, poles: list[Pole], dE_abs: np.ndarray) -> np.ndarray:
+    """First-order bounds (n_poles, 2) on |delta Re s| and |delta Im s| of every pole when each
+    GAF entry may change by |delta E_ij(i omega)| <= dE_abs[:, i, j] (on the GAF's omega grid,
+    read at the pole's frequency, linearly between grid points), phases unknown.
+
+    With v, u the left and right null vectors, the change solves v^H (G_sigma d sigma + G_omega
+    d omega) u = q_D v^H delta E u (:func:`analytic_derivatives`), and |q_D v^H delta E u| <=
+    rho = q_D sum_ij |v_i| dE_ij |u_j|; over that disc the largest |d sigma| is rho times the
+    norm of the first row of A^-1. Were E analytic in s (G_omega = i G_sigma), this is
+    |delta Re s| <= q_D sum_ij |v_i| dE_ij |u_j| / |v^H (dF/ds) u|, reached for the worst phases.
+    The change of dE/domega (the g-method's sigma E' term) is not bounded: it is of second order
+    for a delta E that varies slowly in omega.
+    """
+    dE_abs = np.asarray(dE_abs, dtype=float)
+    omega = sys_.gaf.omega_rad_s
+    if dE_abs.shape != (omega.size, *sys_.M.shape):
+        raise ValueError(
+            f"GAF uncertainty has shape {dE_abs.shape}; expected {(omega.size, *sys_.M.shape)}"
+        )
+    out = np.zeros((len(poles), 2))
+    for k, p in enumerate(poles):
+        *_, u, v, A = _linearisation(sys_, p)
+        w = float(np.clip(p.s.imag, omega[0], omega[-1]))
+        j = int(np.clip(np.searchsorted(omega, w), 1, omega.size - 1))
+        t = (w - omega[j - 1]) / (omega[j] - omega[j - 1])
+        D = (1.0 - t) * dE_abs[j - 1] + t * dE_abs[j]
+        rho = sys_.q_dyn_pa * float(np.abs(v) @ D @ np.abs(u))
+        Ainv = np.linalg.inv(A)
+        out[k] = rho * np.linalg.norm(Ainv, axis=1)
+    return out
+
+
+def _perturbed(sys_: CaseSystem, name: str, value: float, density: float, speed: float):
+    """The case system with one parameter changed (the GAF read in reduced frequency for V)."""
+    from scripts.stability.flutter import TabulatedGAF
+
+    if name == "density_kg_m3":
+        return replace(sys_, q_dyn_pa=0.5 * value * speed**2)
+    if name == "speed_m_s":
+        f = value / speed
+        tab = TabulatedGAF(sys_.gaf.omega_rad_s * f, sys_.gaf.E)
+        return replace(sys_, q_dyn_pa=0.5 * density * value**2, tabulated=tab)
+    i = sys_.mode_ids.index(name.removeprefix("omega_"))
+    w = sys_.omega_rad_s.copy()
+    w[i] = value
+    K = np.diag(w**2 * np.diag(sys_.M))
+    return replace(sys_, K=K, omega_rad_s=w)
+
+
+def finite_difference_derivatives(
+    sys_: CaseSystem,
+    density_kg_m3: float,
+    speed_m_s: float,
+    rel_step: float = 1e-4,
+    tol: float = 1e-12,
+) -> pd.DataFrame:
+    """Central finite differences of the g-method poles (the check of the analytic ones)."""
+    names = list(PARAMETERS) + [f"omega_{m}" for m in sys_.mode_ids]
+    base = {"density_kg_m3": density_kg_m3, "speed_m_s": speed_m_s}
+    base.update({f"omega_{m}": w for m, w in zip(sys_.mode_ids, sys_.omega_rad_s, strict=True)})
+    cols = {}
+    for name in names:
+        h = rel_step * base[name]
+        plus = solve_system(_perturbed(sys_, name, base[name] + h, density_kg_m3, speed_m_s), tol)
+        minus = solve_system(_perturbed(sys_, name, base[name] - h, density_kg_m3, speed_m_s), tol)
+        cols[name] = [(a.s - b.s) / (2 * h) for a, b in zip(plus, minus, strict=True)]
+    df = pd.DataFrame(cols)
+    df.insert(0, "mode", [sys_.mode_ids[p.start_mode] for p in plus])
+    return df
+
+
+# ------------------------------------------------------------------------------ uncertainty
+def monte_carlo(
+    sys_: CaseSystem,
+    density_kg_m3: float,
+    speed_m_s: float,
+    density_rel_std: float,
+    frequency_rel_std: float,
+    samples: int,
+    seed: int,
+    tol: float = 1e-10,
+) -> np.ndarray:
+    """Poles (samples, n) for normal density and independent normal natural frequencies."""
+    rng = np.random.default_rng(seed)
+    rho = density_kg_m3 * (1 + density_rel_std * rng.standard_normal(samples))
+    fac = 1 + frequency_rel_std * rng.standard_normal((samples, len(sys_.mode_ids)))
+    if np.any(rho <= 0) or np.any(fac <= 0):
+        raise ValueError(
+            "uncertainty: a sample has a non-positive density or frequency; "
+            "reduce the relative standard deviations"
+        )
+    out = np.empty((samples, len(sys_.mode_ids)), dtype=complex)
+    m = np.diag(sys_.M)
+    for k in range(samples):
+        w = sys_.omega_rad_s * fac[k]
+        one = replace(
+            sys_, q_dyn_pa=0.5 * rho[k] * speed_m_s**2, omega_rad_s=w, K=np.diag(w**2 * m)
+        )
+        out[k] = [p.s for p in solve_system(one, tol)]
+    return out
+
+
+def first_order_std(
+    derivs: pd.DataFrame,
+    sys_: CaseSystem,
+    density_kg_m3: float,
+    density_rel_std: float,
+    frequency_rel_std: float,
+) -> np.ndarray:
+    """Standard deviations of (Re s, Im s) per pole from the analytic derivatives."""
+    out = np.zeros((len(derivs), 2))
+    for j, (_, r) in enumerate(derivs.iterrows()):
+        terms = [r["density_kg_m3"] * density_kg_m3 * density_rel_std]
+        terms += [
+            r[f"omega_{m}"] * w * frequency_rel_std
+            for m, w in zip(sys_.mode_ids, sys_.omega_rad_s, strict=True)
+        ]
+        t = np.array(terms)
+        out[j] = [np.sqrt(np.sum(t.real**2)), np.sqrt(np.sum(t.imag**2))]
+    return out

@@ -1,0 +1,352 @@
+"""Step: poles over a Mach or incidence sweep, from the GAFs of a campaign grid interpolated
+between the grid points, with the interpolation error estimated by leaving points out.
+
+Each grid GAF is read in reduced frequency k = omega L / V on a common k grid (the speed changes
+with the Mach number at fixed temperature), then every entry E_nm(i k) is interpolated across the
+grid parameter (cubic spline, or linear), so poles come out as continuous curves. Leave-one-out:
+every interior grid point is predicted from the others and its poles compared with those of its
+own GAF.
+"""
+
+import logging
+import math
+
+import numpy as np
+import pandas as pd
+from scipy.interpolate import CubicSpline, interp1d
+
+from scripts.common.artefacts import GAF
+from scripts.common.h5io import atomic_path
+from scripts.stability.case_system import Variant, solve_system, system_for
+from scripts.stability.flutter import TabulatedGAF
+
+log = logging.getLogger(__name__)
+
+
+def gafs_on_common_k(gafs: list[GAF], n_k: int = 400):
+    """(k grid, E (n_grid, n_k, n, n)) of every grid GAF resampled in reduced frequency."""
+    L = gafs[0].reference_length_m
+    k_max = min(g.omega_rad_s[-1] * L / g.speed_m_s for g in gafs)
+    k = np.linspace(0.0, k_max, n_k)
+    out = []
+    for g in gafs:
+        if list(g.mode_ids) != list(gafs[0].mode_ids):
+            raise ValueError("sweep: the grid GAFs have different modes; rerun them together")
+        out.append(TabulatedGAF(g.omega_rad_s, g.E)(k * g.speed_m_s / L))
+    return k, np.stack(out)
+
+
+def gaf_interpolant(grid: np.ndarray, E_grid: np.ndarray, kind: str):
+    """E(i k) as a function of the parameter value, from the grid (entrywise, complex; cubic
+    spline where ``kind`` is cubic and the grid has 4 points or more, else linear), built once
+    for every value of a sweep."""
+    lo, hi = grid.min() - 1e-12, grid.max() + 1e-12
+    if kind == "cubic" and grid.size >= 4:
+        f = CubicSpline(grid, E_grid, axis=0)
+    else:
+        f = interp1d(grid, E_grid, axis=0)
+
+    def at(value: float) -> np.ndarray:
+        if not lo <= value <= hi:
+            raise ValueError(f"sweep value {value} outside the grid [{grid.min()}, {grid.max()}]")
+        return f(value)
+
+    return at
+
+
+def interpolate_gaf(grid: np.ndarray, E_grid: np.ndarray, value: float, kind: str):
+    """E(i k) at a parameter value from the grid (entrywise, complex)."""
+    return gaf_interpolant(grid, E_grid, kind)(value)
+
+
+def poles_at(k, E_k, template: GAF, speed_m_s, variant_params, modes, tol=1e-10):
+    """g-method poles of the interpolated GAF at one sweep value (``flutter.tolerance``)."""
+    L = template.reference_length_m
+    gaf = GAF(
+        template.mode_ids,
+        k * speed_m_s / L,
+        E_k,
+        L,
+        speed_m_s,
+        template.flight,
+        template.adapter,
+        template.band_omega_max_rad_s,
+    )
+    v = Variant.from_params({**variant_params, "speed_m_s": speed_m_s})
+    sys_ = system_for(gaf, modes, v)
+    return sys_, solve_system(sys_, tol)
+
+
+def sweep_poles(gafs, grid, speeds, fine, fine_speeds, variant_params, modes, kind, tol=1e-10):
+    k, E_grid = gafs_on_common_k(gafs)
+    rows = []
+    E_at = gaf_interpolant(grid, E_grid, kind)
+    for value, speed in zip(fine, fine_speeds, strict=True):
+        E_k = E_at(value)
+        sys_, poles = poles_at(k, E_k, gafs[0], speed, variant_params, modes, tol)
+        for p in poles:
+            rows.append(
+                {
+                    "value": value,
+                    "mode": sys_.mode_ids[p.start_mode],
+                    "plane": sys_.planes[p.start_mode],
+                    "s_real_rad_s": p.s.real,
+                    "s_imag_rad_s": p.s.imag,
+                    "zeta": -p.s.real / abs(p.s),
+                }
+            )
+    loo = []
+    for i in range(1, grid.size - 1):
+        keep = np.arange(grid.size) != i
+        E_i = interpolate_gaf(grid[keep], E_grid[keep], grid[i], kind)
+        _, p_int = poles_at(k, E_i, gafs[i], speeds[i], variant_params, modes, tol)
+        sys_, p_dir = poles_at(k, E_grid[i], gafs[i], speeds[i], variant_params, modes, tol)
+        for a, b in zip(p_int, p_dir, strict=True):
+            shift = abs(b.s - 1j * sys_.omega_rad_s[b.start_mode])
+            loo.append(
+                {
+                    "value": grid[i],
+                    "mode": sys_.mode_ids[b.start_mode],
+                    "s_direct_real": b.s.real,
+                    "s_direct_imag": b.s.imag,
+                    "s_interpolated_real": a.s.real,
+                    "s_interpolated_imag": a.s.imag,
+                    "error_over_shift": abs(a.s - b.s) / shift,
+                    "zeta_error": abs(-a.s.real / abs(a.s) + b.s.real / abs(b.s)),
+                }
+            )
+    return pd.DataFrame(rows), pd.DataFrame(loo)
+
+
+def monte_carlo_over_grid(
+    gafs,
+    grid,
+    speeds,
+    variant_params,
+    modes,
+    kind,
+    center,
+    std,
+    samples,
+    seed,
+    density_rel_std=0.0,
+    frequency_rel_std=0.0,
+    tol=1e-10,
+):
+    """Poles (samples, n) with the swept parameter normal about ``center`` (clipped to the
+    grid), the GAF interpolated between grid points; density and natural frequencies may vary
+    too (independent normals)."""
+    from dataclasses import replace
+
+    rng = np.random.default_rng(seed)
+    k, E_grid = gafs_on_common_k(gafs)
+    values = np.clip(center + std * rng.standard_normal(samples), grid.min(), grid.max())
+    rho = variant_params["density_kg_m3"] * (1 + density_rel_std * rng.standard_normal(samples))
+    fac = 1 + frequency_rel_std * rng.standard_normal((samples, len(modes.mode_id)))
+    out = np.empty((samples, len(modes.mode_id)), dtype=complex)
+    speed_of = interp1d(grid, speeds)
+    E_at = gaf_interpolant(grid, E_grid, kind)
+    for i, v in enumerate(values):
+        E_k = E_at(v)
+        L = gafs[0].reference_length_m
+        speed = float(speed_of(v))
+        gaf = GAF(
+            gafs[0].mode_ids,
+            k * speed / L,
+            E_k,
+            L,
+            speed,
+            gafs[0].flight,
+            gafs[0].adapter,
+            gafs[0].band_omega_max_rad_s,
+        )
+        var = Variant.from_params({**variant_params, "speed_m_s": speed, "density_kg_m3": rho[i]})
+        sys_ = system_for(gaf, modes, var)
+        w = sys_.omega_rad_s * fac[i]
+        sys_ = replace(sys_, omega_rad_s=w, K=np.diag(w**2 * np.diag(sys_.M)))
+        out[i] = [p.s for p in solve_system(sys_, tol)]
+    return values, out
+
+
+def margin_over_sweep(
+    gafs, grid, fine, fine_speeds, variant_params, modes, kind, margin, tol=1e-10
+):
+    """Flutter margin (q_flutter / q_flight, divergence) at every sweep value, on the
+    interpolated GAF: a continuous curve over the envelope."""
+    from scripts.flutter.flutter_margin import margin_sweep
+
+    k, E_grid = gafs_on_common_k(gafs)
+    rows = []
+    E_at = gaf_interpolant(grid, E_grid, kind)
+    for value, speed in zip(fine, fine_speeds, strict=True):
+        E_k = E_at(value)
+        sys_, _ = poles_at(k, E_k, gafs[0], speed, variant_params, modes, tol)
+        m = margin_sweep(
+            sys_, margin["through"], float(margin["q_ratio_max"]), int(margin["n_points"])
+        )
+        row = m.summary().iloc[0].to_dict()
+        rows.append({"value": value, **row})
+    return pd.DataFrame(rows)
+
+
+def plot_sweep(
+    path, poles: pd.DataFrame, grid, parameter: str, title: str, margin: pd.DataFrame | None = None
+) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    n = 1 if margin is None else 2
+    fig, axes = plt.subplots(
+        n, 1, figsize=(6.4, 4.0 * n), constrained_layout=True, sharex=True, squeeze=False
+    )
+    ax = axes[0, 0]
+    for mode, d in poles.groupby("mode", sort=False):
+        ls = "-" if d["plane"].iloc[0] == "pitch" else "--"
+        ax.plot(d["value"], d["zeta"], ls, lw=1.2, label=mode)
+    for g in grid:
+        ax.axvline(g, color="0.8", lw=0.6, zorder=0)
+    unit = {"mach": "Mach number  [-]", "alpha_deg": "angle of attack  [deg]"}[parameter]
+    ax.set_ylabel(r"damping ratio $\zeta = -$Re$(s)/|s|$  [-]")
+    ax.set_title(title, fontsize=9)
+    ax.grid(True, lw=0.4, alpha=0.5)
+    ax.legend(fontsize=7, ncol=2)
+    if margin is not None:
+        ax2 = axes[1, 0]
+        top = float(margin["q_ratio_max"].max())
+        fl = margin["q_flutter_over_q_flight"].to_numpy(dtype=float)
+        dv = margin["q_divergence_over_q_flight"].to_numpy(dtype=float)
+        ax2.plot(
+            margin["value"],
+            np.where(np.isfinite(fl), fl, np.nan),
+            "-o",
+            ms=2,
+            label="flutter: first zero-damping crossing (searched up to the dotted line)",
+        )
+        ax2.plot(
+            margin["value"],
+            np.where(np.isfinite(dv), dv, np.nan),
+            "--",
+            label="divergence: det(K - q_D E(0)) = 0 (closed form)",
+        )
+        ax2.axhline(top, color="0.6", lw=0.8, ls=":")
+        ax2.axhline(1.0, color="k", lw=0.8)
+        ax2.set_yscale("log")
+        finite = dv[np.isfinite(dv)]
+        ax2.set_ylim(0.5, 2.0 * max(top, finite.max() if finite.size else top))
+        ax2.set_ylabel(r"$q_D / q_{flight}$  [-]   (flight: 1)")
+        ax2.grid(True, lw=0.4, alpha=0.5)
+        ax2.legend(fontsize=7)
+        for g in grid:
+            ax2.axvline(g, color="0.8", lw=0.6, zorder=0)
+    axes[-1, 0].set_xlabel(unit + "   (grey lines: CFD grid points)")
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=150, format="png")
+    plt.close(fig)
+
+
+def main(snakemake) -> None:
+    from scripts.common.logs import setup_logging
+    from scripts.structure.modal_data import FEModes
+
+    setup_logging(snakemake)
+    p = snakemake.params
+    gafs = [GAF.from_h5(f) for f in snakemake.input.gafs]
+    modes = FEModes.from_h5(snakemake.input.modes)
+    grid = np.asarray(p.grid, dtype=float)
+    speeds = np.array([g.speed_m_s for g in gafs])
+    fine = np.linspace(grid.min(), grid.max(), int(p.sweep["n_fine"]))
+    fine_speeds = np.interp(fine, grid, speeds)
+    poles, loo = sweep_poles(
+        gafs,
+        grid,
+        speeds,
+        fine,
+        fine_speeds,
+        p.variant,
+        modes,
+        p.sweep["interpolation"],
+        float(p.tolerance),
+    )
+    log.info("leave-one-out interpolation error:\n%s", loo.to_string())
+    u = p.sweep.get("uncertainty") or {}
+    rows = []
+    if u.get("std", 0.0) > 0:
+        center = float(p.reference_value)
+        values, mc = monte_carlo_over_grid(
+            gafs,
+            grid,
+            speeds,
+            p.variant,
+            modes,
+            p.sweep["interpolation"],
+            center,
+            float(u["std"]),
+            int(u.get("samples", 500)),
+            int(u.get("seed", 2026)),
+            float(u.get("density_rel_std", 0.0)),
+            float(u.get("frequency_rel_std", 0.0)),
+            float(p.tolerance),
+        )
+        zeta = -mc.real / np.abs(mc)
+        for j, mid in enumerate(modes.mode_id):
+            rows.append(
+                {
+                    "mode": mid,
+                    "parameter": p.sweep["parameter"],
+                    "center": center,
+                    "std": float(u["std"]),
+                    "samples": mc.shape[0],
+                    "zeta_q05": np.quantile(zeta[:, j], 0.05),
+                    "zeta_q50": np.quantile(zeta[:, j], 0.5),
+                    "zeta_q95": np.quantile(zeta[:, j], 0.95),
+                    "probability_unstable": float(np.mean(mc[:, j].real > 0)),
+                }
+            )
+    with atomic_path(snakemake.output.uncertainty) as tmp:
+        pd.DataFrame(
+            rows,
+            columns=[
+                "mode",
+                "parameter",
+                "center",
+                "std",
+                "samples",
+                "zeta_q05",
+                "zeta_q50",
+                "zeta_q95",
+                "probability_unstable",
+            ],
+        ).to_csv(tmp, index=False, float_format="%.8g")
+    with atomic_path(snakemake.output.poles) as tmp:
+        poles.to_csv(tmp, index=False, float_format="%.8g")
+    with atomic_path(snakemake.output.loo) as tmp:
+        loo.to_csv(tmp, index=False, float_format="%.6g")
+    margin = margin_over_sweep(
+        gafs,
+        grid,
+        fine,
+        fine_speeds,
+        p.variant,
+        modes,
+        p.sweep["interpolation"],
+        p.margin,
+        float(p.tolerance),
+    )
+    with atomic_path(snakemake.output.margin) as tmp:
+        margin.to_csv(tmp, index=False, float_format="%.8g")
+    worst = loo["error_over_shift"].max() if len(loo) else math.nan
+    plot_sweep(
+        snakemake.output.png,
+        poles,
+        grid,
+        p.sweep["parameter"],
+        f"sweep {p.sweep['name']}: {p.sweep['interpolation']} interpolation of the GAF in k;\n"
+        f"leave-one-out error <= {worst:.1e} of the aerodynamic shift",
+        margin,
+    )
+
+
+if "snakemake" in globals():
+    main(snakemake)  # noqa: F821
