@@ -5,9 +5,8 @@ step with the pulse kept fixed, inner criterion) this runs the workflow's own ch
 selected mode of the Vega-like vehicle at the reference flight point (M 0.855, alpha 1 deg,
 V 287.03 m/s, rho 0.842 kg/m^3, L_ref 2.526 m): SU2Adapter steady and forced run
 (``scripts.cfd.cfd_steady.run_steady``, ``scripts.cfd.cfd_unsteady.run_unsteady``), steady
-subtraction,
-projection with deformed normals and areas (Eq. 10), FFT ratio (``identify_gaf`` with the
-default ``gaf`` settings) and the g-method pole of the one-mode system at the flight dynamic
+subtraction, projection with deformed normals and areas (Eq. 10), FFT ratio (``identify_gaf`` with
+the default ``gaf`` settings) and the g-method pole of the one-mode system at the flight dynamic
 pressure. One row per setting is printed and appended to the CSV at once, so partial results
 survive. The Cp history, the steady Cp and the projection weights of every run are kept in an
 ``.npz`` beside the SU2 work folders (for ``--analyse``: the steady Cp on the top and bottom

@@ -222,7 +222,7 @@ def numerics() -> list[str]:
     conditioning per frequency, convergence of E in the discretisation parameters, causality of
     the time route."""
     from cfd_adapters import surrogate_compressible as C
-    from cfd_adapters.surrogate import _bands, _rings
+    from cfd_adapters.surrogate import surface_bands, surface_rings
 
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     veh = yaml.safe_load((ROOT / cfg["vehicle"]).read_text())
@@ -234,7 +234,7 @@ def numerics() -> list[str]:
         far0, C._WAKE_FAR = C._WAKE_FAR, far
         try:
             mesh = build_surface_mesh(veh["geometry"], dx, nc, 12)
-            xr, rr, groups = _rings(mesh, return_nodes=True)
+            xr, rr, groups = surface_rings(mesh, return_nodes=True)
             line = C.DoubletLine(xr, rr, flight.mach, flight.speed_m_s, spacing, n_gauss)
             f = reference_fields(mesh.nodes_m)
             return C.frequency_response(line, (xr, rr, groups), f, s, mesh.nodes_m, cf), line
@@ -262,9 +262,9 @@ def numerics() -> list[str]:
         rel = (np.abs(e - ref).max(axis=(1, 2)) / np.abs(ref).max(axis=(1, 2))).max()
         out.append(f"  {label}: E at 0, 50, 125 rad/s changes by {rel:.1e} of max |E|")
     mesh = default_surface()
-    b = _bands(mesh)
+    b = surface_bands(mesh)
     a = np.stack([np.zeros_like(b.x_m), beam_mode(BETA_L[1], b.x_m)[0]], axis=1)
-    xr, rr = _rings(mesh)
+    xr, rr = surface_rings(mesh)
     line = C.DoubletLine(xr, rr, flight.mach, flight.speed_m_s)
     from scripts.cfd.motion import MotionLaw
 

@@ -65,7 +65,7 @@ THEORIES = ("slender_body", _compressible.THEORY)
 
 
 @dataclass(frozen=True)
-class _Bands:
+class SurfaceBands:
     """Axial bands of lateral panels (panels sharing one centroid station)."""
 
     lateral: np.ndarray  # (n_panels,) bool
@@ -115,7 +115,7 @@ def _lateral_panels(geom) -> tuple[np.ndarray, np.ndarray]:
     return lateral, e_r
 
 
-def _bands(surface: SurfaceMesh) -> _Bands:
+def surface_bands(surface: SurfaceMesh) -> SurfaceBands:
     geom = surface.panel_geometry()
     lateral, e_r = _lateral_panels(geom)
     c = geom.centroid_m
@@ -147,10 +147,10 @@ def _bands(surface: SurfaceMesh) -> _Bands:
             "surrogate: the lateral panels do not form closed rings about the x axis "
             f"(ring imbalance {resid:.1e}); give a ring-structured body-of-revolution mesh"
         )
-    return _Bands(lateral, band, x_b, r_b, s_b, e_r, weights)
+    return SurfaceBands(lateral, band, x_b, r_b, s_b, e_r, weights)
 
 
-def _band_lateral_mean(bands: _Bands, field_panels: np.ndarray) -> np.ndarray:
+def _band_lateral_mean(bands: SurfaceBands, field_panels: np.ndarray) -> np.ndarray:
     """Area-weighted band mean of the lateral (y, z) part of a panel field: (n_bands, 2)."""
     lat = bands.lateral
     w = bands.weights[lat]
@@ -184,7 +184,7 @@ class _RingIntervals:
     N_GAUSS = 4  # the moment integrals are of degree 7
 
     def __init__(self, surface: SurfaceMesh):
-        xr, rr, groups = _rings(surface, return_nodes=True)
+        xr, rr, groups = surface_rings(surface, return_nodes=True)
         geom = surface.panel_geometry()
         lateral, e_r = _lateral_panels(geom)
         x_lo = np.concatenate(
@@ -401,12 +401,12 @@ class SurrogateAdapter(CFDAdapter):
 
     # ------------------------------------------------------------------ steady
     def steady(self, surface: SurfaceMesh, flight: FlightCondition) -> SteadySolution:
-        bands = _bands(surface)
+        bands = surface_bands(surface)
         beta = np.sqrt(max(1.0 - flight.mach**2, 1e-6))
         # line sources of strength V S'(xi) on the axis (S' constant between rings), their
         # Prandtl-Glauert potential evaluated on the body, r = R: each interval integrates in
         # closed form, int (x - xi) / ((x - xi)^2 + (beta R)^2)^(3/2) dxi = [1 / sqrt(...)]
-        xr, rr = _rings(surface)
+        xr, rr = surface_rings(surface)
         ds = np.diff(np.pi * rr**2) / np.diff(xr)
         xb, rb = bands.x_m, bands.radius_m
         a2 = (beta * rb[:, None]) ** 2
@@ -541,7 +541,7 @@ class SurrogateAdapter(CFDAdapter):
         quadrature on every ring interval, R linear between rings, a(x) a cubic spline of the ring
         means: independent of the panel discretisation used in time stepping.
         """
-        rings = _rings(surface, return_nodes=True)
+        rings = surface_rings(surface, return_nodes=True)
         spl, xq, wq, rq, rpq, c = _compressible.ring_quadrature(
             rings, fields_m, surface.nodes_m, n_gauss
         )
@@ -563,13 +563,13 @@ class SurrogateAdapter(CFDAdapter):
         return A0, A1, A2
 
     def _doublet_line(self, surface: SurfaceMesh, flight: FlightCondition):
-        xr, rr = _rings(surface)
+        xr, rr = surface_rings(surface)
         return _compressible.DoubletLine(xr, rr, flight.mach, flight.speed_m_s)
 
     def _unsteady_compressible(self, surface, flight, motion, steady) -> UnsteadySolution:
         """Time route of the compressible theory: band displacement of the moving panels, band
         transfer functions on the FFT grid of the padded record (surrogate_compressible)."""
-        bands = _bands(surface)
+        bands = surface_bands(surface)
         geom0 = surface.panel_geometry()
         geom1 = panel_geometry(surface.nodes_m, surface.blocks, motion.field_m)
         a = _band_lateral_mean(bands, geom1.centroid_m - geom0.centroid_m)  # (nb, 2)
@@ -598,7 +598,7 @@ class SurrogateAdapter(CFDAdapter):
         independent of the time stepping's bands and FFT.
         """
         if self.theory != "slender_body":
-            xr, rr, groups = _rings(surface, return_nodes=True)
+            xr, rr, groups = surface_rings(surface, return_nodes=True)
             line = _compressible.DoubletLine(xr, rr, flight.mach, flight.speed_m_s)
             return _compressible.frequency_response(
                 line, (xr, rr, groups), fields_m, s, surface.nodes_m, self._crossflow(flight)
@@ -608,7 +608,7 @@ class SurrogateAdapter(CFDAdapter):
         return A0[None] + s[:, None, None] * A1[None] + (s**2)[:, None, None] * A2[None]
 
 
-def _rings(surface: SurfaceMesh, return_nodes: bool = False):
+def surface_rings(surface: SurfaceMesh, return_nodes: bool = False):
     """Axial stations of the lateral-surface nodes: x, mean radius (and node indices)."""
     geom = surface.panel_geometry()
     lateral = geom.normal[:, 0] < _BASE_NORMAL_COS

@@ -263,7 +263,8 @@ def ring_quadrature(rings, fields_m, nodes_m, n_gauss):
 def frequency_response(line: DoubletLine, rings, fields_m, s, nodes_m, crossflow, n_gauss=3):
     """E(s) (len(s), n, n) of the theory for surface fields (n, n_nodes, 3).
 
-    rings: (x, R, node index groups) of the lateral surface, as ``surrogate._rings`` gives them.
+    rings: (x, R, node index groups) of the lateral surface, as ``surrogate.surface_rings`` gives
+    them.
     E_nm = -int pi R P_m . c_n dx with c_n = a_n - R R' b_n (see the slender-body route).
     """
     spl, xq, wq, rq, rpq, c = ring_quadrature(rings, fields_m, nodes_m, n_gauss)

@@ -28,17 +28,17 @@ def load_schema(schema_path: str | Path) -> dict:
     return copy.deepcopy(_schema_of(str(schema_path), st.st_mtime_ns, st.st_size))
 
 
-def _fill_defaults(schema: dict, node: dict) -> None:
+def fill_defaults(schema: dict, node: dict) -> None:
     for key, sub in schema.get("properties", {}).items():
         if key not in node and "default" in sub:
             d = sub["default"]
             node[key] = dict(d) if isinstance(d, dict) else (list(d) if isinstance(d, list) else d)
         if isinstance(node.get(key), dict) and sub.get("type") == "object":
-            _fill_defaults(sub, node[key])
+            fill_defaults(sub, node[key])
         elif isinstance(node.get(key), list) and sub.get("items", {}).get("type") == "object":
             for item in node[key]:
                 if isinstance(item, dict):
-                    _fill_defaults(sub["items"], item)
+                    fill_defaults(sub["items"], item)
 
 
 _YAML_TYPES = {
@@ -141,7 +141,7 @@ def validate(
     schema = load_schema(schema_path)
     if parse_strings:
         _parse_strings(schema, data)
-    _fill_defaults(schema, data)
+    fill_defaults(schema, data)
     validator = jsonschema.Draft202012Validator(schema)
     errors = sorted(validator.iter_errors(data), key=lambda e: list(e.absolute_path))
     if errors:

@@ -10,8 +10,7 @@
 The modes on the surface (Fig. 5) are scripts/figures/modes_on_surface_figure.py's.
 
 Units are those of :mod:`scripts.common.artefacts`: q is the modal coordinate (dimensionless, modes
-of
-unit modal mass), forces are per unit dynamic pressure (e_n / q_D, m^3), E is in m^3 per unit
+of unit modal mass), forces are per unit dynamic pressure (e_n / q_D, m^3), E is in m^3 per unit
 modal coordinate, and the reduced frequency is k = omega L_ref / V (dimensionless), L_ref and V
 those stored with the GAF. The in-plane modes are the pitch-plane modes (x-z, the wind plane),
 the out-of-plane modes the yaw-plane ones (x-y), as in the modes artefact's ``plane``; modes with
@@ -30,6 +29,7 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from scripts.common.artefacts import GAF, ModalForces  # noqa: E402
+from scripts.common.figure_file import flight_text, line_colours, top_axis  # noqa: E402
 from scripts.common.figure_file import save_png as _save  # noqa: E402
 
 log = logging.getLogger(__name__)
@@ -46,11 +46,6 @@ MAP_TITLES = {
     "out_of_plane": "out-of-plane entries (yaw-yaw)",
     "cross": "cross entries (pitch-yaw and yaw-pitch)",
 }
-
-
-def _colours(n: int):
-    cmap = matplotlib.colormaps["tab10" if n <= 10 else "tab20"]
-    return [cmap(i % cmap.N) for i in range(n)]
 
 
 def k_max_of(gaf: GAF) -> float:
@@ -110,13 +105,6 @@ def band_maps(gaf: GAF, planes: dict[str, str]) -> dict[str, list[tuple]]:
     return out
 
 
-def _flight_text(flight: dict) -> str:
-    return (
-        f"M = {flight['mach']:g}, alpha = {flight['alpha_deg']:g} deg, "
-        f"V = {flight['speed_m_s']:g} m/s"
-    )
-
-
 def gaf_axes(ax_re, ax_im, k: np.ndarray, kmax: float) -> None:
     """Re and Im of E_nm against k on two axes: the band limit k_max marked and what lies
     beyond it shaded, zero line, labels with units."""
@@ -139,13 +127,6 @@ def gaf_axes(ax_re, ax_im, k: np.ndarray, kmax: float) -> None:
         bbox=dict(facecolor="white", edgecolor="none", alpha=0.8, pad=1.0),
     )
     ax_im.set_xlabel(r"$k = \omega L_{ref} / V$ (-)")
-
-
-def _top_axis(ax, scale: float, label: str) -> None:
-    """A secondary x axis at the top: value x scale."""
-    sec = ax.secondary_xaxis("top", functions=(lambda x: x * scale, lambda x: x / scale))
-    sec.set_xlabel(label, fontsize=8)
-    sec.tick_params(labelsize=7)
 
 
 def plot_pulse(
@@ -174,7 +155,7 @@ def plot_pulse(
             pulses.append(([str(r.driving_mode)], r))
     fig = Figure(figsize=(6.4, 6.6), layout="constrained")
     ax_t, ax_k = fig.subplots(2, 1)
-    colours = _colours(len(pulses))
+    colours = line_colours(len(pulses))
     for (names, r), c in zip(pulses, colours, strict=True):
         label = "every forced run" if len(pulses) == 1 else ", ".join(names)
         ax_t.plot(r.time_s, r.q, color=c, lw=1.2, label=label)
@@ -185,7 +166,7 @@ def plot_pulse(
     ax_t.set_xlim(0.0, float(max(r.time_s[-1] for _, r in pulses)))
     ax_t.grid(True, lw=0.4, alpha=0.5)
     ax_t.legend(fontsize=7.5, loc="upper right")
-    _top_axis(ax_t, V / L, r"$t\,V/L_{ref}$ (-)")
+    top_axis(ax_t, V / L, r"$t\,V/L_{ref}$ (-)")
     k_hi = 3.0 * kmax
     if analytic is not None:
         kk = np.linspace(0.0, k_hi, 400)
@@ -216,8 +197,8 @@ def plot_pulse(
     ax_k.set_ylabel("|Q(k)| / max |Q| (-)")
     ax_k.grid(True, which="both", lw=0.3, alpha=0.5)
     ax_k.legend(fontsize=7, loc="lower left", framealpha=0.95)
-    _top_axis(ax_k, V / L / (2 * math.pi), "f (Hz)")
-    fig.suptitle(title or f"Prescribed pulse: {_flight_text(gaf.flight)}", fontsize=9)
+    top_axis(ax_k, V / L / (2 * math.pi), "f (Hz)")
+    fig.suptitle(title or f"Prescribed pulse: {flight_text(gaf.flight)}", fontsize=9)
     return _save(fig, path)
 
 
@@ -239,7 +220,7 @@ def plot_forces(path, run: ModalForces, planes: dict[str, str], title: str = "")
     ax = fig.subplots()
     m = str(run.driving_mode)
     ids = [str(i) for i in run.mode_ids]
-    for n, c in zip(ids, _colours(len(ids)), strict=True):
+    for n, c in zip(ids, line_colours(len(ids)), strict=True):
         same = planes.get(n, "") == planes.get(m, "")
         ax.plot(
             run.time_s,
@@ -256,11 +237,11 @@ def plot_forces(path, run: ModalForces, planes: dict[str, str], title: str = "")
     ax.grid(True, lw=0.4, alpha=0.5)
     L, V = run.flight.get("reference_length_m"), run.flight.get("speed_m_s")
     if L and V:
-        _top_axis(ax, V / L, r"$t\,V/L_{ref}$ (-)")
+        top_axis(ax, V / L, r"$t\,V/L_{ref}$ (-)")
     plane = PLANE_NAMES.get(planes.get(m, ""), planes.get(m, "") or "no plane")
     ax.set_title(
         title
-        or f"Generalized forces from the motion of m = {m}, {plane}\n{_flight_text(run.flight)}",
+        or f"Generalized forces from the motion of m = {m}, {plane}\n{flight_text(run.flight)}",
         fontsize=8.5,
     )
     ax.text(
@@ -292,18 +273,16 @@ def plot_gaf_row(path, gaf: GAF, row: str, planes: dict[str, str], title: str = 
     kmax = k_max_of(gaf)
     fig = Figure(figsize=(6.4, 6.8), layout="constrained")
     ax_re, ax_im = fig.subplots(2, 1, sharex=True)
-    for j, (m, c) in enumerate(zip(ids, _colours(len(ids)), strict=True)):
+    for j, (m, c) in enumerate(zip(ids, line_colours(len(ids)), strict=True)):
         ls = "-" if planes.get(m, "") == planes.get(row, "") else "--"
         lw = 1.5 if m == row else 1.0
         label = f"m = {m}"
         ax_re.plot(k, gaf.E[:, n, j].real, color=c, ls=ls, lw=lw, label=label)
         ax_im.plot(k, gaf.E[:, n, j].imag, color=c, ls=ls, lw=lw)
     gaf_axes(ax_re, ax_im, k, kmax)
-    _top_axis(ax_re, gaf.speed_m_s / gaf.reference_length_m / (2 * math.pi), "f (Hz)")
+    top_axis(ax_re, gaf.speed_m_s / gaf.reference_length_m / (2 * math.pi), "f (Hz)")
     plane = PLANE_NAMES.get(planes.get(row, ""), planes.get(row, "") or "no plane")
-    ax_re.set_title(
-        title or f"GAF row n = {row}, {plane}\n{_flight_text(gaf.flight)}", fontsize=8.5
-    )
+    ax_re.set_title(title or f"GAF row n = {row}, {plane}\n{flight_text(gaf.flight)}", fontsize=8.5)
     fig.legend(
         fontsize=7,
         loc="outside lower center",
@@ -370,7 +349,7 @@ def plot_band_map(
         title
         or (
             f"Band integral of |E_nm| over 0 <= k <= {kmax:.3g}: {MAP_TITLES[which]}\n"
-            f"{rel}{_flight_text(gaf.flight)}"
+            f"{rel}{flight_text(gaf.flight)}"
         ),
         fontsize=8.5,
     )
@@ -416,7 +395,7 @@ def main(snakemake) -> None:
         p.gaf["min_pulse_floor"],
         p.gaf["frequency_resolution_rad_s"],
         analytic,
-        f"{p.point}: prescribed pulse (Eq. 13) and its spectrum\n{_flight_text(gaf.flight)}",
+        f"{p.point}: prescribed pulse (Eq. 13) and its spectrum\n{flight_text(gaf.flight)}",
     )
     by_mode = {str(r.driving_mode): r for r in runs}
     for path in out.forces:

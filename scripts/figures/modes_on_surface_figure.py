@@ -1,7 +1,6 @@
 """Step: the selected modes on the aerodynamic surface (the paper's Fig. 5), rule
 modes_on_surface_figure, apart from the aero stage's figures (scripts/figures/aero_figures.py) so
-that
-its code hash holds only what it runs: the mapping's figure, made before any CFD. (No
+that its code hash holds only what it runs: the mapping's figure, made before any CFD. (No
 ``from __future__`` import: Snakemake puts its preamble above a script's first line.)
 """
 

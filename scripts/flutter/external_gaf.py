@@ -258,12 +258,12 @@ def default_flutter_config() -> dict:
     """The ``flutter`` block of the config schema with its defaults."""
     import yaml
 
-    from scripts.common.config_check import _fill_defaults
+    from scripts.common.config_check import fill_defaults
 
     root = Path(__file__).resolve().parents[2]
     schema = yaml.safe_load((root / "workflow/schemas/config.schema.yaml").read_text())
     cfg: dict = {}
-    _fill_defaults(schema["properties"]["flutter"], cfg)
+    fill_defaults(schema["properties"]["flutter"], cfg)
     return cfg
 
 

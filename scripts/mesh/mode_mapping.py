@@ -380,8 +380,7 @@ class MappedModes:
 
 def map_modes(mapping: Mapping, modes, nodes_m: np.ndarray, centroids_m: np.ndarray) -> MappedModes:
     """Every mode of ``modes`` (:class:`scripts.structure.modal_data.Modes`) at the surface nodes
-    and
-    panel centroids, by ``mapping``."""
+    and panel centroids, by ``mapping``."""
     nodes_m = np.asarray(nodes_m, dtype=float)
     centroids_m = np.asarray(centroids_m, dtype=float)
     if mapping.method == "rigid_sections":

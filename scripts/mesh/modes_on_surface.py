@@ -16,10 +16,9 @@ Lateral translations use the beam's own cubic Hermite interpolation (nodal slope
 
 Snakemake step: inputs ``modes`` (modes.h5) and ``surface`` (.vtu), params ``mapping`` (the
 checked ``mapping:`` settings of :meth:`scripts.mesh.mode_mapping.Mapping.rule_params`); outputs
-``h5``
-(results/mesh/modes_on_surface.h5: mode_id, frequency_hz, psi_nodes_m, psi_centroids_m, and the FE
-grid points the mapping used, fe_points_m and fe_displacement_m) and ``vtu`` (the surface with one
-point vector field per mode, for ParaView).
+``h5`` (results/mesh/modes_on_surface.h5: mode_id, frequency_hz, psi_nodes_m, psi_centroids_m, and
+the FE grid points the mapping used, fe_points_m and fe_displacement_m) and ``vtu`` (the surface
+with one point vector field per mode, for ParaView).
 """
 
 import logging

@@ -8,8 +8,7 @@ E_nm over the band against the last mesh of the list,
 max_{k <= k_max} |E_nm - E_nm^last| / max_{k <= k_max} |E_nm^last|.
 
 Units as in :mod:`scripts.figures.aero_figures`: forces per unit dynamic pressure (m^3), E in m^3
-per
-unit modal coordinate (modes of unit modal mass), k dimensionless.
+per unit modal coordinate (modes of unit modal mass), k dimensionless.
 """
 
 import logging
@@ -22,14 +21,9 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from scripts.common.artefacts import GAF, ModalForces  # noqa: E402
-from scripts.figures.aero_figures import (  # noqa: E402
-    _colours,
-    _flight_text,
-    _save,
-    _top_axis,
-    gaf_axes,
-    k_max_of,
-)
+from scripts.common.figure_file import flight_text, line_colours, top_axis  # noqa: E402
+from scripts.common.figure_file import save_png as _save  # noqa: E402
+from scripts.figures.aero_figures import gaf_axes, k_max_of  # noqa: E402
 
 log = logging.getLogger(__name__)
 
@@ -76,7 +70,7 @@ def plot_mesh_study(
     ax_im.sharex(ax_re)
     t_end = 0.0
     styles = ["-", "--", "-.", ":"]
-    for i, (name, c) in enumerate(zip(names, _colours(len(names)), strict=True)):
+    for i, (name, c) in enumerate(zip(names, line_colours(len(names)), strict=True)):
         gaf, run = gafs[name], forces[name]
         ls = styles[i % len(styles)]
         diff = "" if name == names[-1] else f"; band diff. {band_difference(gaf, last, n, m):.2%}"
@@ -95,13 +89,13 @@ def plot_mesh_study(
     ax_t.set_ylabel(r"$e_n^{(m)}(t) / q_D$ (m$^3$)")
     ax_t.grid(True, lw=0.4, alpha=0.5)
     L, V = last.reference_length_m, last.speed_m_s
-    _top_axis(ax_t, V / L, r"$t\,V/L_{ref}$ (-)")
+    top_axis(ax_t, V / L, r"$t\,V/L_{ref}$ (-)")
     k = last.k
     gaf_axes(ax_re, ax_im, k, kmax)
-    _top_axis(ax_re, V / L / (2 * math.pi), "f (Hz)")
+    top_axis(ax_re, V / L / (2 * math.pi), "f (Hz)")
     ax_t.set_title(
         title
-        or f"Mesh study: force on n = {n} from the motion of m = {m}\n{_flight_text(last.flight)}",
+        or f"Mesh study: force on n = {n} from the motion of m = {m}\n{flight_text(last.flight)}",
         fontsize=8.5,
     )
     fig.legend(

@@ -9,9 +9,8 @@ Every pole is judged against the GAF's measured uncertainty (gaf.h5 ``E_uncertai
 amplified by the pulse floor, truncation of an undecayed response, and with
 ``stability.use_linearity`` the amplitude check): the first-order bound on |delta Re(s)|
 (:func:`scripts.sensitivity.sensitivity.gaf_perturbation_bound`) decides whether the sign of the
-damping is
-known. Unstable poles and poles whose damping sign is not known get a WARNING line in the log,
-a column in poles.csv, and a mark in poles.png.
+damping is known. Unstable poles and poles whose damping sign is not known get a WARNING line in the
+log, a column in poles.csv, and a mark in poles.png.
 """
 
 import logging

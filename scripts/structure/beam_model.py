@@ -335,7 +335,7 @@ def _node_at(node_x: np.ndarray, x: float) -> int:
 # --------------------------------------------------------------------------------------------
 
 
-def _hermite_matrices(le: float, ei: float, mpl: float) -> tuple[np.ndarray, np.ndarray]:
+def hermite_matrices(le: float, ei: float, mpl: float) -> tuple[np.ndarray, np.ndarray]:
     """Stiffness and consistent mass of a Hermite beam in (w1, w1', w2, w2')."""
     L = le
     k = (ei / L**3) * np.array(
@@ -357,7 +357,7 @@ def _hermite_matrices(le: float, ei: float, mpl: float) -> tuple[np.ndarray, np.
     return k, m
 
 
-_BAR_K = np.array([[1.0, -1.0], [-1.0, 1.0]])
+BAR_K = np.array([[1.0, -1.0], [-1.0, 1.0]])
 _BAR_M = np.array([[2.0, 1.0], [1.0, 2.0]]) / 6.0
 PITCH_SIGN = np.array([1.0, -1.0, 1.0, -1.0])  # (uz, ry) -> (w, w') with w' = -ry
 
@@ -405,7 +405,7 @@ def _add_beam_elements(
     le_all = np.diff(model.node_x_m)
     for e, le in enumerate(le_all):
         a, b = beam[e], beam[e + 1]
-        kb, mb = _hermite_matrices(
+        kb, mb = hermite_matrices(
             le, model.element_EI_Nm2[e], model.element_mass_per_length_kg_m[e]
         )
         yaw = np.array([a[1], a[5], b[1], b[5]])
@@ -416,10 +416,10 @@ def _add_beam_elements(
         K_ext[np.ix_(pitch, pitch)] += kb * sp
         M[np.ix_(pitch, pitch)] += mb * sp
         ax = np.array([a[0], b[0]])
-        K_ext[np.ix_(ax, ax)] += model.element_EA_N[e] / le * _BAR_K
+        K_ext[np.ix_(ax, ax)] += model.element_EA_N[e] / le * BAR_K
         M[np.ix_(ax, ax)] += model.element_mass_per_length_kg_m[e] * le * _BAR_M
         tor = np.array([a[3], b[3]])
-        K_ext[np.ix_(tor, tor)] += model.element_GJ_Nm2[e] / le * _BAR_K
+        K_ext[np.ix_(tor, tor)] += model.element_GJ_Nm2[e] / le * BAR_K
         M[np.ix_(tor, tor)] += model.element_polar_inertia_kg_m[e] * le * _BAR_M
 
 

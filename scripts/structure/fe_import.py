@@ -36,9 +36,8 @@ grids of a shell skin that are neither beam nodes nor internal points. Their 3 t
 mode (CD resolved to the basic system) follow the beam shapes through the import: the same
 unit-mass scaling, plane-pure rotation of degenerate pairs and sign (the transform that
 :func:`~scripts.structure.mode_classification.finish_modes` returns), and the same selection later.
-They
-take no part in the classification (an FE result carries no mass for them). The rbf mapping uses
-them with ``mapping.points: fe_grids`` (docs/mode_mapping.md).
+They take no part in the classification (an FE result carries no mass for them). The rbf mapping
+uses them with ``mapping.points: fe_grids`` (docs/mode_mapping.md).
 """
 
 from __future__ import annotations
@@ -523,8 +522,7 @@ def _classified_modes(
     int_shapes: np.ndarray | None,
 ) -> dict[str, np.ndarray]:
     """:func:`~scripts.structure.mode_classification.finish_modes` of the unit-mass elastic modes,
-    as
-    global vectors in the stick model's dof layout with lumped classification weights."""
+    as global vectors in the stick model's dof layout with lumped classification weights."""
     n_modes, n_nodes = freq.size, x.size
     n_int = 0 if int_shapes is None else int_shapes.shape[1]
     dm = dof_layout(n_nodes, n_int)

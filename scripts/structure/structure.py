@@ -3,14 +3,12 @@
 The stick model's eigen-solve (with optional thrust softening) and the glue from the vehicle
 file to :class:`~scripts.structure.modal_data.FEModes` and the selected mode ids. The pieces live in
 :mod:`scripts.structure.beam_model` (model, elements, assembly), :mod:`scripts.structure.thrust`
-(axial load,
-geometric stiffness), :mod:`scripts.structure.modal_data` (FEModes, Modes, mode ids),
+(axial load, geometric stiffness), :mod:`scripts.structure.modal_data` (FEModes, Modes, mode ids),
 :mod:`scripts.structure.mode_classification` (eigenvectors to classified modes),
 :mod:`scripts.structure.mode_selection` (the strain-energy criterion),
 :mod:`scripts.structure.structure_config`
 (checked ``structure:`` values) and :mod:`scripts.structure.fe_import` (imported FE modes); their
-public
-names are importable from here too.
+public names are importable from here too.
 """
 
 from __future__ import annotations
@@ -179,8 +177,7 @@ def compute_fe_modes(structure: dict, geometry: dict | None = None) -> FEModes:
         ``source: beam`` (default): the stick model of :func:`build_beam_model`, with optional
         ``thrust`` (:func:`thrust_options`); ``source: nastran_punch`` or ``neutral``: modes
         imported by :func:`scripts.structure.fe_import.import_fe_modes` (docs/fe_import.md).
-        Optional
-        ``rigid_tolerance_hz`` (default 0.05).
+        Optional ``rigid_tolerance_hz`` (default 0.05).
     geometry : dict, optional
         The vehicle's ``geometry:``; an imported model's length is checked against it (a unit
         mismatch shows as a length off by a factor).

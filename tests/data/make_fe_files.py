@@ -2,10 +2,9 @@
 
 These are *not* Nastran runs: the eigenvectors come from this project's stick-model solver
 (scripts.structure.structure, Hermite beams, consistent mass) of the model that the bulk data
-describes,
-written in Nastran's real punch layout by scripts.structure.fe_import.write_punch and, for the f06,
-in the
-layout of its REAL EIGENVALUES table. They exercise the readers on the real card formats.
+describes, written in Nastran's real punch layout by scripts.structure.fe_import.write_punch and,
+for the f06, in the layout of its REAL EIGENVALUES table. They exercise the readers on the real card
+formats.
 
 free_beam_5node.bdf / .pch / .f06
     Aluminium tube (R = 0.1 m, t = 5 mm, E = 70 GPa, nu = 0.3, rho = 2700 kg/m^3), 4 m, four
@@ -325,21 +324,21 @@ def make_vega() -> None:
 def element_strain_energies(model, phi, dm) -> tuple[np.ndarray, np.ndarray]:
     """0.5 phi^T K_e phi of every beam element (CBAR 1..n-1: bending in both planes, axial,
     torsion, the matrices of scripts.structure.beam_model) and of every payload spring (CELAS2
-    2001-2003
-    for x, y, z of payload 1), per mode: (n_modes, n_elements), (n_modes, 3 n_payloads)."""
-    from scripts.structure.beam_model import _BAR_K, PITCH_SIGN, _hermite_matrices
+    2001-2003 for x, y, z of payload 1), per mode: (n_modes, n_elements), (n_modes, 3
+    n_payloads)."""
+    from scripts.structure.beam_model import BAR_K, PITCH_SIGN, hermite_matrices
 
     beam = dm["beam"]
     le_all = np.diff(model.node_x_m)
     bars = np.zeros((phi.shape[1], le_all.size))
     for e, le in enumerate(le_all):
         a, b = beam[e], beam[e + 1]
-        kb, _ = _hermite_matrices(le, model.element_EI_Nm2[e], 1.0)
+        kb, _ = hermite_matrices(le, model.element_EI_Nm2[e], 1.0)
         parts = [
             (np.array([a[1], a[5], b[1], b[5]]), kb),
             (np.array([a[2], a[4], b[2], b[4]]), kb * np.outer(PITCH_SIGN, PITCH_SIGN)),
-            (np.array([a[0], b[0]]), model.element_EA_N[e] / le * _BAR_K),
-            (np.array([a[3], b[3]]), model.element_GJ_Nm2[e] / le * _BAR_K),
+            (np.array([a[0], b[0]]), model.element_EA_N[e] / le * BAR_K),
+            (np.array([a[3], b[3]]), model.element_GJ_Nm2[e] / le * BAR_K),
         ]
         for dofs, k in parts:
             v = phi[dofs]
