@@ -8,13 +8,13 @@ import numpy as np
 import pandas as pd
 
 from scripts.common.h5io import atomic_path
-from scripts.sensitivity.sensitivity import (
+from scripts.stability.case_system import solve_system
+from scripts.stability.sensitivity import (
     analytic_derivatives,
     finite_difference_derivatives,
     first_order_std,
     monte_carlo,
 )
-from scripts.stability.case_system import solve_system
 
 log = logging.getLogger(__name__)
 

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from scripts.common.h5io import atomic_path, read_h5
-from scripts.sensitivity.sensitivity import plot_comparison, pole_frame, ranking, shift_table
+from scripts.stability.sensitivity import plot_comparison, pole_frame, ranking, shift_table
 
 log = logging.getLogger(__name__)
 

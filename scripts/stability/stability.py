@@ -8,7 +8,7 @@ reported as ``real_imag_ratio`` beside zeta = -Re(s)/|s|.
 Every pole is judged against the GAF's measured uncertainty (gaf.h5 ``E_uncertainty``: noise
 amplified by the pulse floor, truncation of an undecayed response, and with
 ``stability.use_linearity`` the amplitude check): the first-order bound on |delta Re(s)|
-(:func:`scripts.sensitivity.sensitivity.gaf_perturbation_bound`) decides whether the sign of the
+(:func:`scripts.stability.sensitivity.gaf_perturbation_bound`) decides whether the sign of the
 damping is known. Unstable poles and poles whose damping sign is not known get a WARNING line in the
 log, a column in poles.csv, and a mark in poles.png.
 """
@@ -68,7 +68,7 @@ def damping_uncertainty(sys_, poles: list[Pole]) -> pd.DataFrame:
     """Per pole, the first-order bound on |delta Re(s)| (rad/s) from each component of the GAF's
     uncertainty (NaN where the GAF does not carry it) and their sum (the bound is linear in
     |delta E|). The sum is NaN when the GAF carries no uncertainty at all."""
-    from scripts.sensitivity.sensitivity import gaf_perturbation_bound
+    from scripts.stability.sensitivity import gaf_perturbation_bound
 
     unc = sys_.gaf.E_uncertainty or {}
     cols = {}

@@ -11,7 +11,7 @@ from scripts.flutter.external_gaf import (
     default_flutter_config,
     write_external,
 )
-from scripts.stability.typical_section import FLUTTER_FREQUENCY, FLUTTER_SPEED, TypicalSection
+from scripts.flutter.typical_section import FLUTTER_FREQUENCY, FLUTTER_SPEED, TypicalSection
 
 
 @pytest.fixture()

@@ -19,9 +19,9 @@ from scripts.aero.identify_gaf import identify_gaf
 from scripts.aero.linearity import compare_gafs, linearity_uncertainty
 from scripts.cfd.motion import MotionLaw
 from scripts.common.artefacts import GAF, ModalForces
-from scripts.sensitivity.sensitivity import gaf_perturbation_bound
 from scripts.stability.case_system import CaseSystem, Variant, solve_system, system_for
 from scripts.stability.flutter import TabulatedGAF, g_method
+from scripts.stability.sensitivity import gaf_perturbation_bound
 from scripts.stability.stability import damping_uncertainty, flag_poles, pole_table
 
 MOTION = dict(

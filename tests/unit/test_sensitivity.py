@@ -6,7 +6,8 @@ import pandas as pd
 import pytest
 
 from cfd_adapters.contract import FlightCondition
-from scripts.sensitivity.sensitivity import (
+from scripts.stability.case_system import Variant, case_system, solve_system
+from scripts.stability.sensitivity import (
     analytic_derivatives,
     finite_difference_derivatives,
     first_order_std,
@@ -15,7 +16,6 @@ from scripts.sensitivity.sensitivity import (
     ranking,
     shift_table,
 )
-from scripts.stability.case_system import Variant, case_system, solve_system
 
 
 def _system(gaf, fe, **kw):

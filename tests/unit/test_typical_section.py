@@ -8,9 +8,7 @@ import numpy as np
 import pytest
 
 from scripts.flutter.flutter_margin import margin_sweep
-from scripts.stability.case_system import rescale_gaf_speed
-from scripts.stability.flutter import TabulatedGAF, g_method, g_sweep
-from scripts.stability.typical_section import (
+from scripts.flutter.typical_section import (
     FLUTTER_FREQUENCY,
     FLUTTER_SPEED,
     METHODS,
@@ -19,6 +17,8 @@ from scripts.stability.typical_section import (
     theodorsen,
     theodorsen_p,
 )
+from scripts.stability.case_system import rescale_gaf_speed
+from scripts.stability.flutter import TabulatedGAF, g_method, g_sweep
 
 
 def test_theodorsen_function_closed_forms():

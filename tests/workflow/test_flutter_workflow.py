@@ -40,7 +40,7 @@ def test_bad_flutter_config_is_one_line_error(tmp_path):
 
 def test_external_stability_target_on_the_typical_section(tmp_path):
     from scripts.flutter.external_gaf import write_external
-    from scripts.stability.typical_section import FLUTTER_SPEED, TypicalSection
+    from scripts.flutter.typical_section import FLUTTER_SPEED, TypicalSection
 
     ts = TypicalSection()
     g = ts.gaf()
