@@ -256,6 +256,84 @@ class UnsteadyJob:
             return cls(**meta, q=z["q"], field_m=z["field_m"], nodes_m=z["nodes_m"], blocks=blocks)
 
 
+def _wall_displacement(driver, job: UnsteadyJob, comm, rank: int, size: int):
+    """The wall marker's vertices on this rank (index, coordinates, owned flags, global ids)
+    and the prescribed field(s) at them: (n_vertices, 3), or (n_inputs, n_vertices, 3)."""
+    im, xyz, owned, gid = wall_vertices(driver, job.wall_marker)
+    total = xyz.shape[0] if size == 1 else comm.allreduce(xyz.shape[0])
+    if size > 1:
+        say(f"rank {rank} of {size}: {xyz.shape[0]} wall vertices, {int(owned.sum())} owned")
+    if total == 0:
+        raise missing_marker(job.wall_marker, driver.GetMarkerIndices())
+    if np.ndim(job.field_m) == 3:  # several inputs: (n_inputs, n_vertices, 3)
+        disp = np.stack([field_at_points(job.nodes_m, f, xyz) for f in job.field_m])
+    else:
+        disp = field_at_points(job.nodes_m, job.field_m, xyz)
+    return im, xyz, owned, gid, disp
+
+
+def _time_step(driver, im: int, disp: np.ndarray, q_n, it: int, size: int) -> bool:
+    """One physical time step at TIME_ITER ``it`` with the wall at ``disp`` times ``q_n``;
+    returns SU2's own stop flag."""
+    d = np.tensordot(q_n, disp, axes=1).tolist() if disp.ndim == 3 else (disp * q_n).tolist()
+    for i, di in enumerate(d):
+        driver.SetMarkerCustomDisplacement(im, i, di)
+    if size > 1:
+        driver.CommunicateMeshDisplacements()
+    driver.Preprocess(it)
+    driver.Run()
+    driver.Postprocess()
+    driver.Update()
+    stop = driver.Monitor(it)
+    driver.Output(it)
+    return stop
+
+
+def _check_step(job: UnsteadyJob, n: int, n_steps: int, it: int, records: dict, flags) -> None:
+    """Stop the run with an SU2Error on SIGTERM, an inverted cell, a diverged residual or wall
+    pressure, or SU2 stopping itself before the last step (``flags``: term, bad pressure, stop,
+    already reduced over the ranks)."""
+    term, bad_p, stop = flags
+    where = f"step {n + 1} of {n_steps} (TIME_ITER {it})"
+    if term:
+        raise SU2Error(f"unsteady SU2 run stopped by SIGTERM at {where}; output discarded")
+    min_volume = records["min_volume"][n]
+    if not min_volume > 0:
+        raise SU2Error(
+            f"inverted cell in the mesh deformation at {where}: DEFORM_MIN_VOLUME = "
+            f"{min_volume:.3g}; lower motion.amplitude or use a finer mesh"
+        )
+    why = unsteady_divergence(
+        records["residual"][: n + 1], job.residual_minval, job.divergence_orders
+    )
+    if why or bad_p:
+        raise SU2Error(
+            f"SU2 diverged at {where}: {why or 'non-finite wall pressure'}; lower "
+            "the time step or CFL, or check the mesh"
+        )
+    if stop and n < n_steps - 1:
+        raise SU2Error(
+            f"SU2 stopped itself at {where} (MAX_TIME reached or a signal); output discarded"
+        )
+
+
+def _wall_cp_on_panels(job: UnsteadyJob, comm, rank: int, size: int, xyz, gid, owned, p_wall):
+    """Cp history (n_steps, n_panels) of the surface mesh's panels from the wall pressure of
+    the owned vertices of every rank (gathered on rank 0; None on the others)."""
+    parts = [(xyz[owned], gid[owned], p_wall)]
+    if size > 1:
+        parts = comm.gather(parts[0], root=0)
+        if rank != 0:
+            return None
+    xyz_all = np.concatenate([p[0] for p in parts])
+    gid_all = np.concatenate([p[1] for p in parts])
+    p_all = np.concatenate([p[2] for p in parts], axis=1)
+    _, first = np.unique(gid_all, return_index=True)  # one value per global point
+    wall_map = WallMap(job.surface, xyz_all[first])
+    cp_vert = (p_all[:, first] - job.pressure_inf_pa) / job.dynamic_pressure_pa
+    return wall_map.panels(cp_vert)
+
+
 def run_unsteady_solver(pysu2, job: UnsteadyJob, comm=None) -> dict[str, np.ndarray] | None:
     """The dual-time loop with the wall at ``field_m * q[n]`` in step ``n`` (several fields:
     ``sum_m field_m[m] * q[n, m]``).
@@ -282,102 +360,46 @@ def run_unsteady_solver(pysu2, job: UnsteadyJob, comm=None) -> dict[str, np.ndar
     driver, comm = open_driver(pysu2, job.cfg, comm)
     rank, size = _rank_size(comm)
     try:
-        im, xyz, owned, gid = wall_vertices(driver, job.wall_marker)
-        total = xyz.shape[0] if size == 1 else comm.allreduce(xyz.shape[0])
-        if size > 1:
-            say(f"rank {rank} of {size}: {xyz.shape[0]} wall vertices, {int(owned.sum())} owned")
-        if total == 0:
-            raise missing_marker(job.wall_marker, driver.GetMarkerIndices())
-        if np.ndim(job.field_m) == 3:  # several inputs: (n_inputs, n_vertices, 3)
-            disp = np.stack([field_at_points(job.nodes_m, f, xyz) for f in job.field_m])
-        else:
-            disp = field_at_points(job.nodes_m, job.field_m, xyz)
+        im, xyz, owned, gid, disp = _wall_displacement(driver, job, comm, rank, size)
         ip = driver.GetPrimitiveIndices()["PRESSURE"]
         own_idx = np.flatnonzero(owned).tolist()
         n_steps = int(np.shape(job.q)[0])
         p_wall = np.empty((n_steps, len(own_idx)))
-        residual = np.empty(n_steps)
-        min_volume = np.empty(n_steps)
-        iters = np.empty(n_steps, dtype=np.int64)
-        inner = np.full(n_steps, -1, dtype=np.int64)
-        seconds = np.empty(n_steps)
+        records = {
+            "residual": np.empty(n_steps),
+            "min_volume": np.empty(n_steps),
+            "time_iter": np.empty(n_steps, dtype=np.int64),
+            "inner_iter": np.full(n_steps, -1, dtype=np.int64),
+            "seconds": np.empty(n_steps),
+        }
         progress = Progress(n_steps) if rank == 0 else None
         with _stop_on_sigterm() as sig:
             for n in range(n_steps):
                 it = job.restart_iter + n  # the time iteration of this step: counted here
                 t_step = time.perf_counter()
-                if disp.ndim == 3:
-                    d = np.tensordot(job.q[n], disp, axes=1).tolist()
-                else:
-                    d = (disp * job.q[n]).tolist()
-                for i, di in enumerate(d):
-                    driver.SetMarkerCustomDisplacement(im, i, di)
-                if size > 1:
-                    driver.CommunicateMeshDisplacements()
-                driver.Preprocess(it)
-                driver.Run()
-                driver.Postprocess()
-                driver.Update()
-                stop = driver.Monitor(it)
-                driver.Output(it)
-                iters[n] = it
-                min_volume[n] = driver.GetOutputValue("DEFORM_MIN_VOLUME")
-                residual[n] = driver.GetOutputValue("RMS_DENSITY")
-                inner[n] = inner_iterations(driver)
+                stop = _time_step(driver, im, disp, job.q[n], it, size)
+                records["time_iter"][n] = it
+                records["min_volume"][n] = driver.GetOutputValue("DEFORM_MIN_VOLUME")
+                records["residual"][n] = driver.GetOutputValue("RMS_DENSITY")
+                records["inner_iter"][n] = inner_iterations(driver)
                 if n < 2 and rank == 0:  # SU2 versions differ here: say what this one does
                     say(f"GetTimeIter() = {driver.GetTimeIter()} after Preprocess({it})")
                 if own_idx:  # a rank without wall vertices has no marker index to ask
                     prim = driver.MarkerPrimitives(im)
                     p_wall[n] = [prim.Get(i, ip) for i in own_idx]
-                seconds[n] = time.perf_counter() - t_step
+                records["seconds"][n] = time.perf_counter() - t_step
                 if progress:
-                    progress.step(n, int(inner[n]), float(residual[n]))
-                where = f"step {n + 1} of {n_steps} (TIME_ITER {it})"
-                term = _any_rank(comm, size, sig["term"])
-                bad_p = _any_rank(comm, size, not np.all(np.isfinite(p_wall[n])))
-                if term:
-                    raise SU2Error(
-                        f"unsteady SU2 run stopped by SIGTERM at {where}; output discarded"
-                    )
-                if not min_volume[n] > 0:
-                    raise SU2Error(
-                        f"inverted cell in the mesh deformation at {where}: DEFORM_MIN_VOLUME = "
-                        f"{min_volume[n]:.3g}; lower motion.amplitude or use a finer mesh"
-                    )
-                why = unsteady_divergence(
-                    residual[: n + 1], job.residual_minval, job.divergence_orders
+                    progress.step(n, int(records["inner_iter"][n]), float(records["residual"][n]))
+                flags = (
+                    _any_rank(comm, size, sig["term"]),
+                    _any_rank(comm, size, not np.all(np.isfinite(p_wall[n]))),
+                    stop,
                 )
-                if why or bad_p:
-                    raise SU2Error(
-                        f"SU2 diverged at {where}: {why or 'non-finite wall pressure'}; lower "
-                        "the time step or CFL, or check the mesh"
-                    )
-                if stop and n < n_steps - 1:
-                    raise SU2Error(
-                        f"SU2 stopped itself at {where} (MAX_TIME reached or a signal); "
-                        "output discarded"
-                    )
+                _check_step(job, n, n_steps, it, records, flags)
     finally:
         driver.Finalize()
-    parts = [(xyz[owned], gid[owned], p_wall)]
-    if size > 1:
-        parts = comm.gather(parts[0], root=0)
-        if rank != 0:
-            return None
-    xyz_all = np.concatenate([p[0] for p in parts])
-    gid_all = np.concatenate([p[1] for p in parts])
-    p_all = np.concatenate([p[2] for p in parts], axis=1)
-    _, first = np.unique(gid_all, return_index=True)  # one value per global point
-    wall_map = WallMap(job.surface, xyz_all[first])
-    cp_vert = (p_all[:, first] - job.pressure_inf_pa) / job.dynamic_pressure_pa
-    return {
-        "cp": wall_map.panels(cp_vert),
-        "residual": residual,
-        "min_volume": min_volume,
-        "time_iter": iters,
-        "inner_iter": inner,
-        "seconds": seconds,
-    }
+    cp = _wall_cp_on_panels(job, comm, rank, size, xyz, gid, owned, p_wall)
+    return None if cp is None else {"cp": cp, **records}
 
 
 def _write_atomic_npz(path: Path, arrays: dict[str, np.ndarray]) -> None:

@@ -176,6 +176,69 @@ def forced_runs(paths, tail: str = "none") -> list[ModalForces]:
     return [one for p in paths for one in separate_inputs(ModalForces.from_h5(p), tail=tail)]
 
 
+def _driving_columns(runs: list[ModalForces], driving_modes: list[str] | None):
+    """The projection modes, the run of each driving mode, and the GAF's columns."""
+    ids = list(runs[0].mode_ids)
+    order = {r.driving_mode: r for r in runs}
+    columns = ids if driving_modes is None else list(driving_modes)
+    missing = [i for i in columns if i not in order]
+    if missing:
+        raise ValueError(f"GAF: no forced-motion run for modes {missing}; every mode drives one")
+    strange = [i for i in columns if i not in ids]
+    if strange:
+        raise ValueError(f"GAF: driving modes {strange} are not projection modes {ids}")
+    return ids, order, columns
+
+
+def _fft_length(
+    t: np.ndarray, omega_max: float, store_factor: float, frequency_resolution_rad_s: float
+) -> int:
+    """The zero-padded FFT length that gives the frequency resolution, after checking that the
+    record's Nyquist frequency covers the stored band."""
+    dt = float(t[1] - t[0])
+    if math.pi / dt < store_factor * omega_max:
+        raise ValueError(
+            f"cfd time step {dt:g} s: Nyquist {math.pi / dt:.1f} rad/s is below the band "
+            f"{store_factor * omega_max:.1f} rad/s; reduce motion.time_step_s"
+        )
+    return max(
+        t.size, int(2 ** math.ceil(math.log2(2 * math.pi / (frequency_resolution_rad_s * dt))))
+    )
+
+
+def _column(
+    r: ModalForces,
+    n_fft: int,
+    omega_max: float,
+    min_pulse_floor: float,
+    max_decay: float,
+    tail_fraction: float,
+    noise_coverage: float,
+):
+    """One driving mode's column E[:, :, m] by FFT ratio, after the two checks of its run (the
+    pulse spectrum's floor in the band, the decay at the record's end), with its uncertainty:
+    (omega, column, floor, decay, noise, truncation)."""
+    omega, ratio, qabs = fft_ratio(r.time_s, r.q, r.force_m3, n_fft)
+    band = omega <= omega_max
+    floor = qabs[band].min() / qabs.max()
+    peak = np.abs(r.force_m3).max()
+    decay = np.abs(r.force_m3[-1]).max() / peak if peak > 0 else 0.0
+    if floor < min_pulse_floor:
+        raise ValueError(
+            f"GAF: pulse spectrum of mode {r.driving_mode} falls to {floor:.2e} of its peak "
+            f"inside the band (floor {min_pulse_floor:g}); lower motion.kappa or motion.window_s"
+        )
+    if decay > max_decay:
+        raise ValueError(
+            f"GAF: response of mode {r.driving_mode} has not decayed at the end of the record "
+            f"({decay:.2e} of its peak > {max_decay:g}); lengthen motion.record_s"
+        )
+    d_noise, d_trunc = identification_uncertainty(
+        r.q, r.force_m3, n_fft, tail_fraction, noise_coverage
+    )
+    return omega, ratio, floor, decay, d_noise, d_trunc
+
+
 def identify_gaf(
     runs: list[ModalForces],
     reference_length_m: float,
@@ -195,68 +258,32 @@ def identify_gaf(
     ``driving_modes``: the columns to identify when only these modes were driven (a mesh
     study: E is then (n_omega, n, len(driving_modes)) and each column the same numbers as the
     full GAF's from the same run); None: every projection mode drives one column."""
-    ids = list(runs[0].mode_ids)
-    order = {r.driving_mode: r for r in runs}
-    columns = ids if driving_modes is None else list(driving_modes)
-    missing = [i for i in columns if i not in order]
-    if missing:
-        raise ValueError(f"GAF: no forced-motion run for modes {missing}; every mode drives one")
-    strange = [i for i in columns if i not in ids]
-    if strange:
-        raise ValueError(f"GAF: driving modes {strange} are not projection modes {ids}")
+    ids, order, columns = _driving_columns(runs, driving_modes)
     omega_max = k_max * speed_m_s / reference_length_m
     t = runs[0].time_s
-    dt = float(t[1] - t[0])
-    if math.pi / dt < store_factor * omega_max:
-        raise ValueError(
-            f"cfd time step {dt:g} s: Nyquist {math.pi / dt:.1f} rad/s is below the band "
-            f"{store_factor * omega_max:.1f} rad/s; reduce motion.time_step_s"
-        )
-    n_fft = max(
-        t.size, int(2 ** math.ceil(math.log2(2 * math.pi / (frequency_resolution_rad_s * dt))))
-    )
-    n = len(columns)
-    cols, floors, decays = [], np.zeros(n), np.zeros(n)
-    noise_cols, trunc_cols = [], []
-    omega = None
-    for j, mid in enumerate(columns):
+    n_fft = _fft_length(t, omega_max, store_factor, frequency_resolution_rad_s)
+    found = []
+    for mid in columns:
         r = order[mid]
         if list(r.mode_ids) != ids or r.time_s.size != t.size:
             raise ValueError(f"GAF: run of mode {mid} has other projection modes or time grid")
-        omega, ratio, qabs = fft_ratio(r.time_s, r.q, r.force_m3, n_fft)
-        band = omega <= omega_max
-        floors[j] = qabs[band].min() / qabs.max()
-        peak = np.abs(r.force_m3).max()
-        decays[j] = np.abs(r.force_m3[-1]).max() / peak if peak > 0 else 0.0
-        if floors[j] < min_pulse_floor:
-            raise ValueError(
-                f"GAF: pulse spectrum of mode {mid} falls to {floors[j]:.2e} of its peak inside "
-                f"the band (floor {min_pulse_floor:g}); lower motion.kappa or motion.window_s"
-            )
-        if decays[j] > max_decay:
-            raise ValueError(
-                f"GAF: response of mode {mid} has not decayed at the end of the record "
-                f"({decays[j]:.2e} of its peak > {max_decay:g}); lengthen motion.record_s"
-            )
-        cols.append(ratio)
-        d_noise, d_trunc = identification_uncertainty(
-            r.q, r.force_m3, n_fft, tail_fraction, noise_coverage
+        found.append(
+            _column(r, n_fft, omega_max, min_pulse_floor, max_decay, tail_fraction, noise_coverage)
         )
-        noise_cols.append(d_noise)
-        trunc_cols.append(d_trunc)
+    omega = found[0][0]
+    floors = np.array([f[2] for f in found])
+    decays = np.array([f[3] for f in found])
     keep = omega <= store_factor * omega_max
-    E = np.stack(cols, axis=2)[keep]  # (n_omega, n, n_columns): E[:, n, m] from the run of m
-    unc = {
-        "noise": np.stack(noise_cols, axis=2)[keep],
-        "truncation": np.stack(trunc_cols, axis=2)[keep],
-    }
+    # (n_omega, n, n_columns): E[:, n, m] from the run of m, and its uncertainty
+    E, noise, truncation = (np.stack([f[i] for f in found], axis=2)[keep] for i in (1, 4, 5))
+    unc = {"noise": noise, "truncation": truncation}
     band = omega[keep] <= omega_max
     scale = np.abs(E[band]).max()
     log.info(
         "GAF: %d modes, %d frequencies up to %.1f rad/s (band %.1f rad/s), pulse floor %.3f, "
         "decay %.1e; uncertainty over the band (largest dE / largest |E|): noise %.1e, "
         "truncation %.1e",
-        n,
+        len(columns),
         keep.sum(),
         omega[keep][-1],
         omega_max,

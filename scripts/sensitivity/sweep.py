@@ -246,6 +246,60 @@ def plot_sweep(
     plt.close(fig)
 
 
+UNCERTAINTY_COLUMNS = [
+    "mode",
+    "parameter",
+    "center",
+    "std",
+    "samples",
+    "zeta_q05",
+    "zeta_q50",
+    "zeta_q95",
+    "probability_unstable",
+]
+
+
+def damping_uncertainty_table(gafs, grid, speeds, variant, modes, sweep: dict, center, tol):
+    """Quantiles of each pole's damping ratio and its probability of instability when the
+    swept parameter is uncertain (``sweep.uncertainty``: normal, std about ``center``, with
+    optional relative scatter of density and frequencies), by Monte Carlo over the sweep's GAF
+    interpolation; no rows without an uncertainty."""
+    u = sweep.get("uncertainty") or {}
+    rows = []
+    if u.get("std", 0.0) > 0:
+        values, mc = monte_carlo_over_grid(
+            gafs,
+            grid,
+            speeds,
+            variant,
+            modes,
+            sweep["interpolation"],
+            center,
+            float(u["std"]),
+            int(u.get("samples", 500)),
+            int(u.get("seed", 2026)),
+            float(u.get("density_rel_std", 0.0)),
+            float(u.get("frequency_rel_std", 0.0)),
+            tol,
+        )
+        zeta = -mc.real / np.abs(mc)
+        for j, mid in enumerate(modes.mode_id):
+            rows.append(
+                {
+                    "mode": mid,
+                    "parameter": sweep["parameter"],
+                    "center": center,
+                    "std": float(u["std"]),
+                    "samples": mc.shape[0],
+                    "zeta_q05": np.quantile(zeta[:, j], 0.05),
+                    "zeta_q50": np.quantile(zeta[:, j], 0.5),
+                    "zeta_q95": np.quantile(zeta[:, j], 0.95),
+                    "probability_unstable": float(np.mean(mc[:, j].real > 0)),
+                }
+            )
+    return pd.DataFrame(rows, columns=UNCERTAINTY_COLUMNS)
+
+
 def main(snakemake) -> None:
     from scripts.common.logs import setup_logging
     from scripts.structure.modal_data import FEModes
@@ -258,91 +312,29 @@ def main(snakemake) -> None:
     speeds = np.array([g.speed_m_s for g in gafs])
     fine = np.linspace(grid.min(), grid.max(), int(p.sweep["n_fine"]))
     fine_speeds = np.interp(fine, grid, speeds)
-    poles, loo = sweep_poles(
-        gafs,
-        grid,
-        speeds,
-        fine,
-        fine_speeds,
-        p.variant,
-        modes,
-        p.sweep["interpolation"],
-        float(p.tolerance),
-    )
+    kind, tol = p.sweep["interpolation"], float(p.tolerance)
+    poles, loo = sweep_poles(gafs, grid, speeds, fine, fine_speeds, p.variant, modes, kind, tol)
     log.info("leave-one-out interpolation error:\n%s", loo.to_string())
-    u = p.sweep.get("uncertainty") or {}
-    rows = []
-    if u.get("std", 0.0) > 0:
-        center = float(p.reference_value)
-        values, mc = monte_carlo_over_grid(
-            gafs,
-            grid,
-            speeds,
-            p.variant,
-            modes,
-            p.sweep["interpolation"],
-            center,
-            float(u["std"]),
-            int(u.get("samples", 500)),
-            int(u.get("seed", 2026)),
-            float(u.get("density_rel_std", 0.0)),
-            float(u.get("frequency_rel_std", 0.0)),
-            float(p.tolerance),
-        )
-        zeta = -mc.real / np.abs(mc)
-        for j, mid in enumerate(modes.mode_id):
-            rows.append(
-                {
-                    "mode": mid,
-                    "parameter": p.sweep["parameter"],
-                    "center": center,
-                    "std": float(u["std"]),
-                    "samples": mc.shape[0],
-                    "zeta_q05": np.quantile(zeta[:, j], 0.05),
-                    "zeta_q50": np.quantile(zeta[:, j], 0.5),
-                    "zeta_q95": np.quantile(zeta[:, j], 0.95),
-                    "probability_unstable": float(np.mean(mc[:, j].real > 0)),
-                }
-            )
-    with atomic_path(snakemake.output.uncertainty) as tmp:
-        pd.DataFrame(
-            rows,
-            columns=[
-                "mode",
-                "parameter",
-                "center",
-                "std",
-                "samples",
-                "zeta_q05",
-                "zeta_q50",
-                "zeta_q95",
-                "probability_unstable",
-            ],
-        ).to_csv(tmp, index=False, float_format="%.8g")
-    with atomic_path(snakemake.output.poles) as tmp:
-        poles.to_csv(tmp, index=False, float_format="%.8g")
-    with atomic_path(snakemake.output.loo) as tmp:
-        loo.to_csv(tmp, index=False, float_format="%.6g")
-    margin = margin_over_sweep(
-        gafs,
-        grid,
-        fine,
-        fine_speeds,
-        p.variant,
-        modes,
-        p.sweep["interpolation"],
-        p.margin,
-        float(p.tolerance),
+    uncertainty = damping_uncertainty_table(
+        gafs, grid, speeds, p.variant, modes, p.sweep, float(p.reference_value), tol
     )
-    with atomic_path(snakemake.output.margin) as tmp:
+    out = snakemake.output
+    with atomic_path(out.uncertainty) as tmp:
+        uncertainty.to_csv(tmp, index=False, float_format="%.8g")
+    with atomic_path(out.poles) as tmp:
+        poles.to_csv(tmp, index=False, float_format="%.8g")
+    with atomic_path(out.loo) as tmp:
+        loo.to_csv(tmp, index=False, float_format="%.6g")
+    margin = margin_over_sweep(gafs, grid, fine, fine_speeds, p.variant, modes, kind, p.margin, tol)
+    with atomic_path(out.margin) as tmp:
         margin.to_csv(tmp, index=False, float_format="%.8g")
     worst = loo["error_over_shift"].max() if len(loo) else math.nan
     plot_sweep(
-        snakemake.output.png,
+        out.png,
         poles,
         grid,
         p.sweep["parameter"],
-        f"sweep {p.sweep['name']}: {p.sweep['interpolation']} interpolation of the GAF in k;\n"
+        f"sweep {p.sweep['name']}: {kind} interpolation of the GAF in k;\n"
         f"leave-one-out error <= {worst:.1e} of the aerodynamic shift",
         margin,
     )

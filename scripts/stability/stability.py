@@ -155,65 +155,52 @@ def eigenvector_table(poles: list[Pole], mode_ids) -> pd.DataFrame:
     return df
 
 
-def plot_poles(
-    path, table: pd.DataFrame, omega_rad_s, planes, title: str, omega_ref_rad_s=None
-) -> None:
-    """Pole map in the form of the paper's Fig. 14: structural and aeroelastic poles,
-    nondimensional by the first natural frequency, labelled by their dominant mode.
+#: markers of the aeroelastic poles per plane, and where their labels go
+_PLANE_STYLE = {
+    "pitch": dict(
+        marker="o",
+        edgecolors="tab:blue",
+        facecolors="tab:blue",
+        s=30,
+        label="aeroelastic, pitch plane (x-z, wind plane)",
+        ha="right",
+        dx=-6,
+    ),
+    "yaw": dict(
+        marker="s",
+        edgecolors="tab:orange",
+        facecolors="none",
+        s=60,
+        label="aeroelastic, yaw plane (x-y)",
+        ha="left",
+        dx=6,
+    ),
+}
 
-    With the columns of :func:`flag_poles`: unstable poles as red stars, Re(s) +- the damping
-    bound from the GAF's uncertainty as an error bar (purple where it straddles zero)."""
-    import matplotlib
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    w1 = float(np.min(omega_rad_s)) if omega_ref_rad_s is None else float(omega_ref_rad_s)
-    fig, ax = plt.subplots(figsize=(6.4, 6.8), layout="constrained")
-    ax.scatter(
-        np.zeros(len(omega_rad_s)),
-        np.asarray(omega_rad_s) / w1,
-        marker="x",
-        c="k",
-        s=55,
-        label="structural poles (in vacuo)",
-        zorder=3,
-    )
-    style = {
-        "pitch": dict(
-            marker="o",
-            edgecolors="tab:blue",
-            facecolors="tab:blue",
-            s=30,
-            label="aeroelastic, pitch plane (x-z, wind plane)",
-            ha="right",
-            dx=-6,
-        ),
-        "yaw": dict(
-            marker="s",
-            edgecolors="tab:orange",
-            facecolors="none",
-            s=60,
-            label="aeroelastic, yaw plane (x-y)",
-            ha="left",
-            dx=6,
-        ),
-    }
-    x = table["real_over_omega1"].to_numpy()
-    y = table["frequency_over_f1"].to_numpy()
-    unstable = (
-        table["unstable"].to_numpy(bool) if "unstable" in table else np.zeros(len(table), bool)
-    )
+def _pole_flags(table: pd.DataFrame, w1: float):
+    """Re(s)/w1, Im(s)/w1, the unstable and damping-sign-known flags of :func:`flag_poles`, and
+    the damping bound / w1 (with a table without those columns: all stable, known, no bound)."""
+    n = len(table)
+    unstable = table["unstable"].to_numpy(bool) if "unstable" in table else np.zeros(n, bool)
     known = (
         table["damping_sign_known"].to_numpy(bool)
         if "damping_sign_known" in table
-        else np.ones(len(table), bool)
+        else np.ones(n, bool)
     )
     err = (
         np.nan_to_num(table["damping_uncertainty_rad_s"].to_numpy(float)) / w1
         if "damping_uncertainty_rad_s" in table
-        else np.zeros(len(table))
+        else np.zeros(n)
     )
+    x = table["real_over_omega1"].to_numpy()
+    y = table["frequency_over_f1"].to_numpy()
+    return x, y, unstable, known, err
+
+
+def _draw_uncertainty(ax, x, y, unstable, known, err) -> None:
+    """Re(s) +- the damping bound as error bars (purple where the sign is not known) and the
+    unstable poles as red stars."""
     for sel, colour, label in [
         (known & (err > 0), "0.45", r"Re$(s)$ $\pm$ GAF uncertainty (first order)"),
         (~known, "tab:purple", "damping sign not known (within the GAF uncertainty)"),
@@ -240,7 +227,11 @@ def plot_poles(
             label=r"UNSTABLE: Re$(s) > 0$",
             zorder=5,
         )
-    for plane, st in style.items():
+
+
+def _draw_aeroelastic(ax, table: pd.DataFrame, unstable) -> None:
+    """The aeroelastic poles per plane, each labelled by its dominant mode (red if unstable)."""
+    for plane, st in _PLANE_STYLE.items():
         t = table[(table["plane"] == plane).to_numpy() & ~unstable]
         ax.scatter(
             t["real_over_omega1"],
@@ -263,10 +254,13 @@ def plot_poles(
                 fontsize=7,
                 color="tab:red" if r.get("unstable", False) else st["edgecolors"],
             )
+
+
+def _pole_map_frame(ax, x, err, w1: float, top: float, title: str) -> None:
+    """Axes of the pole map: limits that keep unstable poles and error bars inside, labels."""
     ax.axvline(0.0, color="0.5", lw=0.8)
     xmin = min(float(np.min(x)) * 1.6, -1e-4)
     xmax = -0.35 * xmin
-    # unstable poles and error bars stay inside the frame
     lo, hi = float(np.min(x - err)), float(np.max(x + err))
     pad = 0.1 * (max(hi, xmax) - min(lo, xmin))
     ax.set_xlim(xmin if lo >= xmin else lo - pad, xmax if hi <= xmax else hi + pad)
@@ -278,8 +272,37 @@ def plot_poles(
     ax.set_ylabel(r"Im$(s)/\omega_1$  [-]")
     ax.set_title(title, fontsize=9)
     ax.grid(True, lw=0.4, alpha=0.5)
-    top = float(np.max(np.asarray(omega_rad_s)) / w1)
     ax.set_ylim(-0.05 * top, 1.08 * top)
+
+
+def plot_poles(
+    path, table: pd.DataFrame, omega_rad_s, planes, title: str, omega_ref_rad_s=None
+) -> None:
+    """Pole map in the form of the paper's Fig. 14: structural and aeroelastic poles,
+    nondimensional by the first natural frequency, labelled by their dominant mode.
+
+    With the columns of :func:`flag_poles`: unstable poles as red stars, Re(s) +- the damping
+    bound from the GAF's uncertainty as an error bar (purple where it straddles zero)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    w1 = float(np.min(omega_rad_s)) if omega_ref_rad_s is None else float(omega_ref_rad_s)
+    fig, ax = plt.subplots(figsize=(6.4, 6.8), layout="constrained")
+    ax.scatter(
+        np.zeros(len(omega_rad_s)),
+        np.asarray(omega_rad_s) / w1,
+        marker="x",
+        c="k",
+        s=55,
+        label="structural poles (in vacuo)",
+        zorder=3,
+    )
+    x, y, unstable, known, err = _pole_flags(table, w1)
+    _draw_uncertainty(ax, x, y, unstable, known, err)
+    _draw_aeroelastic(ax, table, unstable)
+    _pole_map_frame(ax, x, err, w1, float(np.max(np.asarray(omega_rad_s)) / w1), title)
     # below the axes: error bars and unstable poles are never hidden behind it
     fig.legend(fontsize=7.5, loc="outside lower center", ncols=2, framealpha=0.95)
     with atomic_path(path) as tmp:
@@ -380,20 +403,11 @@ def linearity_input(inputs, use_linearity: bool):
     return str(paths[0]) if paths else None
 
 
-def main(snakemake) -> None:
-    from scripts.common.logs import setup_logging
-    from scripts.stability.case_system import load_case
-
-    setup_logging(snakemake)
-    p = snakemake.params
-    linearity = linearity_input(snakemake.input, p.judgement["use_linearity"])
-    sys_, gaf, modes, variant = load_case(
-        snakemake.input.gaf, snakemake.input.modes, p.variant, linearity
-    )
-    poles = solve_by_method(sys_, p.flutter)
-    w_ref = float(np.min(modes.omega_rad_s))
+def judged_pole_table(sys_, poles: list[Pole], w_ref: float, case: str) -> pd.DataFrame:
+    """The pole table of a case, judged: poles above the GAF's band marked (the paper keeps
+    those inside it), each pole's damping bound from the GAF's uncertainty, unstable poles and
+    poles whose damping sign is not known flagged and warned about in the log."""
     table = pole_table(poles, sys_.mode_ids, sys_.planes, sys_.omega_rad_s, w_ref)
-    # the paper keeps the poles whose frequency lies in the band where the GAF is trusted
     band = sys_.gaf.band_omega_max_rad_s
     table["within_gaf_band"] = table["s_imag_rad_s"] <= band
     outside = list(table.loc[~table["within_gaf_band"], "dominant_mode"])
@@ -406,28 +420,30 @@ def main(snakemake) -> None:
             band,
         )
     table = flag_poles(table, damping_uncertainty(sys_, poles))
-    log.info("case %s, q_D = %.1f Pa:\n%s", p.case, sys_.q_dyn_pa, table.to_string(index=False))
+    log.info("case %s, q_D = %.1f Pa:\n%s", case, sys_.q_dyn_pa, table.to_string(index=False))
     if not np.isfinite(table["damping_uncertainty_rad_s"]).all():
         log.warning(
             "the GAF of case %s carries no uncertainty (made by an older identify_gaf?): no "
             "pole's damping sign is known; rerun the GAF",
-            p.case,
+            case,
         )
-    warn_poles(table, p.case)
+    warn_poles(table, case)
     log.info(
         "case %s: %d unstable pole(s), %d pole(s) with the damping sign not known (GAF "
         "uncertainty from %s)",
-        p.case,
+        case,
         int(table["unstable"].sum()),
         int((~table["damping_sign_known"]).sum()),
         ", ".join(sorted((sys_.gaf.E_uncertainty or {}).keys())) or "nothing",
     )
-    vec = eigenvector_table(poles, sys_.mode_ids)
-    out = snakemake.output
-    with atomic_path(out.eigenvectors) as tmp:
-        vec.to_csv(tmp, index=False, float_format="%.6g")
+    return table
+
+
+def write_poles_h5(path, sys_, poles: list[Pole], table, w_ref: float, p, adapter) -> None:
+    """poles.h5 of a case: the poles, their damping bounds and eigenvectors, the structural
+    frequencies, with the step's params and the GAF's adapter."""
     write_h5(
-        out.h5,
+        path,
         {
             "mode_id": (np.asarray(sys_.mode_ids), "1"),
             "plane": (np.asarray(sys_.planes), "1"),
@@ -447,9 +463,13 @@ def main(snakemake) -> None:
             "flutter": p.flutter,
             "judgement": p.judgement,
         },
-        adapter=gaf.adapter,
+        adapter=adapter,
         attrs={"q_dyn_pa": sys_.q_dyn_pa, "method": METHOD_NAMES[p.flutter.get("method", "g")]},
     )
+
+
+def case_title(case: str, flight: dict, variant, method: str) -> str:
+    """The pole map's title: the case, its flight condition and what the variant changes."""
     extra = []
     if variant.frequency_scale != 1.0:
         extra.append(f"f_n x {variant.frequency_scale:g}")
@@ -457,12 +477,33 @@ def main(snakemake) -> None:
         extra.append(f"modes: {variant.modes}")
     if variant.structural_damping_ratio:
         extra.append(f"zeta_s = {variant.structural_damping_ratio:g}")
-    title = (
-        f"{p.case}: M = {gaf.flight['mach']:g}, alpha = {gaf.flight['alpha_deg']:g} deg, "
+    return (
+        f"{case}: M = {flight['mach']:g}, alpha = {flight['alpha_deg']:g} deg, "
         f"V = {variant.speed_m_s:g} m/s, rho = {variant.density_kg_m3:g} kg/m3"
         + (f" ({', '.join(extra)})" if extra else "")
-        + f" ({p.flutter.get('method', 'g')}-method)"
+        + f" ({method}-method)"
     )
+
+
+def main(snakemake) -> None:
+    from scripts.common.logs import setup_logging
+    from scripts.stability.case_system import load_case
+
+    setup_logging(snakemake)
+    p = snakemake.params
+    linearity = linearity_input(snakemake.input, p.judgement["use_linearity"])
+    sys_, gaf, modes, variant = load_case(
+        snakemake.input.gaf, snakemake.input.modes, p.variant, linearity
+    )
+    poles = solve_by_method(sys_, p.flutter)
+    w_ref = float(np.min(modes.omega_rad_s))
+    table = judged_pole_table(sys_, poles, w_ref, p.case)
+    vec = eigenvector_table(poles, sys_.mode_ids)
+    out = snakemake.output
+    with atomic_path(out.eigenvectors) as tmp:
+        vec.to_csv(tmp, index=False, float_format="%.6g")
+    write_poles_h5(out.h5, sys_, poles, table, w_ref, p, gaf.adapter)
+    title = case_title(p.case, gaf.flight, variant, p.flutter.get("method", "g"))
     plot_poles(out.png, table, sys_.omega_rad_s, sys_.planes, title, w_ref)
     if hasattr(out, "eigenvectors_png"):
         plot_eigenvectors(out.eigenvectors_png, vec, poles, f"{p.case}: aeroelastic eigenvectors")
