@@ -299,6 +299,47 @@ def _sigma_problem(M, C, K, q_dyn_pa, gaf, omega):
     )
 
 
+def _sigma_branches(M, C, K, q_dyn_pa, gaf, omegas, scale):
+    """The sweep's branches: sigma (n_omega, 2n) and eigenvectors of the damping-perturbation
+    problem at every omega, each root followed from one omega to the next by its prediction."""
+    sig_prev, U_prev = _sigma_problem(M, C, K, q_dyn_pa, gaf, omegas[0])
+    branches_s = [sig_prev]
+    branches_u = [U_prev]
+    for w_last, w in zip(omegas[:-1], omegas[1:], strict=True):
+        sig, U = _sigma_problem(M, C, K, q_dyn_pa, gaf, w)
+        # a root s = sigma + i omega stays put while omega moves: predict sigma - i d omega
+        perm = match_roots(sig_prev - 1j * (w - w_last), U_prev, sig, U, scale)
+        sig, U = sig[perm], U[:, perm]
+        branches_s.append(sig)
+        branches_u.append(U)
+        sig_prev, U_prev = sig, U
+    return np.array(branches_s), branches_u
+
+
+def _refined_crossing(M, C, K, q_dyn_pa, gaf, w_lo, w_hi, s_ref, u_ref, scale, vec_s) -> Pole:
+    """The root whose Im sigma changes sign between ``w_lo`` and ``w_hi``, refined by Brent's
+    method on the branch that matches (``s_ref``, ``u_ref``): s = Re sigma + i omega."""
+    from scipy.optimize import brentq
+
+    count = [0]
+
+    def pick(w):
+        count[0] += 1
+        sig, U = _sigma_problem(M, C, K, q_dyn_pa, gaf, w)
+        i = match_roots(np.array([s_ref]), u_ref[:, None], sig, U, scale)[0]
+        return sig[i], U[:, i]
+
+    w_root = brentq(lambda w: pick(w)[0].imag, w_lo, w_hi, xtol=1e-13 * scale, rtol=1e-13)
+    sig, u = pick(w_root)
+    return Pole(
+        complex(sig.real, w_root + sig.imag),
+        normalise_eigenvector(u),
+        _dominant_structural_mode(u, vec_s, M),
+        count[0],
+        True,
+    )
+
+
 def g_sweep(
     M: np.ndarray,
     K: np.ndarray,
@@ -329,8 +370,6 @@ def g_sweep(
         g-method equations to Brent's tolerance; ``iterations`` is the number of evaluations
         of the refinement.
     """
-    from scipy.optimize import brentq
-
     M = np.asarray(M, dtype=float)
     K = np.asarray(K, dtype=float)
     C = np.zeros_like(M) if C is None else np.asarray(C, dtype=float)
@@ -340,18 +379,7 @@ def g_sweep(
     w_top = gaf.omega_max if omega_max is None else min(float(omega_max), gaf.omega_max)
     omegas = np.linspace(0.0, w_top, int(n_omega) + 1)[1:]
     scale = max(float(np.max(omega_s)), w_top)
-    sig_prev, U_prev = _sigma_problem(M, C, K, q_dyn_pa, gaf, omegas[0])
-    branches_s = [sig_prev]
-    branches_u = [U_prev]
-    for w_last, w in zip(omegas[:-1], omegas[1:], strict=True):
-        sig, U = _sigma_problem(M, C, K, q_dyn_pa, gaf, w)
-        # a root s = sigma + i omega stays put while omega moves: predict sigma - i d omega
-        perm = match_roots(sig_prev - 1j * (w - w_last), U_prev, sig, U, scale)
-        sig, U = sig[perm], U[:, perm]
-        branches_s.append(sig)
-        branches_u.append(U)
-        sig_prev, U_prev = sig, U
-    S = np.array(branches_s)  # (n_omega, 2n) sigma per branch
+    S, branches_u = _sigma_branches(M, C, K, q_dyn_pa, gaf, omegas, scale)
     poles: list[Pole] = []
     for b in range(S.shape[1]):
         im = S[:, b].imag
@@ -359,31 +387,19 @@ def g_sweep(
             # a true crossing: Im sigma moves by about -d omega per step near a root
             if abs(im[j] - im[j + 1]) > 3 * (omegas[j + 1] - omegas[j]) + 1e-12 * scale:
                 continue
-            u_ref = branches_u[j][:, b]
-            s_ref = S[j, b]
-            count = [0]
-
-            def pick(w, u_ref=u_ref, s_ref=s_ref, count=count):
-                count[0] += 1
-                sig, U = _sigma_problem(M, C, K, q_dyn_pa, gaf, w)
-                i = match_roots(np.array([s_ref]), u_ref[:, None], sig, U, scale)[0]
-                return sig[i], U[:, i]
-
-            w_root = brentq(
-                lambda w, pick=pick: pick(w)[0].imag,
-                omegas[j],
-                omegas[j + 1],
-                xtol=1e-13 * scale,
-                rtol=1e-13,
-            )
-            sig, u = pick(w_root)
             poles.append(
-                Pole(
-                    complex(sig.real, w_root + sig.imag),
-                    normalise_eigenvector(u),
-                    _dominant_structural_mode(u, vec_s, M),
-                    count[0],
-                    True,
+                _refined_crossing(
+                    M,
+                    C,
+                    K,
+                    q_dyn_pa,
+                    gaf,
+                    omegas[j],
+                    omegas[j + 1],
+                    S[j, b],
+                    branches_u[j][:, b],
+                    scale,
+                    vec_s,
                 )
             )
     poles.sort(key=lambda p: p.s.imag)
