@@ -4,10 +4,15 @@ import numpy as np
 
 from cfd_adapters.surrogate import SurrogateAdapter
 from scripts.aero.identify_gaf import identify_gaf, separate_inputs
-from scripts.aero.project_forces import project_pressure_on_modes, project_simultaneous
-from scripts.cfd.cfd_unsteady import run_simultaneous, run_unsteady
+from scripts.aero.project_forces import (
+    mirror_pair_forces,
+    project_pressure_on_modes,
+    project_simultaneous,
+)
+from scripts.cfd.cfd_unsteady import run_mirror_pair, run_simultaneous, run_unsteady
 from scripts.cfd.motion import Excitation, MotionLaw
-from scripts.common.artefacts import ModalForces
+from scripts.common.artefacts import ModalForces, ModesOnSurface, UnsteadyCp
+from scripts.mesh.mirror import mirror_pairs
 
 DEFAULT_MOTION = dict(
     law="gaussian", amplitude=0.325, window_s=0.05, kappa=0.1, time_step_s=2.5e-4, record_s=0.2
@@ -76,3 +81,34 @@ def identify_simultaneous_gaf(modes, surface, psi, flight, motion=DEFAULT_MOTION
         separate_inputs(run), flight.reference_length_m, flight.speed_m_s, 1.1, 1.0, 1e-3, 1e-2
     )
     return gaf, adapter
+
+
+def mirror_pair_runs(modes, surface, psi, flight, motion=DEFAULT_MOTION):
+    """(runs, n_forced_runs): the generalized forces of every mode from one forced run per
+    pitch-yaw pair (motion.excitation: mirror_pairs), in the order of ``modes.mode_id``."""
+    adapter = SurrogateAdapter()
+    law = MotionLaw.from_params(motion)
+    steady = adapter.steady(surface, flight)
+    ids = [str(m) for m in modes.mode_id]
+    on_surface = ModesOnSurface(np.asarray(ids), psi[0], psi[1])
+    pairs, alone = mirror_pairs(ids)
+    assert not alone, alone
+    out = {}
+    for pair in pairs:
+        fields = psi[0][[ids.index(m) for m in pair]]
+        _, mot, sol = run_mirror_pair(
+            surface, flight, fields, list(pair), law, steady.cp, "surrogate", {}
+        )
+        run = UnsteadyCp(
+            ",".join(pair),
+            mot.time_s,
+            mot.q,
+            sol.cp - steady.cp,
+            flight.as_dict(),
+            (adapter.name, adapter.version),
+            kind="dcp",
+            mirror_pair=True,
+        )
+        for m in pair:
+            out[m] = mirror_pair_forces(surface, run, m, on_surface)
+    return [out[m] for m in ids], len(pairs)

@@ -6,6 +6,9 @@ pressure on every mode (Eq. 10), one job per forced run.
     e_n^(m)(t) = -q_D sum_k dCp_k^(m)(t) n_k^(m)(t) . Psi_n(xi_k) A_k^(m)(t)
 
 with the normals and areas of the surface deformed by the known motion x = x0 + Psi_m q_m(t).
+A mirror pair's run (``motion.excitation: mirror_pairs``) gives each of its two modes' forces:
+the even part of dCp for the pitch mode, the odd part for the yaw mode (scripts.mesh.mirror),
+each projected with its own mode's deformed normals and areas, as a per-mode run of that mode.
 The area vector of a panel is a quadratic polynomial of q (quads: half the cross product of the
 diagonals; triangles: of two edges), a(q) = a0 + a1 q + a2 q^2, recovered exactly from q = 0, +1,
 -1; so the whole history is three matrix products, no loop over time steps. Stored per unit
@@ -18,6 +21,7 @@ import numpy as np
 
 from cfd_adapters.contract import SurfaceMesh, panel_area_vectors
 from scripts.common.artefacts import ModalForces, ModesOnSurface, SteadyCp, UnsteadyCp
+from scripts.mesh.mirror import PARITY, MirrorMap
 
 log = logging.getLogger(__name__)
 
@@ -40,6 +44,7 @@ def subtract_steady(run: UnsteadyCp, steady: SteadyCp) -> UnsteadyCp:
         run.inner_residual,
         "dcp",
         run.window_steps,
+        run.mirror_pair,
     )
 
 
@@ -121,6 +126,23 @@ def project_simultaneous(
     return -np.einsum("tj,tjn->tn", np.stack(coef, axis=1), proj)
 
 
+def mirror_pair_forces(
+    surface: SurfaceMesh, run: UnsteadyCp, mode_id: str, modes: ModesOnSurface
+) -> ModalForces:
+    """The forces of ``mode_id`` from the run of its mirror pair (``run``: dCp), as the
+    per-mode run of that mode would give them: its parity's part of dCp (even for pitch, odd
+    for yaw) projected with its own deformed normals and areas."""
+    pair = run.driving_modes
+    if mode_id not in pair:
+        raise ValueError(f"mode {mode_id} is not in the mirror pair {run.mode_id}")
+    k = pair.index(mode_id)
+    part = MirrorMap(surface).part(run.cp, PARITY[mode_id.rsplit("_", 1)[-1]])
+    q = run.q[:, k]
+    m = modes.index(mode_id)
+    f = project_pressure_on_modes(surface, part, q, modes.psi_nodes_m[m], modes.psi_centroids_m)
+    return ModalForces(mode_id, modes.mode_ids, run.time_s, q, f, run.adapter, run.flight)
+
+
 def main(snakemake) -> None:
     from scripts.common.logs import setup_logging
 
@@ -137,6 +159,16 @@ def main(snakemake) -> None:
         np.abs(run.cp).max(),
         np.abs(run.cp[0]).max(),
     )
+    if run.mirror_pair:
+        forces = mirror_pair_forces(surface, run, snakemake.params.mode_id, modes)
+        log.info(
+            "mode %s from the mirror pair %s: max |e_n / q_D| = %s m^3",
+            forces.driving_mode,
+            run.mode_id,
+            np.abs(forces.force_m3).max(axis=0),
+        )
+        forces.to_h5(snakemake.output[0], params={"mirror_pair": run.mode_id})
+        return
     if run.window_steps is None:
         m = modes.index(run.mode_id)
         f = project_pressure_on_modes(

@@ -1,6 +1,8 @@
 """Step: one unsteady CFD run per mode, the surface moved as x = x0 + Psi_m q_m(t); or, with
 ``motion.excitation: simultaneous``, one run of all modes, x = x0 + sum_m Psi_m q_m(t), each mode's
-pulse in its own time window (scripts.cfd.motion.Excitation)."""
+pulse in its own time window (scripts.cfd.motion.Excitation); or, with ``mirror_pairs``, one run
+per pitch-yaw pair, x = x0 + (Psi_p + Psi_y) q(t), after checking that the mesh, both modes and
+the steady flow are mirror-symmetric about the x-z plane (scripts.mesh.mirror)."""
 
 import logging
 
@@ -15,6 +17,7 @@ from cfd_adapters import (
 )
 from scripts.cfd.motion import Excitation, MotionLaw
 from scripts.common.artefacts import ModesOnSurface, SteadyCp, UnsteadyCp
+from scripts.mesh.mirror import MirrorMap
 
 log = logging.getLogger(__name__)
 
@@ -66,6 +69,62 @@ def run_simultaneous(
     return _drive(surface, flight, motion, steady_cp, adapter_name, options)
 
 
+def run_mirror_pair(
+    surface: SurfaceMesh,
+    flight: FlightCondition,
+    fields_m: np.ndarray,
+    pair: list[str],
+    law: MotionLaw,
+    steady_cp: np.ndarray,
+    adapter_name: str,
+    options: dict,
+):
+    """Drive the adapter once with a pitch and a yaw mode (fields (2, n_nodes, 3)) moving with
+    the same q(t), after the symmetry checks of :class:`scripts.mesh.mirror.MirrorMap` (a
+    one-line error before any CFD when the mesh, a mode or the steady flow is not symmetric)."""
+    mirror = MirrorMap(surface)
+    for field, mode_id in zip(fields_m, pair, strict=True):
+        mirror.check_field(field, mode_id, mode_id.rsplit("_", 1)[-1])
+    mirror.check_flow(steady_cp)
+    t = law.time_grid()
+    q = law.q(t)
+    motion = PrescribedMotion(field_m=fields_m, time_s=t, q=np.stack([q, q], axis=1))
+    return _drive(surface, flight, motion, steady_cp, adapter_name, options)
+
+
+def main_mirror_pair(snakemake) -> None:
+    p = snakemake.params
+    flight = FlightCondition(**p.flight)
+    surface = SurfaceMesh.read(snakemake.input.surface)
+    modes = ModesOnSurface.from_h5(snakemake.input.modes)
+    pair = list(p.mode_ids)
+    fields = modes.psi_nodes_m[[modes.index(m) for m in pair]]
+    steady = SteadyCp.from_h5(snakemake.input.steady)
+    law = MotionLaw.from_params(p.motion)
+    adapter, motion, sol = run_mirror_pair(
+        surface, flight, fields, pair, law, steady.cp, p.adapter, p.adapter_options
+    )
+    log.info(
+        "modes %s in one run (mirror pair): %d steps of %.3g s",
+        " and ".join(pair),
+        motion.time_s.size,
+        motion.dt_s,
+    )
+    UnsteadyCp(
+        ",".join(pair),
+        sol.time_s,
+        motion.q,
+        sol.cp,
+        flight.as_dict(),
+        (adapter.name, adapter.version),
+        sol.inner_residual,
+        mirror_pair=True,
+    ).to_h5(
+        snakemake.output[0],
+        params={"motion": p.motion, "excitation": p.excitation, "flight": p.flight},
+    )
+
+
 def main_simultaneous(snakemake) -> None:
     p = snakemake.params
     flight = FlightCondition(**p.flight)
@@ -107,7 +166,10 @@ def main(snakemake) -> None:
     setup_logging(snakemake, capture_console=True)
     p = snakemake.params
     if "mode_ids" in p.keys():
-        main_simultaneous(snakemake)
+        if p.excitation["excitation"] == "mirror_pairs":
+            main_mirror_pair(snakemake)
+        else:
+            main_simultaneous(snakemake)
         return
     flight = FlightCondition(**p.flight)
     surface = SurfaceMesh.read(snakemake.input.surface)

@@ -199,11 +199,6 @@ class Excitation:
         kind = motion.get("excitation", "per_mode")
         if kind not in EXCITATIONS:
             raise ValueError(f"motion.excitation = {kind!r}: use one of {', '.join(EXCITATIONS)}")
-        if kind == "mirror_pairs":
-            raise ValueError(
-                "motion.excitation = 'mirror_pairs': not implemented yet; use per_mode or "
-                "simultaneous"
-            )
         law = MotionLaw.from_params(law_params(motion))
         spacing = motion.get("pulse_spacing_s")
         spacing = law.record_s if spacing is None else float(spacing)

@@ -68,6 +68,9 @@ class UnsteadyCp:
     # all modes in one run (motion.excitation: simultaneous): mode_id lists the driving modes
     # joined by ",", q is (n_steps, n_inputs) and input m moves on steps [m w, (m + 1) w]
     window_steps: int | None = None
+    # a pitch and a yaw mode in one run (motion.excitation: mirror_pairs): mode_id "p,y", q is
+    # (n_steps, 2) with equal columns, the responses told apart by the mirror image of the Cp
+    mirror_pair: bool = False
 
     @property
     def driving_modes(self) -> list[str]:
@@ -85,6 +88,8 @@ class UnsteadyCp:
         attrs = {"mode_id": self.mode_id, "flight": self.flight, "kind": self.kind}
         if self.window_steps is not None:
             attrs["window_steps"] = int(self.window_steps)
+        if self.mirror_pair:
+            attrs["mirror_pair"] = True
         write_h5(
             path,
             ds,
@@ -109,6 +114,7 @@ class UnsteadyCp:
             d.get("inner_residual"),
             kind,
             int(a["window_steps"]) if "window_steps" in a else None,
+            bool(a.get("mirror_pair", False)),
         )
 
 

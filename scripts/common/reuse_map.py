@@ -23,6 +23,10 @@ SIMULTANEOUS_RULES = {
     "project_forces_simultaneous": "project_forces",
 }
 SIMULTANEOUS_ON = frozenset(SIMULTANEOUS_RULES) | GAF_ON
+#: with motion.excitation: mirror_pairs, one run per pitch-yaw pair takes the place of the two
+#: modes' runs; each mode's projection (the per-mode rule) reads its pair's run
+MIRROR_PAIR_RULES = {"cfd_mirror_pair": "cfd_unsteady"}
+MIRROR_PAIRS_ON = frozenset(MIRROR_PAIR_RULES) | {"project_forces"} | GAF_ON
 EVERYTHING = frozenset({"fe_modes", "surface_mesh", "cfd_steady"}) | MODES_ON
 #: the mesh study's rules (workflow/rules/mesh_study.smk): the campaign's, on each study mesh
 MESH_STUDY_RULES = frozenset(
@@ -72,6 +76,9 @@ REUSE_MAP: dict[str, frozenset[str]] = {
     # per_mode -> simultaneous: one run of all modes per point, its projection and what follows
     # (and back: the per-mode runs); the steady runs and everything before them stay
     "motion.excitation": SIMULTANEOUS_ON,
+    # per_mode -> mirror_pairs: one run per pitch-yaw pair, every mode's projection (from its
+    # pair's run) and what follows; the steady runs and everything before them stay
+    "motion.excitation: mirror_pairs": MIRROR_PAIRS_ON,
     # the spacing of the simultaneous pulses: nothing for the per-mode runs
     "motion.pulse_spacing_s (per_mode)": frozenset(),
 }
@@ -79,9 +86,11 @@ REUSE_MAP: dict[str, frozenset[str]] = {
 
 def depends_on(step: str) -> list[str]:
     """The configuration values whose change reruns ``step`` (a rule name), in table order; a
-    rule of the simultaneous excitation depends on what the per-mode rule it replaces does (and
-    on motion.excitation, which with simultaneous includes the pulse spacing)."""
+    rule of the simultaneous or mirror-pair excitation depends on what the per-mode rule it
+    replaces does (and on motion.excitation, which with simultaneous includes the pulse
+    spacing)."""
     own = [key for key, rules in REUSE_MAP.items() if step in rules]
-    if step in SIMULTANEOUS_RULES:
-        return [k for k in depends_on(SIMULTANEOUS_RULES[step]) if k not in own] + own
+    replaced = {**SIMULTANEOUS_RULES, **MIRROR_PAIR_RULES}.get(step)
+    if replaced:
+        return [k for k in depends_on(replaced) if k not in own] + own
     return own

@@ -136,7 +136,6 @@ def test_windows_are_the_per_mode_records(modes, surface, psi, flight):
 @pytest.mark.parametrize(
     "extra,match",
     [
-        ({"excitation": "mirror_pairs"}, "not implemented yet"),
         ({"excitation": "together"}, "use one of per_mode"),
         ({"excitation": "simultaneous", "pulse_spacing_s": 0.04}, "shorter than the pulse"),
         ({"excitation": "simultaneous", "pulse_spacing_s": 0.0501}, "whole number"),

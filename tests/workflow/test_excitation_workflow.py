@@ -1,6 +1,6 @@
-"""motion.excitation: simultaneous through Snakemake: one forced run of all modes per CFD point in
-the plan, and a small run whose GAF is the per-mode campaign's (small_run) to 1e-6 of every
-entry."""
+"""motion.excitation through Snakemake: simultaneous, one forced run of all modes per CFD point
+in the plan, and a small run whose GAF is the per-mode campaign's (small_run) to 1e-6 of every
+entry; mirror_pairs, one run per pitch-yaw pair, the same comparison."""
 
 import numpy as np
 import yaml
@@ -11,6 +11,7 @@ from scripts.common.h5io import read_h5
 
 POINT = "M0.855_a1_V287.03"
 SIMULTANEOUS = merged(SMALL, {"motion": {"excitation": "simultaneous"}})
+PAIRED = merged(SMALL, {"motion": {"excitation": "mirror_pairs"}})
 
 
 def test_dry_run_plans_one_forced_run_per_point(tmp_path):
@@ -26,10 +27,21 @@ def test_dry_run_plans_one_forced_run_per_point(tmp_path):
 
 def test_bad_excitation_stops_the_dry_run(tmp_path):
     for motion, msg in (
-        ({"excitation": "mirror_pairs"}, "motion.excitation = 'mirror_pairs': not implemented yet"),
-        ({"excitation": "simultaneous", "pulse_spacing_s": 0.01}, "motion.pulse_spacing_s = 0.01"),
+        (
+            {"motion": {"excitation": "simultaneous", "pulse_spacing_s": 0.01}},
+            "pulse_spacing_s = 0.01",
+        ),
+        (
+            {"motion": {"excitation": "mirror_pairs"}, "mesh": {"n_circumferential": 15}},
+            "mesh.n_circumferential = 15: motion.excitation: mirror_pairs needs a surface mesh "
+            "symmetric about the x-z plane",
+        ),
+        (
+            {"motion": {"excitation": "mirror_pairs"}, "stability": {"use_linearity": True}},
+            "motion.excitation = 'mirror_pairs': not implemented yet",
+        ),
     ):
-        (tmp_path / "bad.yaml").write_text(yaml.safe_dump(merged(SMALL, {"motion": motion})))
+        (tmp_path / "bad.yaml").write_text(yaml.safe_dump(merged(SMALL, motion)))
         res = snakemake(
             "-n",
             "--directory",
@@ -72,3 +84,57 @@ def test_simultaneous_gaf_is_the_per_mode_gaf(small_run, tmp_path):
     assert run.driving_modes == [str(m) for m in ref.mode_ids]
     assert run.window_steps == 800 and run.q.shape == (4 * 800 + 1, 4)
     assert not (tmp_path / f"results/cfd/{POINT}/mode_m07_pitch").exists()
+
+
+def test_dry_run_plans_one_forced_run_per_mirror_pair(tmp_path):
+    (tmp_path / "pairs.yaml").write_text(yaml.safe_dump(PAIRED))
+    res = snakemake(
+        "-n", "--directory", str(tmp_path), "--configfile", str(tmp_path / "pairs.yaml")
+    )
+    jobs = planned_jobs(res.stdout + res.stderr)
+    points = sorted(j.split("/")[2] for j in jobs["cfd_steady"])
+    assert "cfd_unsteady" not in jobs  # the 4 modes are 2 pitch-yaw pairs
+    pairs = sorted({j.split("/")[3] for j in jobs["cfd_mirror_pair"]})
+    assert pairs == ["pair_m07_pitch+m08_yaw", "pair_m10_pitch+m11_yaw"]
+    assert len(jobs["cfd_mirror_pair"]) == 2 * len(points)
+    assert len(jobs["project_forces"]) == 4 * len(points)
+
+
+def test_mirror_pairs_gaf_is_the_per_mode_gaf(small_run, tmp_path):
+    """Half the forced runs, the same GAF: the in-plane entries to 1e-6 of each entry (measured
+    on the default campaign: 5e-9 of the largest), the cross-plane entries zero as in the
+    per-mode runs on this symmetric mesh (both below 1e-6 of the largest entry)."""
+    (tmp_path / "pairs.yaml").write_text(yaml.safe_dump(PAIRED))
+    target = f"results/aero/{POINT}/gaf.h5"
+    snakemake(
+        "--directory",
+        str(tmp_path),
+        "--configfile",
+        str(tmp_path / "pairs.yaml"),
+        "--cores",
+        "1",
+        "--",
+        target,
+    )
+    pair = GAF.from_h5(tmp_path / target)
+    ref = GAF.from_h5(small_run / target)
+    assert np.array_equal(pair.omega_rad_s, ref.omega_rad_s)
+    assert list(pair.mode_ids) == list(ref.mode_ids)
+    band = (ref.k > 0) & (ref.k <= 1.1)
+    plane = np.array([str(m).rsplit("_", 1)[1] for m in ref.mode_ids])
+    same = plane[:, None] == plane[None, :]
+    size = np.abs(ref.E[band]).max(axis=0)
+    rel = np.abs(pair.E[band] - ref.E[band]).max(axis=0) / size
+    assert rel[same].max() < 1e-6, rel
+    assert np.abs(pair.E[band][:, ~same]).max() < 1e-6 * size.max()
+    assert np.abs(ref.E[band][:, ~same]).max() < 1e-6 * size.max()
+    assert set(read_h5(tmp_path / target)[0]) == set(read_h5(small_run / target)[0])
+    # two forced runs, each mode's forces from its pair's run as from its own
+    cfd = tmp_path / f"results/cfd/{POINT}"
+    assert sorted(p.name for p in cfd.iterdir() if p.is_dir()) == [
+        "pair_m07_pitch+m08_yaw",
+        "pair_m10_pitch+m11_yaw",
+    ]
+    run = ModalForces.from_h5(tmp_path / f"results/aero/{POINT}/mode_m08_yaw/forces.h5")
+    own = ModalForces.from_h5(small_run / f"results/aero/{POINT}/mode_m08_yaw/forces.h5")
+    assert run.driving_mode == "m08_yaw" and np.array_equal(run.q, own.q)

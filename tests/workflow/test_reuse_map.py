@@ -196,6 +196,12 @@ def _keys_reversed(v):
         ),
         # all modes in one run per point: that run and what follows, no steady CFD
         ({"motion": {"excitation": "simultaneous"}}, None, REUSE_MAP["motion.excitation"]),
+        # a pitch and a yaw mode per run: those runs, every mode's projection and what follows
+        (
+            {"motion": {"excitation": "mirror_pairs"}},
+            None,
+            REUSE_MAP["motion.excitation: mirror_pairs"],
+        ),
         (
             {"motion": {"pulse_spacing_s": 0.1}},
             None,
@@ -223,6 +229,7 @@ def _keys_reversed(v):
         "stability_linearity",
         "storage_lean",
         "excitation_simultaneous",
+        "excitation_mirror_pairs",
         "pulse_spacing_per_mode",
     ],
 )
@@ -244,7 +251,8 @@ def test_a_changed_value_reruns_its_stage_and_dependents_only(
     jobs = planned_jobs(res.stdout + res.stderr)
     assert set(jobs) == rerun, sorted(jobs)
     full = _full_job_table(small_run)
-    extra = ("linearity", "second_amplitude", "simultaneous")  # not in the per-mode campaign
+    # not in the per-mode campaign
+    extra = ("linearity", "second_amplitude", "simultaneous", "mirror_pair")
     for rule in {r for r in rerun if not any(e in r for e in extra)}:
         assert sorted(jobs[rule]) == sorted(full[rule]), rule
 

@@ -1,12 +1,13 @@
 # Aerodynamic post-processing: steady subtraction, projection on the modes (Eq. 10), GAF (Eq. 12).
-# With motion.excitation: simultaneous the GAF comes from the one run of all modes per point.
+# With motion.excitation: simultaneous the GAF comes from the one run of all modes per point;
+# with mirror_pairs a paired mode's forces come from its pair's run.
 
 
 # one job per forced run: the steady part removed from its Cp history and the rest projected
 # on every mode (nothing written between the two: the Cp history is read once)
 rule project_forces:
     input:
-        cp="results/cfd/{point}/mode_{mode}/cp.h5",
+        cp=cp_of_mode,
         steady="results/cfd/{point}/steady.h5",
         surface="results/mesh/surface.vtu",
         modes="results/mesh/modes_on_surface.h5",
@@ -17,6 +18,7 @@ rule project_forces:
     conda:
         "../envs/lvae.yaml"
     params:
+        mode_id=lambda wildcards: wildcards.mode,
         code=CODE["forces"],
     script:
         "../../scripts/aero/project_forces.py"
@@ -34,6 +36,9 @@ use rule project_forces as project_forces_simultaneous with:
         "results/aero/{point}/simultaneous/forces.h5",
     log:
         "results/logs/aero/{point}/simultaneous_forces.log",
+    params:
+        mode_id=None,
+        code=CODE["forces"],
 
 
 rule identify_gaf:

@@ -1,5 +1,6 @@
 # CFD through the configured adapter: one steady solve per point, one forced run per mode
-# (motion.excitation: per_mode) or one forced run of all modes (simultaneous).
+# (motion.excitation: per_mode), one forced run of all modes (simultaneous) or one per pair of
+# a pitch and a yaw mode (mirror_pairs).
 
 
 rule cfd_steady:
@@ -96,12 +97,24 @@ use rule cfd_unsteady as cfd_simultaneous with:
         code=CODE["cfd"],
 
 
+# a pitch mode and a yaw mode in one run, x = x0 + (Psi_p + Psi_y) q(t) (scripts/mesh/mirror.py)
+use rule cfd_unsteady as cfd_mirror_pair with:
+    output:
+        cp_history("results/cfd/{point}/pair_{pair}/cp.h5"),
+    log:
+        "results/logs/cfd/{point}/pair_{pair}.log",
+    params:
+        flight=flight_of_point,
+        mode_id=lambda wildcards: wildcards.pair,
+        mode_ids=lambda wildcards: wildcards.pair.split("+"),
+        motion=MOTION_LAW,
+        excitation=EXCITATION_PARAMS,
+        law_code=LAW_CODE,
+        adapter=ADAPTER,
+        adapter_options=workflow_adapter_options(ADAPTER, ADAPTER_OPTIONS),
+        code=CODE["cfd"],
+
+
 rule all_cfd:
     input:
-        (
-            expand("results/cfd/{point}/simultaneous/cp.h5", point=POINTS)
-            if SIMULTANEOUS
-            else expand(
-                "results/cfd/{point}/mode_{mode}/cp.h5", point=POINTS, mode=MODE_IDS
-            )
-        ),
+        cfd_runs_of_points(),

@@ -12,6 +12,7 @@ from cfd_adapters import adapter_class
 from scripts.common.code_hash import code_hash, file_hash
 from scripts.common.config_check import mesh_study_plan
 from scripts.common.config_check import validate as _validate
+from scripts.mesh.mirror import mirror_pairs, pair_name
 from scripts.mesh.mode_mapping import Mapping
 from scripts.cfd.motion import EXCITATION_KEYS, Excitation, MotionLaw, law_params
 from scripts.structure.structure import selected_mode_ids
@@ -126,14 +127,23 @@ if MAPPING.points == "fe_grids":
     _checked(check_surface_grids_given, VEHICLE["structure"])
 # the time law alone: what a per-mode forced run depends on (not the excitation's keys)
 MOTION_LAW = law_params(config["motion"])
-# per_mode (one forced run per mode) or simultaneous (all modes in one run per CFD point)
+# per_mode (one forced run per mode), simultaneous (all modes in one run per CFD point) or
+# mirror_pairs (a pitch and a yaw mode per run)
 EXCITATION = _checked(Excitation.from_params, config["motion"])
 EXCITATION_PARAMS = {k: config["motion"][k] for k in EXCITATION_KEYS}
 SIMULTANEOUS = EXCITATION.kind == "simultaneous"
-if SIMULTANEOUS and config["stability"]["use_linearity"]:
+MIRROR_PAIRS = EXCITATION.kind == "mirror_pairs"
+if EXCITATION.kind != "per_mode" and config["stability"]["use_linearity"]:
     _stop(
-        "stability.use_linearity = true with motion.excitation = 'simultaneous': not "
-        "implemented yet; use motion.excitation: per_mode for the linearity check"
+        "stability.use_linearity = true with motion.excitation = "
+        f"{EXCITATION.kind!r}: not implemented yet; use motion.excitation: per_mode for the "
+        "linearity check"
+    )
+if MIRROR_PAIRS and config["mesh"]["n_circumferential"] % 2:
+    _stop(
+        f"mesh.n_circumferential = {config['mesh']['n_circumferential']}: "
+        "motion.excitation: mirror_pairs needs a surface mesh symmetric about the x-z plane, "
+        "an even number of panels around; give an even number or use per_mode"
     )
 # a user's time law reruns the forced runs when its module's file changes
 LAW_CODE = MOTION.law_source_hash()
@@ -145,6 +155,9 @@ _checked(parse_geometry, VEHICLE["geometry"])
 # processes on the same cores made the solve many times slower (benchmarks/parse_time.py)
 with threadpool_limits(limits=1, user_api="blas"):
     MODE_IDS = _checked(selected_mode_ids, VEHICLE["structure"], config["selection"])
+# motion.excitation: mirror_pairs: the k-th pitch mode with the k-th yaw mode in one run
+PAIRS, UNPAIRED = mirror_pairs(MODE_IDS) if MIRROR_PAIRS else ([], list(MODE_IDS))
+PAIR_OF = {m: pair_name(p) for p in PAIRS for m in p}
 ADAPTER = config["cfd"]["adapter"]
 ADAPTER_CLASS = _checked(adapter_class, ADAPTER)
 ADAPTER_OPTIONS = config["cfd"]["options"].get(ADAPTER, {})
@@ -271,6 +284,24 @@ def simultaneous_runtime_min():
     steps = len(MODE_IDS) * EXCITATION.window_steps(MOTION) + 1
     factor = steps / MOTION.time_grid().size
     return int(-(-cfd_resources("unsteady")["runtime_min"] * factor // 1))
+
+
+def cp_of_mode(wildcards):
+    """The forced run a mode's forces come from: its own, or its mirror pair's."""
+    if wildcards.mode in PAIR_OF:
+        return f"results/cfd/{wildcards.point}/pair_{PAIR_OF[wildcards.mode]}/cp.h5"
+    return f"results/cfd/{wildcards.point}/mode_{wildcards.mode}/cp.h5"
+
+
+def cfd_runs_of_points():
+    """The Cp histories of every CFD point, one per forced run of the excitation."""
+    if SIMULTANEOUS:
+        return expand("results/cfd/{point}/simultaneous/cp.h5", point=POINTS)
+    return expand(
+        "results/cfd/{point}/pair_{pair}/cp.h5",
+        point=POINTS,
+        pair=map(pair_name, PAIRS),
+    ) + expand("results/cfd/{point}/mode_{mode}/cp.h5", point=POINTS, mode=UNPAIRED)
 
 
 def forces_of_point(wildcards):

@@ -84,7 +84,7 @@ properties:
         type: string
         enum: [per_mode, simultaneous, mirror_pairs]
         default: per_mode
-        description: "per_mode: one forced run per mode (the paper's); simultaneous: all modes in one run, mode m's pulse shifted by m pulse_spacing_s (README, Excitation); mirror_pairs: not implemented yet"
+        description: "per_mode: one forced run per mode (the paper's); simultaneous: all modes in one run, mode m's pulse shifted by m pulse_spacing_s (README, Excitation); mirror_pairs: one run per pitch-yaw pair, the responses told apart by the mirror image of the pressure (docs/excitation.md)"
       pulse_spacing_s:
         type: [number, "null"]
         exclusiveMinimum: 0
