@@ -253,6 +253,13 @@ class CFDAdapter(abc.ABC):
         """Resources one job of ``kind`` ("steady" or "unsteady") needs."""
         return {"threads": 1, "mpi_tasks": 1, "mem_mb": 2000, "runtime_min": 30}
 
+    @classmethod
+    def mirror_symmetric(cls, **options) -> bool | None:
+        """Whether a symmetric surface mesh and flow give a flow solution mirror-symmetric about
+        the x-z plane with these options (``motion.excitation: mirror_pairs`` refuses False at
+        parse time); None: not known before a run (the steady Cp is checked then)."""
+        return None
+
     @abc.abstractmethod
     def steady(self, surface: SurfaceMesh, flight: FlightCondition) -> SteadySolution:
         """Steady Cp per panel at the flight point."""

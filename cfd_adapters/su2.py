@@ -221,6 +221,14 @@ class SU2Adapter(CFDAdapter):
         )
         self.work_dir = Path(opts["work_dir"])
 
+    @classmethod
+    def mirror_symmetric(cls, **options) -> bool | None:
+        """The generated volume mesh is symmetric with ``volume_mesh.mirror`` only; a user's
+        ``mesh_file`` is checked by its steady Cp (None)."""
+        if options.get("mesh_file"):
+            return None
+        return bool((options.get("volume_mesh") or {}).get("mirror", False))
+
     # ------------------------------------------------------------------ resources
     @classmethod
     def resources(cls, kind: str, **options) -> dict:

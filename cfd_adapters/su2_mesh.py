@@ -286,6 +286,9 @@ class VolumeMeshOptions:
         Cell size at the far field; default a sixth of the far-field radius.
     wall_marker, farfield_marker : str
         Marker names written to the mesh.
+    mirror : bool
+        Mesh the half domain y >= 0 and mirror it: a mesh symmetric about the x-z plane, for
+        ``motion.excitation: mirror_pairs`` (cfd_adapters/su2_mirror_mesh.py).
     """
 
     farfield_body_lengths: float = 10.0
@@ -294,6 +297,7 @@ class VolumeMeshOptions:
     farfield_size_m: float | None = None
     wall_marker: str = "wall"
     farfield_marker: str = "farfield"
+    mirror: bool = False
 
     def __post_init__(self):
         for key in ("farfield_body_lengths", "growth"):
@@ -345,7 +349,7 @@ def _gmsh_tetrahedra(gmsh, nodes, wall, sv, sf, size_formula: str):
     return tags, xyz, etypes, econn
 
 
-def _renumbered(tags, xyz, n0: int):
+def renumbered(tags, xyz, n0: int):
     """Node coordinates in tag order and the map tag -> volume node index, checking that the
     wall's nodes kept their numbers 0..n0-1."""
     tags = np.asarray(tags, dtype=np.int64)
@@ -388,6 +392,10 @@ def build_volume_mesh(surface: SurfaceMesh, options: VolumeMeshOptions | None = 
             "pip install -e '.[su2]' (or give cfd.options.su2.mesh_file)"
         ) from exc
     opt = options or VolumeMeshOptions()
+    if opt.mirror:
+        from cfd_adapters.su2_mirror_mesh import build_mirrored_volume_mesh
+
+        return build_mirrored_volume_mesh(surface, opt)
     nodes = np.asarray(surface.nodes_m, dtype=float)
     wall = wall_triangles(surface)
     length = float(np.ptp(nodes[:, 0]))
@@ -402,7 +410,7 @@ def build_volume_mesh(surface: SurfaceMesh, options: VolumeMeshOptions | None = 
     tags, xyz, etypes, econn = _gmsh_tetrahedra(
         gmsh, nodes, wall, sv, sf, f"Min({h_wall:.9g} + {opt.growth:.9g} * F{{d}}, {h_far:.9g})"
     )
-    xyz, index = _renumbered(tags, xyz, n0)
+    xyz, index = renumbered(tags, xyz, n0)
     elements: dict[int, np.ndarray] = {}
     for et, conn in zip(etypes, econn, strict=True):
         vtk = GMSH_TO_VTK[int(et)]

@@ -394,6 +394,11 @@ class SurrogateAdapter(CFDAdapter):
     def resources(cls, kind: str, **options) -> dict:
         return {"threads": 1, "mpi_tasks": 1, "mem_mb": 2000, "runtime_min": 10}
 
+    @classmethod
+    def mirror_symmetric(cls, **options) -> bool:
+        """Its loads are ring by ring on the surface mesh: symmetric on a symmetric mesh."""
+        return True
+
     def _crossflow(self, flight: FlightCondition) -> np.ndarray:
         """Coefficient vector (y, z) of W D a in P, 4 eta C_dc |alpha| / (pi V) * diag(1/2, 1)."""
         c = 4.0 * self.eta * self.cdc * abs(flight.alpha_rad) / (np.pi * flight.speed_m_s)

@@ -22,6 +22,11 @@ REF = ROOT / "tests" / "data" / "su2-reference"  # real SU2 8.1 files (README th
 
 
 @pytest.fixture(scope="module")
+def vehicle_geometry():
+    return yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())["geometry"]
+
+
+@pytest.fixture(scope="module")
 def small_surface():
     veh = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
     return build_surface_mesh(veh["geometry"], 1.0, 8, 4)
@@ -131,6 +136,52 @@ def test_generated_volume_mesh(small_surface, tmp_path):
     write_su2(m, tmp_path / "v.su2")
     r = read_su2(tmp_path / "v.su2")
     assert r.n_elements == m.n_elements and set(r.markers) == {"wall", "farfield"}
+
+
+def _faces(tets):
+    f = np.concatenate(
+        [tets[:, [0, 1, 2]], tets[:, [0, 1, 3]], tets[:, [0, 2, 3]], tets[:, [1, 2, 3]]]
+    )
+    return np.sort(f, axis=1)
+
+
+def test_mirrored_volume_mesh_is_symmetric(small_surface, vehicle_geometry):
+    """volume_mesh.mirror: the half domain meshed and mirrored (cfd_adapters/su2_mirror_mesh.py):
+    every node's mirror image is a node (to round-off: the surface's own coordinates), every
+    tetrahedron's is a tetrahedron, no cell inverted, the markers are exactly the boundary
+    faces, the wall's nodes are the surface's, first and in order. A surface with no nodes on
+    y = 0 (points around not a multiple of 4) is refused in one line."""
+    pytest.importorskip("gmsh")
+    from scipy.spatial import cKDTree
+
+    surface = build_surface_mesh(vehicle_geometry, 1.0, 12, 4)  # 12 around: nodes on y = 0
+    m = build_volume_mesh(surface, VolumeMeshOptions(4.0, 0.5, mirror=True))
+    n0 = surface.n_nodes
+    np.testing.assert_array_equal(m.points[:n0], surface.nodes_m)
+    np.testing.assert_array_equal(m.marker_nodes("wall"), np.arange(n0))
+    dist, image = cKDTree(m.points).query(m.points * [1.0, -1.0, 1.0])
+    assert dist.max() < 1e-12
+    tets = m.elements[10]
+    assert set(map(tuple, np.sort(tets, axis=1))) == set(map(tuple, np.sort(image[tets], axis=1)))
+    p = m.points[tets]
+    vol = np.einsum("ij,ij->i", np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), p[:, 3] - p[:, 0])
+    assert np.all(vol > 0)
+    faces, count = np.unique(_faces(tets), axis=0, return_counts=True)
+    assert count.max() == 2
+    boundary = set(map(tuple, faces[count == 1]))
+    markers = np.concatenate([m.markers["wall"][5], m.markers["farfield"][5]])
+    assert boundary == set(map(tuple, np.sort(markers, axis=1)))
+    assert len(markers) == len(boundary)
+    far = m.points[m.markers["farfield"][5]]
+    centre = [np.ptp(surface.nodes_m[:, 0]) / 2, 0, 0]
+    out = np.einsum(
+        "ij,ij->i", np.cross(far[:, 1] - far[:, 0], far[:, 2] - far[:, 0]), far.mean(1) - centre
+    )
+    assert np.all(out > 0)  # outward, as the icosphere's faces
+    with pytest.raises(ValueError, match="multiple of 4"):
+        build_volume_mesh(
+            build_surface_mesh(vehicle_geometry, 1.0, 10, 4), VolumeMeshOptions(mirror=True)
+        )
 
 
 def test_volume_mesh_options_are_checked():

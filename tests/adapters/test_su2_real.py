@@ -103,6 +103,50 @@ def test_real_su2_steady_and_forced_steps(tmp_path, surface, capfd, caplog):
     assert link.is_symlink() and not os.path.isabs(os.readlink(link)) and link.resolve().is_file()
 
 
+def test_real_su2_mirrored_mesh_pairs_a_pitch_and_a_yaw_motion(tmp_path, surface):
+    """motion.excitation: mirror_pairs on the real SU2, on its mirrored volume mesh
+    (volume_mesh.mirror): the steady Cp is even about the x-z plane to within the pairing's
+    FLOW_TOLERANCE (measured 5.9e-11), and in one forced run of a z and a y translation together
+    the even part of dCp is the z-only run's and the odd part the y-only run's, to 1e-2 of the
+    largest dCp (measured 2.0e-3 and 3.1e-3: the second-order response, below). The GAF-level
+    comparison with the workflow's pulse is benchmarks/mirror_pairs.py --su2."""
+    from scripts.mesh.mirror import FLOW_TOLERANCE, MirrorMap
+
+    mirror = MirrorMap(surface)
+    flight = FlightCondition(**FLIGHT)
+    opts = dict(
+        steady=STEADY, unsteady=UNSTEADY, volume_mesh={**COARSE["volume_mesh"], "mirror": True}
+    )
+    steady = SU2Adapter(work_dir=str(tmp_path / "s"), **opts).steady(surface, flight)
+    assert np.abs(steady.cp - steady.cp[mirror.panels]).max() < FLOW_TOLERANCE
+    mirror.check_flow(steady.cp)
+    n = 8
+    t = 2.5e-4 * np.arange(n)
+    q = np.sin(t / t[-1] * np.pi)
+    fields = np.zeros((2, surface.n_nodes, 3))
+    # even: a translation in the x-z plane; odd: across it. 0.1 mm: this impulsive motion's
+    # lateral speed is 0.18 m/s; the second-order response grows with it (measured 2e-3 of
+    # the largest dCp at 0.1 mm, 2e-2 at 1 mm, 0.2 at 10 mm: a lateral speed squared is even),
+    # and below 0.1 mm the inner iterations' residual takes over (1e-3 to 9e-3 at 0.01 mm)
+    fields[0, :, 2] = 1e-4
+    fields[1, :, 1] = 1e-4
+    dcp = []
+    for name, field, qq in (
+        ("z", fields[0], q),
+        ("y", fields[1], q),
+        ("pair", fields, np.stack([q, q], axis=1)),
+    ):
+        adapter = SU2Adapter(work_dir=str(tmp_path / name), **opts)
+        sol = adapter.unsteady(surface, flight, PrescribedMotion(field, t, qq), steady)
+        assert sol.converged
+        dcp.append(sol.cp - steady.cp)
+    scale = max(np.abs(dcp[0]).max(), np.abs(dcp[1]).max())
+    even = np.abs(mirror.part(dcp[2], 1) - dcp[0]).max() / scale
+    odd = np.abs(mirror.part(dcp[2], -1) - dcp[1]).max() / scale
+    print(f"mirror pair on SU2: even part {even:.2e}, odd part {odd:.2e} of max |dCp| {scale:.3g}")
+    assert even < 1e-2 and odd < 1e-2, (even, odd)
+
+
 def test_real_su2_fatal_error_is_one_line(tmp_path, surface):
     """SU2_MPI::Error ends SU2's process (here: an explicit steady solve at CFL 50 diverges and
     SU2 stops itself); the child process keeps the job alive to say why in one line."""

@@ -37,6 +37,12 @@ def test_bad_excitation_stops_the_dry_run(tmp_path):
             "symmetric about the x-z plane",
         ),
         (
+            {"motion": {"excitation": "mirror_pairs"}, "cfd": {"adapter": "su2"}},
+            "motion.excitation = 'mirror_pairs' with cfd.adapter = 'su2': its volume mesh is "
+            "not mirror-symmetric about the x-z plane; set "
+            "cfd.options.su2.volume_mesh.mirror: true",
+        ),
+        (
             {"motion": {"excitation": "mirror_pairs"}, "stability": {"use_linearity": True}},
             "motion.excitation = 'mirror_pairs': not implemented yet",
         ),
@@ -84,6 +90,20 @@ def test_simultaneous_gaf_is_the_per_mode_gaf(small_run, tmp_path):
     assert run.driving_modes == [str(m) for m in ref.mode_ids]
     assert run.window_steps == 800 and run.q.shape == (4 * 800 + 1, 4)
     assert not (tmp_path / f"results/cfd/{POINT}/mode_m07_pitch").exists()
+
+
+def test_dry_run_of_su2_on_its_mirrored_volume_mesh(tmp_path):
+    cfg = merged(
+        PAIRED,
+        {"cfd": {"adapter": "su2", "options": {"su2": {"volume_mesh": {"mirror": True}}}}},
+    )
+    (tmp_path / "pairs.yaml").write_text(yaml.safe_dump(cfg))
+    res = snakemake(
+        "-n", "--directory", str(tmp_path), "--configfile", str(tmp_path / "pairs.yaml")
+    )
+    jobs = planned_jobs(res.stdout + res.stderr)
+    assert "cfd_unsteady" not in jobs and len(jobs["su2_volume_mesh"]) == 1
+    assert len(jobs["cfd_mirror_pair"]) == 2 * len(jobs["cfd_steady"])
 
 
 def test_dry_run_plans_one_forced_run_per_mirror_pair(tmp_path):

@@ -163,6 +163,12 @@ ADAPTER_CLASS = _checked(adapter_class, ADAPTER)
 ADAPTER_OPTIONS = config["cfd"]["options"].get(ADAPTER, {})
 # the adapter checks its options when it is made: a bad one stops the dry run
 _checked(lambda: ADAPTER_CLASS(**ADAPTER_OPTIONS))
+if MIRROR_PAIRS and ADAPTER_CLASS.mirror_symmetric(**ADAPTER_OPTIONS) is False:
+    _stop(
+        f"motion.excitation = 'mirror_pairs' with cfd.adapter = {ADAPTER!r}: its volume mesh "
+        "is not mirror-symmetric about the x-z plane; set "
+        f"cfd.options.{ADAPTER}.volume_mesh.mirror: true (or use per_mode)"
+    )
 
 
 _adapter_source = Path(inspect.getsourcefile(ADAPTER_CLASS)).resolve()
