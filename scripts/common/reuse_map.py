@@ -25,8 +25,11 @@ SIMULTANEOUS_RULES = {
 SIMULTANEOUS_ON = frozenset(SIMULTANEOUS_RULES) | GAF_ON
 #: with motion.excitation: mirror_pairs, one run per pitch-yaw pair takes the place of the two
 #: modes' runs; each mode's projection (the per-mode rule) reads its pair's run
-MIRROR_PAIR_RULES = {"cfd_mirror_pair": "cfd_unsteady"}
-MIRROR_PAIRS_ON = frozenset(MIRROR_PAIR_RULES) | {"project_forces"} | GAF_ON
+MIRROR_PAIR_RULES = {
+    "cfd_mirror_pair": "cfd_unsteady",
+    "cfd_mirror_pair_second_amplitude": "cfd_unsteady_second_amplitude",
+}
+MIRROR_PAIRS_ON = frozenset({"cfd_mirror_pair", "project_forces"}) | GAF_ON
 EVERYTHING = frozenset({"fe_modes", "surface_mesh", "cfd_steady"}) | MODES_ON
 #: the mesh study's rules (workflow/rules/mesh_study.smk): the campaign's, on each study mesh
 MESH_STUDY_RULES = frozenset(

@@ -43,8 +43,8 @@ def test_bad_excitation_stops_the_dry_run(tmp_path):
             "cfd.options.su2.volume_mesh.mirror: true",
         ),
         (
-            {"motion": {"excitation": "mirror_pairs"}, "stability": {"use_linearity": True}},
-            "motion.excitation = 'mirror_pairs': not implemented yet",
+            {"motion": {"excitation": "simultaneous"}, "stability": {"use_linearity": True}},
+            "motion.excitation = 'simultaneous': not implemented yet",
         ),
     ):
         (tmp_path / "bad.yaml").write_text(yaml.safe_dump(merged(SMALL, motion)))
@@ -118,6 +118,17 @@ def test_dry_run_plans_one_forced_run_per_mirror_pair(tmp_path):
     assert pairs == ["pair_m07_pitch+m08_yaw", "pair_m10_pitch+m11_yaw"]
     assert len(jobs["cfd_mirror_pair"]) == 2 * len(points)
     assert len(jobs["project_forces"]) == 4 * len(points)
+    # the linearity check: the pairs again at the second amplitude, each mode's forces from them
+    (tmp_path / "lin.yaml").write_text(
+        yaml.safe_dump(merged(PAIRED, {"stability": {"use_linearity": True}}))
+    )
+    res = snakemake("-n", "--directory", str(tmp_path), "--configfile", str(tmp_path / "lin.yaml"))
+    jobs = planned_jobs(res.stdout + res.stderr)
+    assert "cfd_unsteady_second_amplitude" not in jobs
+    second = jobs["cfd_mirror_pair_second_amplitude"]
+    checked = len(jobs["linearity_check"])  # the CFD points of the cases
+    assert checked > 0 and len(second) == 2 * checked and second[0].endswith("/cp_linearity.h5")
+    assert len(jobs["project_forces_second_amplitude"]) == 4 * checked
 
 
 def test_mirror_pairs_gaf_is_the_per_mode_gaf(small_run, tmp_path):

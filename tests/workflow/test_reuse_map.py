@@ -112,7 +112,7 @@ def test_editing_an_imported_module_reruns_its_stage_and_dependents_only(small_r
     rule; editing it reruns the stability stage and what depends on it, no CFD, no GAF."""
     snakefile = workflow_copy(tmp_path)
     assert _dry_run_with(snakefile, small_run) == {}  # the copy itself changes nothing
-    pk = tmp_path / "scripts" / "pk.py"
+    pk = tmp_path / "scripts" / "stability" / "pk.py"
     pk.write_text(pk.read_text() + "\n# edited\n")
     jobs = _dry_run_with(snakefile, small_run)
     assert "stability" in jobs and "sensitivity_summary" in jobs

@@ -68,7 +68,7 @@ rule all_gaf:
 # the check reads forces (the Cp histories may be temp files: storage.keep_cp_histories)
 use rule project_forces as project_forces_second_amplitude with:
     input:
-        cp="results/cfd/{point}/mode_{mode}/cp_linearity.h5",
+        cp=lambda wildcards: cp_of_mode(wildcards, "cp_linearity.h5"),
         steady="results/cfd/{point}/steady.h5",
         surface="results/mesh/surface.vtu",
         modes="results/mesh/modes_on_surface.h5",

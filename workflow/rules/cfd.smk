@@ -115,6 +115,27 @@ use rule cfd_unsteady as cfd_mirror_pair with:
         code=CODE["cfd"],
 
 
+use rule cfd_mirror_pair as cfd_mirror_pair_second_amplitude with:
+    output:
+        cp_history("results/cfd/{point}/pair_{pair}/cp_linearity.h5"),
+    log:
+        "results/logs/cfd/{point}/pair_{pair}_linearity.log",
+    params:
+        flight=flight_of_point,
+        mode_id=lambda wildcards: wildcards.pair,
+        mode_ids=lambda wildcards: wildcards.pair.split("+"),
+        motion={
+            **MOTION_LAW,
+            "amplitude": config["motion"]["amplitude"]
+            * config["gaf"]["linearity"]["amplitude_factor"],
+        },
+        excitation=EXCITATION_PARAMS,
+        law_code=LAW_CODE,
+        adapter=ADAPTER,
+        adapter_options=workflow_adapter_options(ADAPTER, ADAPTER_OPTIONS),
+        code=CODE["cfd"],
+
+
 rule all_cfd:
     input:
         cfd_runs_of_points(),

@@ -133,11 +133,11 @@ EXCITATION = _checked(Excitation.from_params, config["motion"])
 EXCITATION_PARAMS = {k: config["motion"][k] for k in EXCITATION_KEYS}
 SIMULTANEOUS = EXCITATION.kind == "simultaneous"
 MIRROR_PAIRS = EXCITATION.kind == "mirror_pairs"
-if EXCITATION.kind != "per_mode" and config["stability"]["use_linearity"]:
+if SIMULTANEOUS and config["stability"]["use_linearity"]:
     _stop(
-        "stability.use_linearity = true with motion.excitation = "
-        f"{EXCITATION.kind!r}: not implemented yet; use motion.excitation: per_mode for the "
-        "linearity check"
+        "stability.use_linearity = true with motion.excitation = 'simultaneous': not "
+        "implemented yet; use motion.excitation: per_mode or mirror_pairs for the linearity "
+        "check"
     )
 if MIRROR_PAIRS and config["mesh"]["n_circumferential"] % 2:
     _stop(
@@ -292,11 +292,12 @@ def simultaneous_runtime_min():
     return int(-(-cfd_resources("unsteady")["runtime_min"] * factor // 1))
 
 
-def cp_of_mode(wildcards):
-    """The forced run a mode's forces come from: its own, or its mirror pair's."""
+def cp_of_mode(wildcards, name="cp.h5"):
+    """The forced run a mode's forces come from: its own, or its mirror pair's (``name``:
+    cp.h5, or cp_linearity.h5 at the linearity check's second amplitude)."""
     if wildcards.mode in PAIR_OF:
-        return f"results/cfd/{wildcards.point}/pair_{PAIR_OF[wildcards.mode]}/cp.h5"
-    return f"results/cfd/{wildcards.point}/mode_{wildcards.mode}/cp.h5"
+        return f"results/cfd/{wildcards.point}/pair_{PAIR_OF[wildcards.mode]}/{name}"
+    return f"results/cfd/{wildcards.point}/mode_{wildcards.mode}/{name}"
 
 
 def cfd_runs_of_points():
