@@ -144,3 +144,30 @@ def test_a_changed_su2_option_reruns_what_depends_on_it(su2_run, tmp_path, optio
     d, _ = su2_run
     jobs = _dry_run_with_su2_options(d, tmp_path, options)
     assert set(jobs) == rerun, sorted(jobs)
+
+
+def test_real_su2_campaign_with_mirror_pairs(tmp_path):
+    """motion.excitation: mirror_pairs on the real SU2 through Snakemake: the mirrored volume
+    mesh, one forced run for the pitch-yaw pair (half the per-mode runs), both modes' forces
+    from it, poles; the cross-plane entries are zero by the symmetry. The agreement with
+    per-mode runs on the same mesh is benchmarks/mirror_pairs.py --su2's (1.8e-4)."""
+    cfg = copy.deepcopy(CONFIG)
+    cfg["motion"]["excitation"] = "mirror_pairs"
+    cfg["cfd"]["options"]["su2"]["volume_mesh"]["mirror"] = True
+    (tmp_path / "cases.tsv").write_text(CASES)
+    (tmp_path / "pairs.yaml").write_text(yaml.safe_dump(cfg))
+    args = ("--directory", str(tmp_path), "--configfile", str(tmp_path / "pairs.yaml"))
+    jobs = planned_jobs((r := snakemake("-n", *args, "--", TARGET)).stdout + r.stderr)
+    assert len(jobs["cfd_mirror_pair"]) == 1 and "cfd_unsteady" not in jobs
+    snakemake(*args, "--cores", "2", "--", TARGET)
+    rows = list(csv.DictReader((tmp_path / TARGET).open()))
+    assert [r["dominant_mode"] for r in rows] == ["m07_pitch", "m08_yaw"]
+    for r in rows:
+        s = complex(float(r["s_real_rad_s"]), float(r["s_imag_rad_s"]))
+        assert np.isfinite(s) and abs(s.imag / (2 * np.pi) - 3.99) < 0.2
+    E = read_h5(tmp_path / f"results/aero/{POINT}/gaf.h5")[0]["E"]
+    diagonal = np.abs(E[:, [0, 1], [0, 1]]).max()
+    assert np.abs(E[:, [0, 1], [1, 0]]).max() < 1e-6 * diagonal
+    assert sorted(p.name for p in (tmp_path / f"results/cfd/{POINT}").iterdir() if p.is_dir()) == [
+        "pair_m07_pitch+m08_yaw"
+    ]
