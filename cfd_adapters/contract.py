@@ -102,17 +102,23 @@ def panel_geometry(nodes_m, blocks, displacement_m=None) -> PanelGeometry:
 
 @dataclass(frozen=True)
 class FlightCondition:
-    """Free-stream state at the flight point (SI units, angle in degrees)."""
+    """Free-stream state at the flight point (SI units, angle in degrees).
+
+    ``reference_length_m`` only scales the reduced frequency k = omega L / V, which the flow
+    does not depend on: the workflow's CFD rules leave it out (None), so that a change of it
+    reruns the GAF identification and what follows, not the CFD."""
 
     mach: float
     alpha_deg: float
     speed_m_s: float
     density_kg_m3: float
-    reference_length_m: float = 1.0
+    reference_length_m: float | None = None
 
     def __post_init__(self):
         for name in ("mach", "speed_m_s", "density_kg_m3", "reference_length_m"):
             v = getattr(self, name)
+            if v is None and name == "reference_length_m":
+                continue
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise ValueError(f"flight.{name} = {v!r}: must be a positive number")
         if not -30.0 <= self.alpha_deg <= 30.0:
@@ -142,13 +148,15 @@ class FlightCondition:
         return self.density_kg_m3 * R_AIR_J_KGK * self.temperature_k
 
     def as_dict(self) -> dict:
-        return {
+        d = {
             "mach": self.mach,
             "alpha_deg": self.alpha_deg,
             "speed_m_s": self.speed_m_s,
             "density_kg_m3": self.density_kg_m3,
-            "reference_length_m": self.reference_length_m,
         }
+        if self.reference_length_m is not None:
+            d["reference_length_m"] = self.reference_length_m
+        return d
 
 
 @dataclass(frozen=True)

@@ -348,7 +348,9 @@ class SU2Adapter(CFDAdapter):
         return dict(
             wall_marker=self.options["wall_marker"],
             farfield_marker=self.options["farfield_marker"],
-            reference_length_m=flight.reference_length_m,
+            # SU2's REF_LENGTH scales only its moment coefficients, which the adapter does not
+            # read; 1 m when the flight condition leaves the reference length out
+            reference_length_m=flight.reference_length_m or 1.0,
             reference_area_m2=self._reference_area(surface),
             moment_origin_m=tuple(self.options["moment_origin_m"]),
             numerics=Numerics(

@@ -213,7 +213,13 @@ def _response_end(run: ModalForces, fraction: float = 1e-3) -> float:
     return min(t_end, 1.5 * last)
 
 
-def plot_forces(path, run: ModalForces, planes: dict[str, str], title: str = "") -> Figure:
+def plot_forces(
+    path,
+    run: ModalForces,
+    planes: dict[str, str],
+    title: str = "",
+    reference_length_m: float | None = None,
+) -> Figure:
     """Fig. 9: e_n^(m)(t) / q_D of the driving mode m projected on every mode n; projections on
     a mode of the driving mode's plane solid, on a mode of another plane dashed."""
     fig = Figure(figsize=(6.4, 5.0), layout="constrained")
@@ -235,7 +241,8 @@ def plot_forces(path, run: ModalForces, planes: dict[str, str], title: str = "")
     ax.set_ylabel(r"$e_n^{(m)}(t) / q_D$ (m$^3$)")
     ax.set_xlim(0.0, _response_end(run))
     ax.grid(True, lw=0.4, alpha=0.5)
-    L, V = run.flight.get("reference_length_m"), run.flight.get("speed_m_s")
+    L = reference_length_m or run.flight.get("reference_length_m")
+    V = run.flight.get("speed_m_s")
     if L and V:
         top_axis(ax, V / L, r"$t\,V/L_{ref}$ (-)")
     plane = PLANE_NAMES.get(planes.get(m, ""), planes.get(m, "") or "no plane")
@@ -400,7 +407,7 @@ def main(snakemake) -> None:
     by_mode = {str(r.driving_mode): r for r in runs}
     for path in out.forces:
         m = Path(path).stem.removeprefix("forces_")
-        plot_forces(path, by_mode[m], planes)
+        plot_forces(path, by_mode[m], planes, reference_length_m=gaf.reference_length_m)
     for path in out.gaf_rows:
         plot_gaf_row(path, gaf, Path(path).stem.removeprefix("gaf_row_"), planes)
     maps = band_maps(gaf, planes)

@@ -260,11 +260,12 @@ wildcard_constraints:
 
 
 def flight_of_point(wildcards):
-    """Flight condition of a CFD point, as a plain dict (picklable for script rules)."""
+    """Flight condition of a CFD point, as a plain dict (picklable for script rules). No
+    reference length: it scales k only, so a change of it reruns the GAF, not the CFD.
+    """
     return {
         **POINTS[wildcards.point],
         "density_kg_m3": float(config["cfd"]["density_kg_m3"]),
-        "reference_length_m": float(config["reference_length_m"]),
     }
 
 
