@@ -15,7 +15,7 @@ from cfd_adapters.contract import FlightCondition, panel_area_vectors
 from cfd_adapters.surrogate import SurrogateAdapter
 from scripts.aero.project_forces import project_pressure_on_modes
 from scripts.cfd.motion import MotionLaw
-from scripts.mesh.modes_on_surface import expand_rigid_sections
+from scripts.mesh.rigid_sections import expand_rigid_sections
 from scripts.mesh.surface_mesh import build_surface_mesh
 from scripts.structure.structure import build_beam_model, free_free_modes, select_modes
 

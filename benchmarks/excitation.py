@@ -36,7 +36,7 @@ from scripts.aero.project_forces import project_pressure_on_modes, project_simul
 from scripts.cfd.cfd_unsteady import run_simultaneous, run_unsteady  # noqa: E402
 from scripts.cfd.motion import Excitation, MotionLaw  # noqa: E402
 from scripts.common.artefacts import ModalForces  # noqa: E402
-from scripts.mesh.modes_on_surface import expand_rigid_sections  # noqa: E402
+from scripts.mesh.rigid_sections import expand_rigid_sections  # noqa: E402
 from scripts.mesh.surface_mesh import build_surface_mesh  # noqa: E402
 from scripts.stability.case_system import Variant, solve_system, system_for  # noqa: E402
 from scripts.structure.structure import build_beam_model, free_free_modes, select_modes  # noqa: E402

@@ -21,7 +21,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 from surrogate_chain import identify_surrogate_gaf  # noqa: E402
 
 from cfd_adapters.contract import FlightCondition  # noqa: E402
-from scripts.mesh.modes_on_surface import expand_rigid_sections  # noqa: E402
+from scripts.mesh.rigid_sections import expand_rigid_sections  # noqa: E402
 from scripts.mesh.surface_mesh import build_surface_mesh  # noqa: E402
 from scripts.stability.case_system import Variant, modal_matrices, solve_system, system_for  # noqa: E402
 from scripts.stability.flutter import exact_quadratic_poles  # noqa: E402

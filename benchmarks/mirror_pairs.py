@@ -41,7 +41,7 @@ from scripts.cfd.cfd_unsteady import run_mirror_pair, run_unsteady  # noqa: E402
 from scripts.cfd.motion import MotionLaw  # noqa: E402
 from scripts.common.artefacts import ModalForces, ModesOnSurface, UnsteadyCp  # noqa: E402
 from scripts.mesh.mirror import MirrorMap, mirror_pairs  # noqa: E402
-from scripts.mesh.modes_on_surface import expand_rigid_sections  # noqa: E402
+from scripts.mesh.rigid_sections import expand_rigid_sections  # noqa: E402
 from scripts.mesh.surface_mesh import build_surface_mesh  # noqa: E402
 from scripts.stability.case_system import Variant, solve_system, system_for  # noqa: E402
 from scripts.structure.structure import build_beam_model, free_free_modes, select_modes  # noqa: E402

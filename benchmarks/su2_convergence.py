@@ -147,7 +147,7 @@ def first_mode():
 def first_mode_on_surface(veh: dict, modes, p: dict):
     """The surface mesh of setting ``p`` and the first mode on it (rigid sections): nodes and
     panel centroids."""
-    from scripts.mesh.modes_on_surface import expand_rigid_sections
+    from scripts.mesh.rigid_sections import expand_rigid_sections
     from scripts.mesh.surface_mesh import build_surface_mesh
 
     surf = build_surface_mesh(

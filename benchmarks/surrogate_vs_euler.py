@@ -421,7 +421,7 @@ def vehicle_poles(theory: str, cases=None) -> pd.DataFrame:
     from scripts.cfd.cfd_unsteady import run_unsteady
     from scripts.cfd.motion import MotionLaw
     from scripts.common.artefacts import ModalForces
-    from scripts.mesh.modes_on_surface import expand_rigid_sections
+    from scripts.mesh.rigid_sections import expand_rigid_sections
     from scripts.stability.case_system import Variant, case_system, solve_system
     from scripts.structure.structure import compute_fe_modes, select_modes
 

@@ -15,7 +15,7 @@ from surrogate_chain import identify_surrogate_gaf  # noqa: E402
 
 from cfd_adapters.contract import FlightCondition  # noqa: E402
 from scripts.flutter.typical_section import METHODS, flutter_point  # noqa: E402
-from scripts.mesh.modes_on_surface import expand_rigid_sections  # noqa: E402
+from scripts.mesh.rigid_sections import expand_rigid_sections  # noqa: E402
 from scripts.mesh.surface_mesh import build_surface_mesh  # noqa: E402
 from scripts.stability.case_system import Variant, case_system, modal_matrices, solve_system  # noqa: E402
 from scripts.stability.flutter import TabulatedGAF, exact_quadratic_poles, g_method  # noqa: E402

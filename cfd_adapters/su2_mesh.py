@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from cfd_adapters.contract import SurfaceMesh
+from cfd_adapters.su2_gmsh import renumbered, tetrahedra_between
 
 log = logging.getLogger(__name__)
 
@@ -312,56 +313,6 @@ class VolumeMeshOptions:
             )
 
 
-def _gmsh_tetrahedra(gmsh, nodes, wall, sv, sf, size_formula: str):
-    """gmsh's tetrahedra between two discrete surfaces, the wall (``nodes``, triangles
-    ``wall``) and the far-field sphere (``sv``, ``sf``), with the element size
-    ``size_formula`` of the distance to the wall (``F{d}`` stands for that field): gmsh's node
-    tags and coordinates, element types and connectivities of the volume."""
-    n0 = nodes.shape[0]
-    gmsh.initialize(interruptible=False)
-    try:
-        gmsh.option.setNumber("General.Terminal", 0)
-        gmsh.model.add("su2_volume")
-        gmsh.model.addDiscreteEntity(2, 1)
-        gmsh.model.addDiscreteEntity(2, 2)
-        gmsh.model.mesh.addNodes(2, 1, np.arange(1, n0 + 1), nodes.ravel())
-        gmsh.model.mesh.addElementsByType(1, 2, [], (wall + 1).ravel())
-        gmsh.model.mesh.addNodes(2, 2, np.arange(n0 + 1, n0 + 1 + sv.shape[0]), sv.ravel())
-        gmsh.model.mesh.addElementsByType(2, 2, [], (sf + n0 + 1).ravel())
-        loop = gmsh.model.geo.addSurfaceLoop([1, 2])
-        gmsh.model.geo.addVolume([loop], 1)
-        gmsh.model.geo.synchronize()
-        fd = gmsh.model.mesh.field.add("Distance")
-        gmsh.model.mesh.field.setNumbers(fd, "SurfacesList", [1])
-        fm = gmsh.model.mesh.field.add("MathEval")
-        gmsh.model.mesh.field.setString(fm, "F", size_formula.format(d=fd))
-        gmsh.model.mesh.field.setAsBackgroundMesh(fm)
-        gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
-        gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
-        gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
-        gmsh.model.mesh.generate(3)
-        tags, xyz, _ = gmsh.model.mesh.getNodes()
-        etypes, _, econn = gmsh.model.mesh.getElements(3, 1)
-    except Exception as exc:
-        raise RuntimeError(f"gmsh could not mesh the volume around the surface: {exc}") from exc
-    finally:
-        gmsh.finalize()
-    return tags, xyz, etypes, econn
-
-
-def renumbered(tags, xyz, n0: int):
-    """Node coordinates in tag order and the map tag -> volume node index, checking that the
-    wall's nodes kept their numbers 0..n0-1."""
-    tags = np.asarray(tags, dtype=np.int64)
-    order = np.argsort(tags)
-    tags, xyz = tags[order], np.asarray(xyz, dtype=float).reshape(-1, 3)[order]
-    index = np.full(int(tags.max()) + 1, -1, dtype=np.int64)
-    index[tags] = np.arange(tags.size)
-    if not np.array_equal(index[1 : n0 + 1], np.arange(n0)):
-        raise RuntimeError("gmsh renumbered the wall nodes (a bug in the mesh generator)")
-    return xyz, index
-
-
 def build_volume_mesh(surface: SurfaceMesh, options: VolumeMeshOptions | None = None) -> VolumeMesh:
     """Tetrahedral volume mesh between the vehicle surface and a spherical far field (gmsh).
 
@@ -393,9 +344,17 @@ def build_volume_mesh(surface: SurfaceMesh, options: VolumeMeshOptions | None = 
         ) from exc
     opt = options or VolumeMeshOptions()
     if opt.mirror:
-        from cfd_adapters.su2_mirror_mesh import build_mirrored_volume_mesh
+        from cfd_adapters.su2_mirror_mesh import mirrored_volume
 
-        return build_mirrored_volume_mesh(surface, opt)
+        wall = wall_triangles(surface)
+        points, tets, wall_faces, far_faces = mirrored_volume(
+            surface, wall, opt, opt.wall_size_m or mean_edge_length(surface)
+        )
+        return VolumeMesh(
+            points,
+            {10: tets},
+            {opt.wall_marker: {5: wall_faces}, opt.farfield_marker: {5: far_faces}},
+        )
     nodes = np.asarray(surface.nodes_m, dtype=float)
     wall = wall_triangles(surface)
     length = float(np.ptp(nodes[:, 0]))
@@ -407,8 +366,11 @@ def build_volume_mesh(surface: SurfaceMesh, options: VolumeMeshOptions | None = 
     sv, sf = icosphere(level)
     sv = centre + radius * sv
     n0 = nodes.shape[0]
-    tags, xyz, etypes, econn = _gmsh_tetrahedra(
-        gmsh, nodes, wall, sv, sf, f"Min({h_wall:.9g} + {opt.growth:.9g} * F{{d}}, {h_far:.9g})"
+    tags, xyz, etypes, econn = tetrahedra_between(
+        gmsh,
+        np.concatenate([nodes, sv]),
+        [wall, sf + n0],
+        f"Min({h_wall:.9g} + {opt.growth:.9g} * F{{d}}, {h_far:.9g})",
     )
     xyz, index = renumbered(tags, xyz, n0)
     elements: dict[int, np.ndarray] = {}

@@ -26,6 +26,7 @@ import math
 import numpy as np
 
 from cfd_adapters.contract import SurfaceMesh
+from cfd_adapters.su2_gmsh import renumbered, tetrahedra_between
 
 log = logging.getLogger(__name__)
 PLANE_TOLERANCE = 1e-9  # of the body length: nodes that lie on the plane y = 0
@@ -133,67 +134,20 @@ def _mirror_partner(points: np.ndarray, tol: float) -> np.ndarray:
     return j
 
 
-def _tetrahedra_between(gmsh, points, surfaces, size_formula: str):
-    """gmsh's tetrahedra inside the closed loop of discrete triangle ``surfaces`` over
-    ``points`` (node tag = index + 1, each node added with the first surface that uses it),
-    sized by ``size_formula`` of the distance to the first surface (``F{d}``)."""
-    gmsh.initialize(interruptible=False)
-    try:
-        gmsh.option.setNumber("General.Terminal", 0)
-        gmsh.model.add("su2_half_volume")
-        owned = np.zeros(points.shape[0], dtype=bool)
-        for k, tris in enumerate(surfaces, start=1):
-            gmsh.model.addDiscreteEntity(2, k)
-            mine = np.setdiff1d(np.unique(tris), np.flatnonzero(owned))
-            owned[mine] = True
-            gmsh.model.mesh.addNodes(2, k, mine + 1, points[mine].ravel())
-        for k, tris in enumerate(surfaces, start=1):
-            gmsh.model.mesh.addElementsByType(k, 2, [], (tris + 1).ravel())
-        loop = gmsh.model.geo.addSurfaceLoop(list(range(1, len(surfaces) + 1)))
-        gmsh.model.geo.addVolume([loop], 1)
-        gmsh.model.geo.synchronize()
-        fd = gmsh.model.mesh.field.add("Distance")
-        gmsh.model.mesh.field.setNumbers(fd, "SurfacesList", [1])
-        fm = gmsh.model.mesh.field.add("MathEval")
-        gmsh.model.mesh.field.setString(fm, "F", size_formula.format(d=fd))
-        gmsh.model.mesh.field.setAsBackgroundMesh(fm)
-        gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
-        gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
-        gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
-        gmsh.model.mesh.generate(3)
-        tags, xyz, _ = gmsh.model.mesh.getNodes()
-        etypes, _, econn = gmsh.model.mesh.getElements(3, 1)
-    except Exception as exc:
-        raise RuntimeError(f"gmsh could not mesh the half volume: {exc}") from exc
-    finally:
-        gmsh.finalize()
-    return tags, xyz, etypes, econn
-
-
-def build_mirrored_volume_mesh(surface: SurfaceMesh, opt):
-    """The mirror-symmetric volume mesh of the module docstring (``opt``: the
-    :class:`cfd_adapters.su2_mesh.VolumeMeshOptions`)."""
+def mirrored_volume(surface: SurfaceMesh, wall: np.ndarray, opt, h_wall: float):
+    """The mirror-symmetric volume of the module docstring: (points, tetrahedra (VTK 10 node
+    order), wall triangles, far-field triangles), from the surface's ``wall`` triangles and the
+    :class:`cfd_adapters.su2_mesh.VolumeMeshOptions` ``opt``, wall cell size ``h_wall``."""
     import gmsh
-
-    from cfd_adapters.su2_mesh import (
-        GMSH_TO_VTK,
-        VTK_NODES,
-        VolumeMesh,
-        mean_edge_length,
-        renumbered,
-        wall_triangles,
-    )
 
     nodes = np.asarray(surface.nodes_m, dtype=float)
     n_s = nodes.shape[0]
     length = float(np.ptp(nodes[:, 0]))
     tol = PLANE_TOLERANCE * length
     partner = _mirror_partner(nodes, tol)
-    wall = wall_triangles(surface)
     half, profile = _half_wall(surface, wall, tol)
     centre = np.array([nodes[:, 0].min() + 0.5 * length, 0.0, 0.0])
     radius = opt.farfield_body_lengths * length
-    h_wall = opt.wall_size_m or mean_edge_length(surface)
     h_far = opt.farfield_size_m or radius / 6.0
     gmsh.initialize(interruptible=False)
     try:
@@ -217,7 +171,7 @@ def build_mirrored_volume_mesh(surface: SurfaceMesh, opt):
     b_points = np.concatenate([nodes[wall_ids], xyz2[n_prof:]])
     b_points[np.abs(b_points[:, 1]) <= tol, 1] = 0.0
     size = f"Min({h_wall:.9g} + {opt.growth:.9g} * F{{d}}, {h_far:.9g})"
-    tags, xyz, etypes, econn = _tetrahedra_between(
+    tags, xyz, etypes, econn = tetrahedra_between(
         gmsh, b_points, [local[half], to_b[hemi], to_b[plane]], size
     )
     xyz, index = renumbered(tags, xyz, b_points.shape[0])  # H: B first, then the interior
@@ -238,13 +192,12 @@ def build_mirrored_volume_mesh(surface: SurfaceMesh, opt):
     points[mirrored] = xyz * np.array([1.0, -1.0, 1.0])
     points[final] = xyz
     points[:n_s] = nodes  # the surface's own coordinates, bit for bit
-    elements: dict[int, np.ndarray] = {}
-    for et, conn in zip(etypes, econn, strict=True):
-        vtk = GMSH_TO_VTK[int(et)]
-        h = index[np.asarray(conn, dtype=np.int64)].reshape(-1, VTK_NODES[vtk])
-        image = mirrored[h]
-        image[:, [0, 1]] = image[:, [1, 0]]  # a mirror turns the orientation: swap two nodes
-        elements[vtk] = np.concatenate([final[h], image])
+    if [int(t) for t in etypes] != [4]:  # gmsh type 4: 4-node tetrahedra, VTK's node order
+        raise RuntimeError(f"gmsh meshed the half volume with element types {list(etypes)}")
+    h = index[np.asarray(econn[0], dtype=np.int64)].reshape(-1, 4)
+    image = mirrored[h]
+    image[:, [0, 1]] = image[:, [1, 0]]  # a mirror turns the orientation: swap two nodes
+    tets = np.concatenate([final[h], image])
     far = to_b[hemi]  # B = the first nodes of H
     # outward from the sphere's centre, as the unsymmetric mesh's icosphere faces
     p0, p1, p2 = (b_points[far[:, i]] for i in range(3))
@@ -255,14 +208,11 @@ def build_mirrored_volume_mesh(surface: SurfaceMesh, opt):
     # other diagonal, so these are the volume mesh's faces, not wall_triangles' on y < 0)
     hw = local[half]
     wall = np.concatenate([final[hw], mirrored[hw][:, [1, 0, 2]]])
-    mesh = VolumeMesh(
-        points, elements, {opt.wall_marker: {5: wall}, opt.farfield_marker: {5: far_all}}
-    )
     log.info(
-        "mirrored volume mesh: %d nodes (%d on the plane y = 0), %d cells, far field %.1f m",
+        "mirrored volume mesh: %d nodes (%d on the plane y = 0), %d tetrahedra, far field %.1f m",
         n_total,
         int(on_plane.sum()),
-        mesh.n_elements,
+        tets.shape[0],
         radius,
     )
-    return mesh
+    return points, tets, wall, far_all

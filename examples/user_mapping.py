@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from scripts.mesh.modes_on_surface import expand_rigid_sections
+from scripts.mesh.rigid_sections import expand_rigid_sections
 
 
 def section_motion(modes, x_m: float) -> tuple[np.ndarray, np.ndarray]:

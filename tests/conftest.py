@@ -17,7 +17,7 @@ import pytest
 import yaml
 
 from cfd_adapters.contract import FlightCondition
-from scripts.mesh.modes_on_surface import expand_rigid_sections
+from scripts.mesh.rigid_sections import expand_rigid_sections
 from scripts.mesh.surface_mesh import build_surface_mesh
 from scripts.structure.structure import build_beam_model, free_free_modes, select_modes
 

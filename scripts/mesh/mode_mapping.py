@@ -6,7 +6,7 @@ nodes and centroids from the modes of ``modes.h5``, by one of three methods (doc
 
 ``rigid_sections`` (the default)
     Each cross-section of the beam moves as a rigid body with the axis:
-    :func:`scripts.mesh.modes_on_surface.expand_rigid_sections`, unchanged.
+    :func:`scripts.mesh.rigid_sections.expand_rigid_sections`, unchanged.
 
 ``rbf``
     Radial basis functions with a degree-1 polynomial (constant + linear in x, y, z) from FE grid
@@ -384,7 +384,7 @@ def map_modes(mapping: Mapping, modes, nodes_m: np.ndarray, centroids_m: np.ndar
     nodes_m = np.asarray(nodes_m, dtype=float)
     centroids_m = np.asarray(centroids_m, dtype=float)
     if mapping.method == "rigid_sections":
-        from scripts.mesh.modes_on_surface import expand_rigid_sections
+        from scripts.mesh.rigid_sections import expand_rigid_sections
 
         xyz, disp = beam_grid_points(modes)
         return MappedModes(

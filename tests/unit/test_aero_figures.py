@@ -211,7 +211,7 @@ def test_plane_split_of_the_maps(tmp_path):
 def coarse(vehicle, modes):
     """A coarse surface mesh (0.5 m x 16 around: 1/8 of the default panels, which the figure
     draws twice per mode) and the modes on it by rigid sections: (surface, (nodes, centroids))."""
-    from scripts.mesh.modes_on_surface import expand_rigid_sections
+    from scripts.mesh.rigid_sections import expand_rigid_sections
     from scripts.mesh.surface_mesh import build_surface_mesh
 
     surface = build_surface_mesh(vehicle["geometry"], 0.5, 16, 6)

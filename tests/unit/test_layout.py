@@ -91,3 +91,35 @@ def test_no_module_much_past_700_lines():
         for p in _modules("scripts", "cfd_adapters")
     }
     assert {p: n for p, n in sizes.items() if n > MAX_LINES} == {}
+
+
+def test_no_import_circle():
+    """The project's modules import each other without a circle (module-level imports and
+    those inside functions alike: a deferred import still ties the two modules together)."""
+    names = {}
+    for path in _modules("scripts", "cfd_adapters"):
+        rel = path.relative_to(ROOT).with_suffix("")
+        names[".".join(rel.parts[:-1] if rel.name == "__init__" else rel.parts)] = path
+    graph = {
+        mod: {
+            m
+            for module, imported in _imports(path)
+            for m in (module, *(f"{module}.{n}" for n in imported))
+            if m in names and m != mod and not mod.startswith(f"{m}.")
+        }
+        for mod, path in names.items()
+    }
+    state: dict[str, int] = {}
+
+    def visit(mod, stack):
+        state[mod] = 1
+        for dep in graph[mod]:
+            if state.get(dep) == 1:
+                raise AssertionError(" -> ".join([*stack, mod, dep]))
+            if dep not in state:
+                visit(dep, [*stack, mod])
+        state[mod] = 2
+
+    for mod in sorted(graph):
+        if mod not in state:
+            visit(mod, [])

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from scripts.common.h5io import read_h5, units_of
-from scripts.mesh.modes_on_surface import expand_rigid_sections, main
+from scripts.mesh.modes_on_surface import main
+from scripts.mesh.rigid_sections import expand_rigid_sections
 from scripts.structure.structure import build_beam_model, free_free_modes, select_modes
 
 RNG = np.random.default_rng(7)

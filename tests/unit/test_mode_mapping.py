@@ -20,7 +20,7 @@ from scripts.mesh.mode_mapping import (
     rbf_interpolate,
     section_augmented_points,
 )
-from scripts.mesh.modes_on_surface import expand_rigid_sections
+from scripts.mesh.rigid_sections import expand_rigid_sections
 
 ROOT = Path(__file__).resolve().parents[2]
 RNG = np.random.default_rng(11)

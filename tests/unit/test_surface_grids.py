@@ -25,7 +25,7 @@ import numpy as np
 import pytest
 
 from scripts.mesh.mode_mapping import Mapping, map_modes
-from scripts.mesh.modes_on_surface import expand_rigid_sections
+from scripts.mesh.rigid_sections import expand_rigid_sections
 from scripts.structure.fe_import import import_fe_modes, write_neutral
 from scripts.structure.modal_data import FEModes, Modes
 from scripts.structure.nastran_files import read_punch
