@@ -15,7 +15,8 @@ default-resources:
 cores: 2
 # Short steps travel with the step they follow, so that they do not each wait in the queue: one
 # SLURM job for the structure and the surface mesh, one per forced run with its post-processing
-# (steady subtraction, projection), one for the whole analysis (GAF, poles, sensitivities).
+# (steady subtraction, projection; a mirror pair's run with both its modes'), one for the whole
+# analysis (GAF, poles, sensitivities).
 groups:
   fe_modes: structure_and_mesh
   select_modes: structure_and_mesh
@@ -25,6 +26,9 @@ groups:
   project_forces: forced_run
   cfd_unsteady_second_amplitude: forced_run
   project_forces_second_amplitude: forced_run
+  # motion.excitation: mirror_pairs: the pair's run with both modes' projections
+  cfd_mirror_pair: forced_run
+  cfd_mirror_pair_second_amplitude: forced_run
   identify_gaf: analysis
   stability: analysis
   rfa: analysis
