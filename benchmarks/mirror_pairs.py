@@ -15,7 +15,6 @@ a fresh work folder.
 """
 
 import argparse
-import os
 import shutil
 import sys
 import tempfile
@@ -23,11 +22,11 @@ import time
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
 
+from coarse_case import FLIGHT, SU2_MOTION, SU2_OPTIONS, case, su2_environment  # noqa: E402
 from surrogate_chain import DEFAULT_MOTION  # noqa: E402
 
 from cfd_adapters import make_adapter  # noqa: E402
@@ -41,34 +40,7 @@ from scripts.cfd.cfd_unsteady import run_mirror_pair, run_unsteady  # noqa: E402
 from scripts.cfd.motion import MotionLaw  # noqa: E402
 from scripts.common.artefacts import ModalForces, ModesOnSurface, UnsteadyCp  # noqa: E402
 from scripts.mesh.mirror import MirrorMap, mirror_pairs  # noqa: E402
-from scripts.mesh.rigid_sections import expand_rigid_sections  # noqa: E402
-from scripts.mesh.surface_mesh import build_surface_mesh  # noqa: E402
 from scripts.stability.case_system import Variant, solve_system, system_for  # noqa: E402
-from scripts.structure.structure import build_beam_model, free_free_modes, select_modes  # noqa: E402
-
-FLIGHT = dict(
-    mach=0.855, alpha_deg=1.0, speed_m_s=287.03, density_kg_m3=0.842, reference_length_m=2.526
-)
-SU2_MOTION = dict(law="gaussian", amplitude=0.325, window_s=0.03, kappa=0.18)
-SU2_MOTION |= dict(time_step_s=2.5e-4, record_s=0.07)
-SU2_OPTIONS = {
-    "volume_mesh": {"farfield_body_lengths": 4, "growth": 0.5},
-    "steady": {"max_iter": 400, "residual_minval": -8},
-    "unsteady": {"inner_iter": 25, "residual_minval": -6},
-}
-
-
-def case(n_modes, mesh):
-    veh = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
-    modes = select_modes(
-        free_free_modes(build_beam_model(veh["structure"])), n_modes, strain_energy_threshold=0.2
-    )
-    surface = build_surface_mesh(veh["geometry"], *mesh)
-    psi = tuple(
-        expand_rigid_sections(modes.beam_x_m, modes.shapes, x)
-        for x in (surface.nodes_m, surface.panel_geometry().centroid_m)
-    )
-    return modes, surface, psi
 
 
 def gaf_of(runs, flight, max_decay):
@@ -188,18 +160,6 @@ def surrogate():
         n,
         len(ref),
     )
-
-
-def su2_environment():
-    shared = ROOT.parent / "shared" / "su2" / "bin"
-    if "SU2_RUN" not in os.environ and shared.is_dir():
-        os.environ["SU2_RUN"] = str(shared)
-    if "SU2_RUN" in os.environ:  # the worker processes import pysu2 from there
-        b = os.environ["SU2_RUN"]
-        sys.path.insert(0, b)
-        os.environ["PYTHONPATH"] = os.pathsep.join(
-            p for p in (b, os.environ.get("PYTHONPATH")) if p
-        )
 
 
 def su2():

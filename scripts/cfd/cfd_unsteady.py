@@ -92,40 +92,9 @@ def run_mirror_pair(
     return _drive(surface, flight, motion, steady_cp, adapter_name, options)
 
 
-def main_mirror_pair(snakemake) -> None:
-    p = snakemake.params
-    flight = FlightCondition(**p.flight)
-    surface = SurfaceMesh.read(snakemake.input.surface)
-    modes = ModesOnSurface.from_h5(snakemake.input.modes)
-    pair = list(p.mode_ids)
-    fields = modes.psi_nodes_m[[modes.index(m) for m in pair]]
-    steady = SteadyCp.from_h5(snakemake.input.steady)
-    law = MotionLaw.from_params(p.motion)
-    adapter, motion, sol = run_mirror_pair(
-        surface, flight, fields, pair, law, steady.cp, p.adapter, p.adapter_options
-    )
-    log.info(
-        "modes %s in one run (mirror pair): %d steps of %.3g s",
-        " and ".join(pair),
-        motion.time_s.size,
-        motion.dt_s,
-    )
-    UnsteadyCp(
-        ",".join(pair),
-        sol.time_s,
-        motion.q,
-        sol.cp,
-        flight.as_dict(),
-        (adapter.name, adapter.version),
-        sol.inner_residual,
-        mirror_pair=True,
-    ).to_h5(
-        snakemake.output[0],
-        params={"motion": p.motion, "excitation": p.excitation, "flight": p.flight},
-    )
-
-
-def main_simultaneous(snakemake) -> None:
+def main_several(snakemake) -> None:
+    """One run of several modes (``params.mode_ids``): all of them, each pulse in its window
+    (``simultaneous``), or a pitch-yaw pair moving together (``mirror_pairs``)."""
     p = snakemake.params
     flight = FlightCondition(**p.flight)
     surface = SurfaceMesh.read(snakemake.input.surface)
@@ -134,16 +103,24 @@ def main_simultaneous(snakemake) -> None:
     fields = modes.psi_nodes_m[[modes.index(m) for m in ids]]
     steady = SteadyCp.from_h5(snakemake.input.steady)
     law = MotionLaw.from_params(p.motion)
-    exc = Excitation.from_params({**p.motion, **p.excitation})
-    adapter, motion, sol = run_simultaneous(
-        surface, flight, fields, law, exc, steady.cp, p.adapter, p.adapter_options
-    )
+    if p.excitation["excitation"] == "mirror_pairs":
+        adapter, motion, sol = run_mirror_pair(
+            surface, flight, fields, ids, law, steady.cp, p.adapter, p.adapter_options
+        )
+        how, kind = "mirror pair", {"mirror_pair": True}
+    else:
+        exc = Excitation.from_params({**p.motion, **p.excitation})
+        adapter, motion, sol = run_simultaneous(
+            surface, flight, fields, law, exc, steady.cp, p.adapter, p.adapter_options
+        )
+        how = f"one pulse every {exc.window_steps(law)} steps"
+        kind = {"window_steps": exc.window_steps(law)}
     log.info(
-        "modes %s in one run: %d steps of %.3g s, one pulse every %d steps",
+        "modes %s in one run (%s): %d steps of %.3g s",
         ",".join(ids),
+        how,
         motion.time_s.size,
         motion.dt_s,
-        exc.window_steps(law),
     )
     UnsteadyCp(
         ",".join(ids),
@@ -153,7 +130,7 @@ def main_simultaneous(snakemake) -> None:
         flight.as_dict(),
         (adapter.name, adapter.version),
         sol.inner_residual,
-        window_steps=exc.window_steps(law),
+        **kind,
     ).to_h5(
         snakemake.output[0],
         params={"motion": p.motion, "excitation": p.excitation, "flight": p.flight},
@@ -166,10 +143,7 @@ def main(snakemake) -> None:
     setup_logging(snakemake, capture_console=True)
     p = snakemake.params
     if "mode_ids" in p.keys():
-        if p.excitation["excitation"] == "mirror_pairs":
-            main_mirror_pair(snakemake)
-        else:
-            main_simultaneous(snakemake)
+        main_several(snakemake)
         return
     flight = FlightCondition(**p.flight)
     surface = SurfaceMesh.read(snakemake.input.surface)
