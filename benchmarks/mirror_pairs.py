@@ -27,19 +27,18 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
 
 from coarse_case import FLIGHT, SU2_MOTION, SU2_OPTIONS, case, su2_environment  # noqa: E402
-from surrogate_chain import DEFAULT_MOTION  # noqa: E402
+from surrogate_chain import DEFAULT_MOTION, paired_runs  # noqa: E402
 
 from cfd_adapters import make_adapter  # noqa: E402
 from cfd_adapters.contract import FlightCondition  # noqa: E402
 from scripts.aero.identify_gaf import identify_gaf  # noqa: E402
 from scripts.aero.project_forces import (  # noqa: E402
-    mirror_pair_forces,
     project_pressure_on_modes,
 )
-from scripts.cfd.cfd_unsteady import run_mirror_pair, run_unsteady  # noqa: E402
+from scripts.cfd.cfd_unsteady import run_unsteady  # noqa: E402
 from scripts.cfd.motion import MotionLaw  # noqa: E402
-from scripts.common.artefacts import ModalForces, ModesOnSurface, UnsteadyCp  # noqa: E402
-from scripts.mesh.mirror import MirrorMap, mirror_pairs  # noqa: E402
+from scripts.common.artefacts import ModalForces  # noqa: E402
+from scripts.mesh.mirror import MirrorMap  # noqa: E402
 from scripts.stability.case_system import Variant, solve_system, system_for  # noqa: E402
 
 
@@ -65,36 +64,6 @@ def per_mode_runs(adapter, options, modes, surface, psi, flight, motion, steady_
             ModalForces(mid, ids, mot.time_s, mot.q, e, (ad.name, ad.version), flight.as_dict())
         )
     return runs, cost
-
-
-def paired_runs(adapter, options, modes, surface, psi, flight, motion, steady_cp):
-    """The mirror-pair chain: ([ModalForces] in the modes' order, wall seconds, forced runs)."""
-    law = MotionLaw.from_params(motion)
-    ids = [str(m) for m in modes.mode_id]
-    on_surface = ModesOnSurface(np.asarray(ids), psi[0], psi[1])
-    pairs, alone = mirror_pairs(ids)
-    assert not alone, alone
-    out, cost = {}, 0.0
-    for k, pair in enumerate(pairs):
-        fields = psi[0][[ids.index(m) for m in pair]]
-        t0 = time.perf_counter()
-        ad, mot, sol = run_mirror_pair(
-            surface, flight, fields, list(pair), law, steady_cp, adapter, options(f"pair{k}")
-        )
-        cost += time.perf_counter() - t0
-        run = UnsteadyCp(
-            ",".join(pair),
-            mot.time_s,
-            mot.q,
-            sol.cp - steady_cp,
-            flight.as_dict(),
-            (ad.name, ad.version),
-            kind="dcp",
-            mirror_pair=True,
-        )
-        for m in pair:
-            out[m] = mirror_pair_forces(surface, run, m, on_surface)
-    return [out[m] for m in ids], cost, len(pairs)
 
 
 def report(name, g_pair, g_ref, modes, flight, cost_pair, cost_ref, n_pair, n_ref):

@@ -96,26 +96,21 @@ def _plane_and_hemisphere(gmsh, profile_xyz, centre, radius, h_wall, h_far):
     gmsh.model.mesh.generate(2)
     tags, xyz, _ = gmsh.model.mesh.getNodes()
     xyz = np.asarray(xyz, dtype=float).reshape(-1, 3)
-    index = {int(t): i for i, t in enumerate(tags)}
-    first = [index[int(gmsh.model.mesh.getNodes(0, p)[0][0])] for p in pts]
-    used = set()
-    for surf in (*patches, plane):
-        used.update(int(t) for t in gmsh.model.mesh.getElements(2, surf)[2][0])
-    taken = set(first)
-    # the profile's nodes first, then the others the triangles use (not the arcs' centre)
-    order = first + [i for i in range(len(tags)) if i not in taken and int(tags[i]) in used]
-    new = np.full(len(tags), -1, dtype=np.int64)
-    new[order] = np.arange(len(order))
-
-    lookup = np.zeros(int(np.max(tags)) + 1, dtype=np.int64)
+    lookup = np.zeros(int(np.max(tags)) + 1, dtype=np.int64)  # gmsh tag -> position in tags
     lookup[np.asarray(tags, dtype=np.int64)] = np.arange(len(tags))
+    conn = {
+        surf: lookup[np.asarray(gmsh.model.mesh.getElements(2, surf)[2][0], dtype=np.int64)]
+        for surf in (*patches, plane)
+    }
+    first = np.array([lookup[int(gmsh.model.mesh.getNodes(0, p)[0][0])] for p in pts])
+    # the profile's nodes first, then the others the triangles use (not the arcs' centre)
+    rest = np.setdiff1d(np.unique(np.concatenate(list(conn.values()))), first)
+    order = np.concatenate([first, rest])
+    new = np.full(len(tags), -1, dtype=np.int64)
+    new[order] = np.arange(order.size)
 
     def tris(surfaces):
-        out = []
-        for surf in surfaces:
-            _, _, conn = gmsh.model.mesh.getElements(2, surf)
-            out.append(new[lookup[np.asarray(conn[0], dtype=np.int64)].reshape(-1, 3)])
-        return np.concatenate(out)
+        return np.concatenate([new[conn[surf]].reshape(-1, 3) for surf in surfaces])
 
     return xyz[order], tris(patches), tris([plane])
 

@@ -1,5 +1,7 @@
 """The GAF identification chain of the workflow on the surrogate, as the tests run it."""
 
+import time
+
 import numpy as np
 
 from cfd_adapters.surrogate import SurrogateAdapter
@@ -83,32 +85,43 @@ def identify_simultaneous_gaf(modes, surface, psi, flight, motion=DEFAULT_MOTION
     return gaf, adapter
 
 
-def mirror_pair_runs(modes, surface, psi, flight, motion=DEFAULT_MOTION):
-    """(runs, n_forced_runs): the generalized forces of every mode from one forced run per
-    pitch-yaw pair (motion.excitation: mirror_pairs), in the order of ``modes.mode_id``."""
-    adapter = SurrogateAdapter()
+def paired_runs(adapter, options, modes, surface, psi, flight, motion, steady_cp):
+    """The mirror-pair chain (motion.excitation: mirror_pairs) on any adapter: one forced run
+    per pitch-yaw pair, each mode's forces from its pair's run. ``options(name)`` gives the
+    adapter options of the run ``name``. Returns ([ModalForces] in the order of
+    ``modes.mode_id``, wall seconds of the forced runs, number of forced runs)."""
     law = MotionLaw.from_params(motion)
-    steady = adapter.steady(surface, flight)
     ids = [str(m) for m in modes.mode_id]
     on_surface = ModesOnSurface(np.asarray(ids), psi[0], psi[1])
     pairs, alone = mirror_pairs(ids)
     assert not alone, alone
-    out = {}
-    for pair in pairs:
+    out, cost = {}, 0.0
+    for k, pair in enumerate(pairs):
         fields = psi[0][[ids.index(m) for m in pair]]
-        _, mot, sol = run_mirror_pair(
-            surface, flight, fields, list(pair), law, steady.cp, "surrogate", {}
+        t0 = time.perf_counter()
+        ad, mot, sol = run_mirror_pair(
+            surface, flight, fields, list(pair), law, steady_cp, adapter, options(f"pair{k}")
         )
+        cost += time.perf_counter() - t0
         run = UnsteadyCp(
             ",".join(pair),
             mot.time_s,
             mot.q,
-            sol.cp - steady.cp,
+            sol.cp - steady_cp,
             flight.as_dict(),
-            (adapter.name, adapter.version),
+            (ad.name, ad.version),
             kind="dcp",
             mirror_pair=True,
         )
         for m in pair:
             out[m] = mirror_pair_forces(surface, run, m, on_surface)
-    return [out[m] for m in ids], len(pairs)
+    return [out[m] for m in ids], cost, len(pairs)
+
+
+def mirror_pair_runs(modes, surface, psi, flight, motion=DEFAULT_MOTION):
+    """(runs, n_forced_runs): :func:`paired_runs` on the surrogate."""
+    steady = SurrogateAdapter().steady(surface, flight)
+    runs, _, n = paired_runs(
+        "surrogate", lambda name: {}, modes, surface, psi, flight, motion, steady.cp
+    )
+    return runs, n
