@@ -262,6 +262,14 @@ class CFDAdapter(abc.ABC):
         return {"threads": 1, "mpi_tasks": 1, "mem_mb": 2000, "runtime_min": 30}
 
     @classmethod
+    def runs_in_seconds(cls, **options) -> bool:
+        """Whether a forced run with these options costs seconds, less than a job's start-up:
+        then ``cfd.batch: auto`` puts all the forced runs of a CFD point in one job (and their
+        projections in another) instead of one job per run. False (the default) for a real CFD
+        code, whose every run is its own job (on a cluster, its own SLURM job)."""
+        return False
+
+    @classmethod
     def mirror_symmetric(cls, **options) -> bool | None:
         """Whether a symmetric surface mesh and flow give a flow solution mirror-symmetric about
         the x-z plane with these options (``motion.excitation: mirror_pairs`` refuses False at

@@ -395,6 +395,11 @@ class SurrogateAdapter(CFDAdapter):
         return {"threads": 1, "mpi_tasks": 1, "mem_mb": 2000, "runtime_min": 10}
 
     @classmethod
+    def runs_in_seconds(cls, **options) -> bool:
+        """A forced run of the default mesh takes about 0.3 s, less than a job's start-up."""
+        return True
+
+    @classmethod
     def mirror_symmetric(cls, **options) -> bool:
         """Its loads are ring by ring on the surface mesh: symmetric on a symmetric mesh."""
         return True

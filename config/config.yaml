@@ -19,6 +19,11 @@ cfd:
   # free-stream density of the CFD runs; inviscid Cp does not depend on it, the case densities
   # enter at the stability stage (so density variants reuse the CFD)
   density_kg_m3: 0.842
+  # jobs of the forced runs: point (all forced runs of a CFD point in one job, all their
+  # projections in another), run (one job per forced run and one per projection: a real CFD
+  # code, each run its own SLURM job), auto (point where the adapter's runs cost seconds, the
+  # surrogate; run otherwise, SU2). The files are the same either way (README, Performance)
+  batch: auto
   options:
     surrogate:
       # theory of the lateral loads (docs/surrogate.md): slender_body (the default) or

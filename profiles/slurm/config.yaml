@@ -15,7 +15,8 @@ default-resources:
 cores: 2
 # Short steps travel with the step they follow, so that they do not each wait in the queue: one
 # SLURM job for the structure and the surface mesh, one per forced run with its post-processing
-# (steady subtraction, projection; a mirror pair's run with both its modes'), one for the whole
+# (steady subtraction, projection; a mirror pair's run with both its modes'; with cfd.batch:
+# point, all the point's runs with all their projections), one for the whole
 # analysis (GAF, poles, sensitivities).
 groups:
   fe_modes: structure_and_mesh
@@ -24,6 +25,9 @@ groups:
   modes_on_surface: structure_and_mesh
   cfd_unsteady: forced_run
   project_forces: forced_run
+  # cfd.batch: point (the surrogate): a point's forced runs with all their projections
+  cfd_forced_runs_of_point: forced_run
+  project_forces_of_point: forced_run
   cfd_unsteady_second_amplitude: forced_run
   project_forces_second_amplitude: forced_run
   # motion.excitation: mirror_pairs: the pair's run with both modes' projections

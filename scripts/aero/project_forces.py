@@ -143,31 +143,21 @@ def mirror_pair_forces(
     return ModalForces(mode_id, modes.mode_ids, run.time_s, q, f, run.adapter, run.flight)
 
 
-def main(snakemake) -> None:
-    from scripts.common.logs import setup_logging
-
-    setup_logging(snakemake)
-    surface = SurfaceMesh.read(snakemake.input.surface)
-    modes = ModesOnSurface.from_h5(snakemake.input.modes)
-    run = subtract_steady(
-        UnsteadyCp.from_h5(snakemake.input.cp), SteadyCp.from_h5(snakemake.input.steady)
-    )
-    # a run that does not start from the steady state shows here: dCp at t = 0 should vanish
-    log.info(
-        "mode %s: max |dCp| %.3e, |dCp(t=0)| %.3e",
-        run.mode_id,
-        np.abs(run.cp).max(),
-        np.abs(run.cp[0]).max(),
-    )
+def write_forces(
+    run: UnsteadyCp, mode_id: str | None, surface: SurfaceMesh, modes: ModesOnSurface, out: str
+) -> None:
+    """Project a forced run (its steady part removed) on every mode and write the forces of
+    ``mode_id`` (the driving mode of a per-mode run, one mode of a mirror pair's run; None: the
+    one run of all modes) to ``out``."""
     if run.mirror_pair:
-        forces = mirror_pair_forces(surface, run, snakemake.params.mode_id, modes)
+        forces = mirror_pair_forces(surface, run, mode_id, modes)
         log.info(
             "mode %s from the mirror pair %s: max |e_n / q_D| = %s m^3",
             forces.driving_mode,
             run.mode_id,
             np.abs(forces.force_m3).max(axis=0),
         )
-        forces.to_h5(snakemake.output[0], params={"mirror_pair": run.mode_id})
+        forces.to_h5(out, params={"mirror_pair": run.mode_id})
         return
     if run.window_steps is None:
         m = modes.index(run.mode_id)
@@ -187,7 +177,33 @@ def main(snakemake) -> None:
         run.adapter,
         run.flight,
         run.window_steps,
-    ).to_h5(snakemake.output[0], params={})
+    ).to_h5(out, params={})
+
+
+def main(snakemake) -> None:
+    from scripts.common.logs import setup_logging
+
+    setup_logging(snakemake)
+    surface = SurfaceMesh.read(snakemake.input.surface)
+    modes = ModesOnSurface.from_h5(snakemake.input.modes)
+    steady = SteadyCp.from_h5(snakemake.input.steady)
+    p = snakemake.params
+    if "run_of_output" in p.keys():  # cfd.batch: point, the forced runs of the point
+        cps, outputs = list(snakemake.input.cp), list(snakemake.output)
+        targets = list(zip(p.run_of_output, p.mode_ids, outputs, strict=True))
+    else:
+        cps, targets = [snakemake.input.cp], [(0, p.mode_id, snakemake.output[0])]
+    for i, cp in enumerate(cps):
+        run = subtract_steady(UnsteadyCp.from_h5(cp), steady)
+        # a run that does not start from the steady state shows here: dCp at t = 0 should vanish
+        log.info(
+            "mode %s: max |dCp| %.3e, |dCp(t=0)| %.3e",
+            run.mode_id,
+            np.abs(run.cp).max(),
+            np.abs(run.cp[0]).max(),
+        )
+        for _, mode_id, out in (t for t in targets if t[0] == i):
+            write_forces(run, mode_id, surface, modes, out)
 
 
 if "snakemake" in globals():

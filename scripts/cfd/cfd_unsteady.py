@@ -92,37 +92,56 @@ def run_mirror_pair(
     return _drive(surface, flight, motion, steady_cp, adapter_name, options)
 
 
-def main_several(snakemake) -> None:
-    """One run of several modes (``params.mode_ids``): all of them, each pulse in its window
-    (``simultaneous``), or a pitch-yaw pair moving together (``mirror_pairs``)."""
-    p = snakemake.params
-    flight = FlightCondition(**p.flight)
-    surface = SurfaceMesh.read(snakemake.input.surface)
-    modes = ModesOnSurface.from_h5(snakemake.input.modes)
-    ids = list(p.mode_ids)
+def forced_run(
+    ids: list[str],
+    surface: SurfaceMesh,
+    flight: FlightCondition,
+    modes: ModesOnSurface,
+    steady_cp: np.ndarray,
+    motion_params: dict,
+    excitation: dict | None,
+    adapter_name: str,
+    options: dict,
+) -> UnsteadyCp:
+    """The forced run of the modes ``ids``: one mode (``excitation`` None), a pitch-yaw pair
+    moving together (``mirror_pairs``) or all modes, each pulse in its window (``simultaneous``).
+    """
+    law = MotionLaw.from_params(motion_params)
     fields = modes.psi_nodes_m[[modes.index(m) for m in ids]]
-    steady = SteadyCp.from_h5(snakemake.input.steady)
-    law = MotionLaw.from_params(p.motion)
-    if p.excitation["excitation"] == "mirror_pairs":
-        adapter, motion, sol = run_mirror_pair(
-            surface, flight, fields, ids, law, steady.cp, p.adapter, p.adapter_options
+    kind = {}
+    if excitation is None:
+        adapter, motion, sol = run_unsteady(
+            surface, flight, fields[0], law, steady_cp, adapter_name, options
         )
-        how, kind = "mirror pair", {"mirror_pair": True}
+        peak = np.abs(fields[0]).max() * np.abs(motion.q).max()
+        log.info(
+            "mode %s: %d steps of %.3g s, peak surface displacement %.3g m",
+            ids[0],
+            motion.time_s.size,
+            motion.dt_s,
+            peak,
+        )
     else:
-        exc = Excitation.from_params({**p.motion, **p.excitation})
-        adapter, motion, sol = run_simultaneous(
-            surface, flight, fields, law, exc, steady.cp, p.adapter, p.adapter_options
+        if excitation["excitation"] == "mirror_pairs":
+            adapter, motion, sol = run_mirror_pair(
+                surface, flight, fields, ids, law, steady_cp, adapter_name, options
+            )
+            how, kind = "mirror pair", {"mirror_pair": True}
+        else:
+            exc = Excitation.from_params({**motion_params, **excitation})
+            adapter, motion, sol = run_simultaneous(
+                surface, flight, fields, law, exc, steady_cp, adapter_name, options
+            )
+            how = f"one pulse every {exc.window_steps(law)} steps"
+            kind = {"window_steps": exc.window_steps(law)}
+        log.info(
+            "modes %s in one run (%s): %d steps of %.3g s",
+            ",".join(ids),
+            how,
+            motion.time_s.size,
+            motion.dt_s,
         )
-        how = f"one pulse every {exc.window_steps(law)} steps"
-        kind = {"window_steps": exc.window_steps(law)}
-    log.info(
-        "modes %s in one run (%s): %d steps of %.3g s",
-        ",".join(ids),
-        how,
-        motion.time_s.size,
-        motion.dt_s,
-    )
-    UnsteadyCp(
+    return UnsteadyCp(
         ",".join(ids),
         sol.time_s,
         motion.q,
@@ -131,10 +150,33 @@ def main_several(snakemake) -> None:
         (adapter.name, adapter.version),
         sol.inner_residual,
         **kind,
-    ).to_h5(
-        snakemake.output[0],
-        params={"motion": p.motion, "excitation": p.excitation, "flight": p.flight},
     )
+
+
+def run_and_write(snakemake, runs: list[tuple[list[str], dict | None]], outputs: list[str]):
+    """The forced runs of one CFD point, each (mode ids, excitation or None) written to its
+    output as it ends (a job that fails has all its outputs removed by Snakemake)."""
+    p = snakemake.params
+    flight = FlightCondition(**p.flight)
+    surface = SurfaceMesh.read(snakemake.input.surface)
+    modes = ModesOnSurface.from_h5(snakemake.input.modes)
+    steady = SteadyCp.from_h5(snakemake.input.steady)
+    for (ids, excitation), out in zip(runs, outputs, strict=True):
+        run = forced_run(
+            ids,
+            surface,
+            flight,
+            modes,
+            steady.cp,
+            p.motion,
+            excitation,
+            p.adapter,
+            p.adapter_options,
+        )
+        stored = {"motion": p.motion, "flight": p.flight}
+        if excitation is not None:
+            stored = {"motion": p.motion, "excitation": excitation, "flight": p.flight}
+        run.to_h5(out, params=stored)
 
 
 def main(snakemake) -> None:
@@ -142,35 +184,13 @@ def main(snakemake) -> None:
 
     setup_logging(snakemake, capture_console=True)
     p = snakemake.params
-    if "mode_ids" in p.keys():
-        main_several(snakemake)
-        return
-    flight = FlightCondition(**p.flight)
-    surface = SurfaceMesh.read(snakemake.input.surface)
-    modes = ModesOnSurface.from_h5(snakemake.input.modes)
-    field_m = modes.psi_nodes_m[modes.index(p.mode_id)]
-    steady = SteadyCp.from_h5(snakemake.input.steady)
-    law = MotionLaw.from_params(p.motion)
-    adapter, motion, sol = run_unsteady(
-        surface, flight, field_m, law, steady.cp, p.adapter, p.adapter_options
-    )
-    peak = np.abs(field_m).max() * np.abs(motion.q).max()
-    log.info(
-        "mode %s: %d steps of %.3g s, peak surface displacement %.3g m",
-        p.mode_id,
-        motion.time_s.size,
-        motion.dt_s,
-        peak,
-    )
-    UnsteadyCp(
-        p.mode_id,
-        sol.time_s,
-        motion.q,
-        sol.cp,
-        flight.as_dict(),
-        (adapter.name, adapter.version),
-        sol.inner_residual,
-    ).to_h5(snakemake.output[0], params={"motion": p.motion, "flight": p.flight})
+    if "runs" in p.keys():  # cfd.batch: point, every forced run of the point in this job
+        runs = [(list(r), p.excitation if len(r) > 1 else None) for r in p.runs]
+        run_and_write(snakemake, runs, list(snakemake.output))
+    elif "mode_ids" in p.keys():
+        run_and_write(snakemake, [(list(p.mode_ids), p.excitation)], [snakemake.output[0]])
+    else:
+        run_and_write(snakemake, [([p.mode_id], None)], [snakemake.output[0]])
 
 
 if "snakemake" in globals():

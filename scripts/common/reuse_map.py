@@ -29,6 +29,13 @@ MIRROR_PAIR_RULES = {
     "cfd_mirror_pair": "cfd_unsteady",
     "cfd_mirror_pair_second_amplitude": "cfd_unsteady_second_amplitude",
 }
+#: with cfd.batch: point (the surrogate's default), one job per CFD point makes all its forced
+#: runs and one all their projections: the same files as the per-run rules they take the place
+#: of, with the same dependencies; the map is written with the per-run rules' names
+BATCH_RULES = {
+    "cfd_forced_runs_of_point": "cfd_unsteady",
+    "project_forces_of_point": "project_forces",
+}
 MIRROR_PAIRS_ON = frozenset({"cfd_mirror_pair", "project_forces"}) | GAF_ON
 EVERYTHING = frozenset({"fe_modes", "surface_mesh", "cfd_steady"}) | MODES_ON
 #: the mesh study's rules (workflow/rules/mesh_study.smk): the campaign's, on each study mesh
@@ -86,16 +93,19 @@ REUSE_MAP: dict[str, frozenset[str]] = {
     "motion.excitation: mirror_pairs": MIRROR_PAIRS_ON,
     # the spacing of the simultaneous pulses: nothing for the per-mode runs
     "motion.pulse_spacing_s (per_mode)": frozenset(),
+    # point <-> run: the same files made by another rule, which Snakemake reruns once (its
+    # code and params triggers); the results are the same to the bit
+    "cfd.batch": FORCED_RUNS_ON,
 }
 
 
 def depends_on(step: str) -> list[str]:
     """The configuration values whose change reruns ``step`` (a rule name), in table order; a
-    rule of the simultaneous or mirror-pair excitation depends on what the per-mode rule it
-    replaces does (and on motion.excitation, which with simultaneous includes the pulse
-    spacing)."""
+    rule of the simultaneous or mirror-pair excitation, or of cfd.batch: point, depends on what
+    the per-mode rule it replaces does (and on motion.excitation, which with simultaneous
+    includes the pulse spacing)."""
     own = [key for key, rules in REUSE_MAP.items() if step in rules]
-    replaced = {**SIMULTANEOUS_RULES, **MIRROR_PAIR_RULES}.get(step)
+    replaced = {**SIMULTANEOUS_RULES, **MIRROR_PAIR_RULES, **BATCH_RULES}.get(step)
     if replaced:
         return [k for k in depends_on(replaced) if k not in own] + own
     return own

@@ -114,6 +114,11 @@ CASES = [
     ("missing_campaign", config("cases=missing.tsv"), "config.cases = 'missing.tsv': no such file"),
     ("unknown_adapter", config("cfd={adapter: nonsense}"), "cfd.adapter = 'nonsense': unknown"),
     (
+        "unknown_batch",
+        config("cfd={batch: modes}"),
+        "config.cfd.batch = 'modes': 'modes' is not one of ['auto', 'point', 'run']",
+    ),
+    (
         "adapter_that_does_not_import",
         config("cfd={adapter: 'nosuchmodule:Solver'}"),
         "cfd.adapter = 'nosuchmodule:Solver': cannot import it (ModuleNotFoundError",

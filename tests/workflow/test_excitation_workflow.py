@@ -107,7 +107,15 @@ def test_dry_run_of_su2_on_its_mirrored_volume_mesh(tmp_path):
 
 
 def test_dry_run_plans_one_forced_run_per_mirror_pair(tmp_path):
-    (tmp_path / "pairs.yaml").write_text(yaml.safe_dump(PAIRED))
+    # cfd.batch: auto on the surrogate: one job for the point's two pair runs
+    (tmp_path / "auto.yaml").write_text(yaml.safe_dump(PAIRED))
+    res = snakemake("-n", "--directory", str(tmp_path), "--configfile", str(tmp_path / "auto.yaml"))
+    jobs = planned_jobs(res.stdout + res.stderr, batched_as_per_run=False)
+    assert {"cfd_unsteady", "cfd_mirror_pair", "project_forces"}.isdisjoint(jobs)
+    assert len(jobs["cfd_forced_runs_of_point"]) == len(jobs["cfd_steady"])
+    assert all("/pair_m07_pitch+m08_yaw/" in j for j in jobs["cfd_forced_runs_of_point"])
+    # one job per run
+    (tmp_path / "pairs.yaml").write_text(yaml.safe_dump(merged(PAIRED, {"cfd": {"batch": "run"}})))
     res = snakemake(
         "-n", "--directory", str(tmp_path), "--configfile", str(tmp_path / "pairs.yaml")
     )
@@ -120,7 +128,9 @@ def test_dry_run_plans_one_forced_run_per_mirror_pair(tmp_path):
     assert len(jobs["project_forces"]) == 4 * len(points)
     # the linearity check: the pairs again at the second amplitude, each mode's forces from them
     (tmp_path / "lin.yaml").write_text(
-        yaml.safe_dump(merged(PAIRED, {"stability": {"use_linearity": True}}))
+        yaml.safe_dump(
+            merged(PAIRED, {"stability": {"use_linearity": True}, "cfd": {"batch": "run"}})
+        )
     )
     res = snakemake("-n", "--directory", str(tmp_path), "--configfile", str(tmp_path / "lin.yaml"))
     jobs = planned_jobs(res.stdout + res.stderr)

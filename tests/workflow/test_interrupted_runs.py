@@ -214,13 +214,15 @@ def test_a_run_killed_in_its_cfd_and_while_writing_reruns_to_identical_results(
     # neither its cp.h5 nor the temporary file beside it is there yet
     proc, out = _start(d, "run1")
     logs = d / "results" / "logs" / "cfd" / POINT
+    # (the point's forced runs are one job, cfd.batch: auto, with its log forced_runs.log)
     log, rc = _kill_when(
-        proc, out, lambda: next(iter(sorted(logs.glob("mode_*.log"))), None), sig, settle_s=0.05
-    )
-    cp = d / "results" / "cfd" / POINT / log.stem / "cp.h5"
+        proc, out, lambda: next(iter(sorted(logs.glob("forced_runs.log"))), None), sig,
+        settle_s=0.05,
+    )  # fmt: skip
     assert rc == killed_rc, _text(d, "run1")[-3000:]
-    assert "steps of" not in log.read_text(), "the kill came after the CFD run had returned"
-    assert not cp.exists() and not list(cp.parent.glob(".cp.partial-*"))
+    assert "steps of" not in log.read_text(), "the kill came after a CFD run had returned"
+    point = d / "results" / "cfd" / POINT
+    assert not list(point.glob("mode_*/cp.h5")) and not list(point.glob("mode_*/.cp.partial-*"))
     _every_output_complete(d)
     flags = []
     if sig == signal.SIGKILL:

@@ -68,8 +68,10 @@ def test_new_mach_reruns_only_that_point(small_run):
     jobs = _dry_run_with_cases(small_run, edit)
     assert len(jobs["cfd_steady"]) == 1
     assert jobs["cfd_steady"][0].startswith("results/cfd/M0.88_a1_V293.744/")
-    assert len(jobs["cfd_unsteady"]) == 4
-    assert all(j.startswith("results/cfd/M0.88_a1_V293.744/") for j in jobs["cfd_unsteady"])
+    # its forced runs: one job of the 4 modes (cfd.batch: auto on the surrogate)
+    assert len(jobs["cfd_unsteady"]) == 1
+    assert jobs["cfd_unsteady"][0].startswith("results/cfd/M0.88_a1_V293.744/")
+    assert jobs["project_forces"][0].startswith("results/aero/M0.88_a1_V293.744/")
     assert jobs["identify_gaf"] == ["results/aero/M0.88_a1_V293.744/gaf.h5"]
     assert jobs["stability"] == ["results/stability/mach_0.875/poles.csv"]
 
@@ -198,11 +200,14 @@ def _keys_reversed(v):
         # all modes in one run per point: that run and what follows, no steady CFD
         ({"motion": {"excitation": "simultaneous"}}, None, REUSE_MAP["motion.excitation"]),
         # a pitch and a yaw mode per run: those runs, every mode's projection and what follows
-        (
-            {"motion": {"excitation": "mirror_pairs"}},
+        (  # (one job per run: the pairs' own rule; cfd.batch: point has one rule for all)
+            {"motion": {"excitation": "mirror_pairs"}, "cfd": {"batch": "run"}},
             None,
             REUSE_MAP["motion.excitation: mirror_pairs"],
         ),
+        # one job per forced run instead of one per point: Snakemake sees the files made by
+        # another rule and reruns them (and what follows) once
+        ({"cfd": {"batch": "run"}}, None, REUSE_MAP["cfd.batch"]),
         (
             {"motion": {"pulse_spacing_s": 0.1}},
             None,
@@ -232,6 +237,7 @@ def _keys_reversed(v):
         "storage_lean",
         "excitation_simultaneous",
         "excitation_mirror_pairs",
+        "batch_run",
         "pulse_spacing_per_mode",
     ],
 )
@@ -252,7 +258,8 @@ def test_a_changed_value_reruns_its_stage_and_dependents_only(
     )
     jobs = planned_jobs(res.stdout + res.stderr)
     assert set(jobs) == rerun, sorted(jobs)
-    full = _full_job_table(small_run)
+    # every job of the campaign, of the changed configuration where it changes the jobs
+    full = _full_job_table(small_run) if "cfd" not in overlay else _full_with(small_run, tmp_path)
     # not in the per-mode campaign
     extra = ("linearity", "second_amplitude", "simultaneous", "mirror_pair")
     for rule in {r for r in rerun if not any(e in r for e in extra)}:
@@ -279,6 +286,13 @@ def test_more_figure_points_draw_their_figures_only(small_run, tmp_path):
 
 
 _FULL = {}
+
+
+def _full_with(run_dir, tmp_path):
+    """Every job of the campaign with the configuration ``tmp_path/changed.yaml``."""
+    cmd = ["-n", "--directory", str(run_dir), "--forceall"]
+    res = snakemake(*cmd, "--configfile", str(tmp_path / "changed.yaml"))
+    return planned_jobs(res.stdout + res.stderr)
 
 
 def _full_job_table(run_dir):

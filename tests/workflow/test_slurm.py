@@ -91,12 +91,13 @@ def test_the_campaign_through_slurm_gives_the_local_poles_bit_for_bit(runs):
 
 
 def test_short_steps_travel_in_groups(runs):
-    """Five SLURM jobs, not eleven: structure and mesh, steady, one per forced run with its
-    post-processing (steady subtraction and projection, one step), the analysis."""
+    """Four SLURM jobs, not nine: structure and mesh, steady, the point's forced runs with
+    their post-processing (steady subtraction and projection; cfd.batch: auto puts the
+    surrogate's runs of a point in one step, their projections in another), the analysis."""
     _, _, out = runs
     submitted = re.findall(r"has been submitted with SLURM jobid (\d+)", out)
-    assert len(submitted) == 5, out[-3000:]
-    assert "11 of 11 steps (100%) done" in out
+    assert len(submitted) == 4, out[-3000:]
+    assert "9 of 9 steps (100%) done" in out
     for group in ("structure_and_mesh", "forced_run", "analysis"):
         assert f"Group job {group}" in out
 
@@ -156,7 +157,8 @@ def test_a_cancelled_job_leaves_nothing_and_the_rerun_completes(runs):
     out = "".join(lines)
     assert cancelled, out[-3000:]
     assert proc.returncode != 0, out[-3000:]
-    assert f"/{cancelled}.log" in out and "Error in rule cfd_unsteady" in out, out[-3000:]
+    assert f"/{cancelled}.log" in out, out[-3000:]
+    assert "Error in rule cfd_forced_runs_of_point" in out, out[-3000:]
     assert not list((cluster / "results").rglob("*.partial-*"))
     assert not (cluster / forced).exists()
     # the same command without --force redoes the cancelled run, bit for bit the local one
@@ -194,7 +196,8 @@ def test_a_job_over_its_time_limit_leaves_nothing_and_the_rerun_completes(tmp_pa
     d = tmp_path / "campaign"
     args = _campaign(d)
     cfg = yaml.safe_load((d / "small.yaml").read_text())
-    cfg["cfd"] = {"adapter": "slow_surrogate:SlowSurrogate"}
+    # a long CFD run: one job per run (cfd.batch: run), as SU2's
+    cfg["cfd"] = {"adapter": "slow_surrogate:SlowSurrogate", "batch": "run"}
     (d / "small.yaml").write_text(yaml.safe_dump(cfg))
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(tmp_path), str(ROOT)])}
     res = snakemake(*args, "-n", "all_cfd", env=env)

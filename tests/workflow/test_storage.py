@@ -131,7 +131,7 @@ def test_lean_a_new_mach_number_runs_the_cfd_of_that_point_only(lean_run, tmp_pa
     jobs = _plan(lean_run, {**LEAN, "cases": str(tmp_path / "cases.tsv")}, tmp_path)
     point = "results/cfd/M0.88_a1_V293.744/"
     assert [j.startswith(point) for j in jobs["cfd_steady"]] == [True]
-    assert len(jobs["cfd_unsteady"]) == 4
+    assert len(jobs["cfd_unsteady"]) == 1  # its 4 forced runs in one job (cfd.batch: auto)
     assert all(j.startswith(point) for j in jobs["cfd_unsteady"])
     assert jobs["identify_gaf"] == ["results/aero/M0.88_a1_V293.744/gaf.h5"]
     assert jobs["stability"] == ["results/stability/mach_0.875/poles.csv"]
@@ -193,17 +193,18 @@ def test_deleted_cp_histories_are_made_again_by_all_cfd(small_run, tmp_path):
     cfg.write_text(yaml.safe_dump(SMALL))
     base = ("--directory", str(d), "--configfile", str(cfg))
     res = snakemake("all_cfd", "-n", *base)
-    jobs = planned_jobs(res.stdout + res.stderr)
-    assert set(jobs) == {"cfd_unsteady"}
-    assert sorted(jobs["cfd_unsteady"]) == sorted(str(p.relative_to(d)) for p in deleted)
+    jobs = planned_jobs(res.stdout + res.stderr, batched_as_per_run=False)
+    # the point's forced runs: one job (cfd.batch: auto), the first of them its first output
+    assert set(jobs) == {"cfd_forced_runs_of_point"}
+    assert jobs["cfd_forced_runs_of_point"] == [str(sorted(deleted)[0].relative_to(d))]
     snakemake("all_cfd", "--cores", "2", *base)
     for p in deleted:
         assert_same_h5(small_run / p.relative_to(d), p, what=str(p.relative_to(d)))
     res = snakemake("-n", *base)
-    jobs = planned_jobs(res.stdout + res.stderr)
-    assert {"cfd_steady", "cfd_unsteady"}.isdisjoint(jobs)
-    forces = [str(p.relative_to(d)).replace("cfd/", "aero/") for p in deleted]
-    assert sorted(jobs["project_forces"]) == sorted(f.replace("cp.h5", "forces.h5") for f in forces)
+    jobs = planned_jobs(res.stdout + res.stderr, batched_as_per_run=False)
+    assert {"cfd_steady", "cfd_forced_runs_of_point"}.isdisjoint(jobs)
+    forces = str(sorted(deleted)[0].relative_to(d)).replace("cfd/", "aero/")
+    assert jobs["project_forces_of_point"] == [forces.replace("cp.h5", "forces.h5")]
     assert {"identify_gaf", "stability"} <= set(jobs)
 
 
@@ -230,4 +231,6 @@ def test_lean_the_linearity_check_reads_forces_and_reruns_no_cfd_for_the_gaf(lea
     second = {f"{r}_second_amplitude" for r in ("cfd_unsteady", "project_forces")}
     forced = {"cfd_unsteady", "project_forces"}
     assert set(jobs) == forced | second | {"identify_gaf", "linearity_check", "stability"}
-    assert all(len(jobs[r]) == 4 for r in forced | second)
+    # the point's forced runs and projections one job each (cfd.batch: auto); the check's
+    # runs at the second amplitude one job per run
+    assert all(len(jobs[r]) == 1 for r in forced) and all(len(jobs[r]) == 4 for r in second)

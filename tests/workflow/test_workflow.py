@@ -9,15 +9,25 @@ from workflow_helpers import ROOT, assert_same_h5, planned_jobs, snakemake
 from scripts.common.h5io import read_h5, units_of
 
 
-def test_default_campaign_dry_run(tmp_path):
-    res = snakemake("-n", "--directory", str(tmp_path), "--quiet", "rules")
+@pytest.mark.parametrize(
+    "batch,forced_runs",
+    [
+        # the surrogate's default (cfd.batch: auto): one job per CFD point for its 8 forced
+        # runs, one for their projections
+        ([], [("cfd_forced_runs_of_point", 5), ("project_forces_of_point", 5)]),
+        # one job per forced run and per projection, as for SU2
+        (["--config", "cfd={batch: run}"], [("cfd_unsteady", 40), ("project_forces", 40)]),
+    ],
+    ids=["batch_auto", "batch_run"],
+)
+def test_default_campaign_dry_run(tmp_path, batch, forced_runs):
+    res = snakemake("-n", "--directory", str(tmp_path), "--quiet", "rules", *batch)
     out = res.stdout + res.stderr
     # the paper's campaign: 8 cases on 3 flow points, plus 2 more Mach points of the sweep;
     # 8 modes each; density, frequency and mode-set variants share the reference CFD
     for rule, count in [
         ("cfd_steady", 5),
-        ("cfd_unsteady", 40),
-        ("project_forces", 40),
+        *forced_runs,
         ("identify_gaf", 5),
         ("aero_figures", 1),  # the aero stage's figures: the reference case's point
         ("stability", 8),
@@ -72,9 +82,30 @@ def test_nested_config_values_on_the_command_line(tmp_path):
         "--config",
         "selection={n_modes: 4, include: []}",
         "motion={amplitude: 0.5}",
+        "cfd={batch: run}",
     )
     out = res.stdout + res.stderr
     assert any(line.split()[:2] == ["cfd_unsteady", "20"] for line in out.splitlines()), out
+
+
+def test_one_job_per_forced_run_gives_the_batched_results_bit_for_bit(small_run, tmp_path):
+    """cfd.batch: run (one job per forced run and per projection, SU2's default) against the
+    surrogate's default, cfd.batch: auto (a point's forced runs in one job, their projections
+    in another): every Cp history, every mode's forces and the GAF of a point the same."""
+    point = "M0.855_a1_V287.03"
+    cfg = tmp_path / "run.yaml"
+    cfg.write_text((small_run / "small.yaml").read_text() + "cfd: {batch: run}\n")
+    res = snakemake(
+        "--directory", str(tmp_path), "--configfile", str(cfg), "--cores", "2",
+        f"results/aero/{point}/gaf.h5",
+    )  # fmt: skip
+    out = res.stdout + res.stderr
+    assert "cfd_forced_runs_of_point" not in out and "rule cfd_unsteady:" in out
+    files = sorted((tmp_path / "results").glob(f"*/{point}/**/*.h5"))
+    assert len(files) == 4 + 4 + 2  # cp.h5, forces.h5, steady.h5 and gaf.h5
+    for path in files:
+        rel = path.relative_to(tmp_path)
+        assert_same_h5(small_run / rel, path, what=str(rel))
 
 
 def test_lint_is_clean():

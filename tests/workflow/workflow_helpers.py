@@ -7,7 +7,14 @@ import sys
 from collections import defaultdict
 from pathlib import Path
 
-from scripts.common.reuse_map import EVERYTHING, FORCED_RUNS_ON, GAF_ON, MODES_ON, REUSE_MAP  # noqa: F401
+from scripts.common.reuse_map import (  # noqa: F401
+    BATCH_RULES,
+    EVERYTHING,
+    FORCED_RUNS_ON,
+    GAF_ON,
+    MODES_ON,
+    REUSE_MAP,
+)
 
 ROOT = Path(__file__).resolve().parents[2]
 SMALL = {
@@ -58,14 +65,19 @@ def snakemake(*args, cwd=ROOT, check=True, env=None):
     return res
 
 
-def planned_jobs(dry_run_output: str) -> dict[str, list[str]]:
-    """{rule: [first output of every job]} from the text of a dry run."""
+def planned_jobs(dry_run_output: str, batched_as_per_run: bool = True) -> dict[str, list[str]]:
+    """{rule: [first output of every job]} from the text of a dry run. ``batched_as_per_run``:
+    a job of cfd.batch: point (all forced runs of a point, or all their projections) is listed
+    under the per-run rule it takes the place of (scripts/common/reuse_map.py BATCH_RULES),
+    with its first output."""
     jobs: dict[str, list[str]] = defaultdict(list)
     rule = None
     for line in dry_run_output.splitlines():
         m = re.match(r"^(?:local)?rule (\w+):", line.strip())
         if m:
             rule = m.group(1)
+            if batched_as_per_run:
+                rule = BATCH_RULES.get(rule, rule)
             continue
         m = re.match(r"^output: (\S+?),?$", line.strip()) or re.match(
             r"^output: (\S+?),", line.strip()

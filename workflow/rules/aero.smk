@@ -41,6 +41,31 @@ use rule project_forces as project_forces_simultaneous with:
         code=CODE["forces"],
 
 
+# cfd.batch: point: every projection of a point in one job (each forced run read once)
+if BATCH_POINT:
+
+    ruleorder: project_forces_of_point > project_forces
+
+    rule project_forces_of_point:
+        input:
+            cp=[f"results/cfd/{{point}}/{d}/cp.h5" for d in RUN_DIRS],
+            steady="results/cfd/{point}/steady.h5",
+            surface="results/mesh/surface.vtu",
+            modes="results/mesh/modes_on_surface.h5",
+        output:
+            [f"results/aero/{{point}}/mode_{m}/forces.h5" for m in MODE_IDS],
+        log:
+            "results/logs/aero/{point}/forces.log",
+        conda:
+            "../envs/lvae.yaml"
+        params:
+            mode_ids=MODE_IDS,
+            run_of_output=RUN_OF_MODE,
+            code=CODE["forces"],
+        script:
+            "../../scripts/aero/project_forces.py"
+
+
 rule identify_gaf:
     input:
         forces=forces_of_point,

@@ -136,6 +136,44 @@ use rule cfd_mirror_pair as cfd_mirror_pair_second_amplitude with:
         code=CODE["cfd"],
 
 
+# cfd.batch: point (the surrogate by default): every forced run of a point in one job, the same
+# files as the per-run rules above, which it takes the place of
+if BATCH_POINT:
+
+    ruleorder: cfd_forced_runs_of_point > cfd_unsteady
+    ruleorder: cfd_forced_runs_of_point > cfd_mirror_pair
+
+    rule cfd_forced_runs_of_point:
+        input:
+            unpack(lambda wildcards: workflow_extra_input(ADAPTER, ADAPTER_OPTIONS)),
+            surface="results/mesh/surface.vtu",
+            modes="results/mesh/modes_on_surface.h5",
+            steady="results/cfd/{point}/steady.h5",
+        output:
+            [cp_history(f"results/cfd/{{point}}/{d}/cp.h5") for d in RUN_DIRS],
+        log:
+            "results/logs/cfd/{point}/forced_runs.log",
+        conda:
+            "../envs/lvae.yaml"
+        threads: cfd_resources("unsteady")["threads"]
+        resources:
+            mem_mb=cfd_resources("unsteady")["mem_mb"],
+            runtime=cfd_resources("unsteady")["runtime_min"] * len(RUNS),
+            tasks=cfd_resources("unsteady")["mpi_tasks"],
+        params:
+            flight=flight_of_point,
+            runs=RUNS,
+            motion=MOTION_LAW,
+            # what the pairs' runs depend on; None where there are none (per_mode)
+            excitation=EXCITATION_PARAMS if PAIRS else None,
+            law_code=LAW_CODE,
+            adapter=ADAPTER,
+            adapter_options=workflow_adapter_options(ADAPTER, ADAPTER_OPTIONS),
+            code=CODE["cfd"],
+        script:
+            "../../scripts/cfd/cfd_unsteady.py"
+
+
 rule all_cfd:
     input:
         cfd_runs_of_points(),

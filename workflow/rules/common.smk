@@ -163,6 +163,21 @@ ADAPTER_CLASS = _checked(adapter_class, ADAPTER)
 ADAPTER_OPTIONS = config["cfd"]["options"].get(ADAPTER, {})
 # the adapter checks its options when it is made: a bad one stops the dry run
 _checked(lambda: ADAPTER_CLASS(**ADAPTER_OPTIONS))
+# cfd.batch: the forced runs of a CFD point in one job, and their projections in another, where
+# a run costs less than a job's start-up (the surrogate); one job per run otherwise (a real CFD
+# code). The one run of simultaneous excitation is one job either way
+BATCH_POINT = not SIMULTANEOUS and (
+    config["cfd"]["batch"] == "point"
+    or (
+        config["cfd"]["batch"] == "auto"
+        and ADAPTER_CLASS.runs_in_seconds(**ADAPTER_OPTIONS)
+    )
+)
+# the forced runs of a point: each mirror pair, each unpaired mode; and each one's folder
+RUNS = [list(p) for p in PAIRS] + [[m] for m in UNPAIRED]
+RUN_DIRS = [f"pair_{pair_name(r)}" if len(r) > 1 else f"mode_{r[0]}" for r in RUNS]
+# the run each mode's forces come from (index into RUNS)
+RUN_OF_MODE = [next(i for i, r in enumerate(RUNS) if m in r) for m in MODE_IDS]
 if MIRROR_PAIRS and ADAPTER_CLASS.mirror_symmetric(**ADAPTER_OPTIONS) is False:
     _stop(
         f"motion.excitation = 'mirror_pairs' with cfd.adapter = {ADAPTER!r}: its volume mesh "

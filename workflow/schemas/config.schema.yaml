@@ -63,6 +63,7 @@ properties:
     properties:
       adapter: {type: string, default: surrogate, description: "registered adapter name or module:Class"}
       density_kg_m3: {type: number, exclusiveMinimum: 0, default: 0.842, description: free-stream density of the CFD runs}
+      batch: {type: string, enum: [auto, point, run], default: auto, description: "jobs of the forced runs: point (all forced runs of a CFD point in one job, their projections in another), run (one job each), auto (point where the adapter's runs cost seconds: CFDAdapter.runs_in_seconds)"}
       options:
         type: object
         default: {}
