@@ -11,10 +11,11 @@ It reads the raw Cp (results/cfd/<point>/mode_*/cp.h5) and the Cp with the stead
 (results/aero/<point>/mode_*/dcp.h5) of ``--modes`` modes of the point, writes each with every
 filter into a temporary folder (best of ``--repeat`` writes and reads, the page cache warm: the
 times are the filters' CPU cost, not the disk's), and prints one row per filter and layout.
-Chunk layouts: ``tiles`` (scripts/common/h5io.py, CHUNK_TILE: blocks of 64 time steps x 1024
-panels, the workflow's), ``rows`` (1 MiB blocks of whole time steps), ``rows-2`` (blocks of 2
-whole time steps: what 1 MiB holds on a 50k-panel mesh), ``columns`` (1 MiB blocks of whole
-panel histories) and ``auto`` (h5py's guess, the workflow's layout before this benchmark).
+Chunk layouts: ``columns`` (scripts/common/h5io.py, chunk_shape: 1 MiB blocks of whole panel
+histories, the workflow's), ``tiles`` (CHUNK_TILE: blocks of 64 time steps x 1024 panels, the
+workflow's before), ``rows`` (1 MiB blocks of whole time steps), ``rows-2`` (blocks of 2 whole
+time steps: what 1 MiB holds on a 50k-panel mesh) and ``auto`` (h5py's guess, the workflow's
+layout before the tiles).
 """
 
 from __future__ import annotations
@@ -28,12 +29,19 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from scripts.common.h5io import CHUNK_TILE, DEFAULT_FILTER, FILTERS, dataset_options, read_h5
+from scripts.common.h5io import (
+    CHUNK_TILE,
+    DEFAULT_FILTER,
+    FILTERS,
+    chunk_shape,
+    dataset_options,
+    read_h5,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 BASELINE = ("none", "contiguous")
-#: how the workflow stored the Cp histories before this benchmark
-PREVIOUS = ("gzip-4+shuffle", "auto")
+#: how the workflow stored the Cp histories before (before this benchmark: gzip-4+shuffle, auto)
+PREVIOUS = ("gzip-6+shuffle", "tiles")
 
 
 def _arrays(results: Path, point: str, n_modes: int) -> list[tuple[str, np.ndarray]]:
@@ -59,10 +67,10 @@ def chunks_of(layout: str, shape: tuple[int, int]) -> tuple | bool | None:
     n_t, n_p = shape
     mib = 2**20 // 8  # float64 values in 1 MiB
     return {
-        "tiles": None,  # h5io's default, CHUNK_TILE
+        "columns": None,  # h5io's default, chunk_shape
+        "tiles": tuple(max(1, min(n, c)) for n, c in zip(shape, CHUNK_TILE, strict=True)),
         "rows": (max(1, min(n_t, mib // n_p)), n_p),
         "rows-2": (min(n_t, 2), n_p),
-        "columns": (n_t, max(1, min(n_p, mib // n_t))),
         "auto": True,
     }[layout]
 
@@ -109,13 +117,13 @@ def measure(arrays, filter_name: str, layout: str, folder: Path, repeat: int) ->
 
 
 def combinations(layouts: list[str]) -> list[tuple[str, str]]:
-    """Every filter in the workflow's tiles, then the other layouts for the default filter and
-    for the fastest compressor."""
-    combos = [(f, "tiles") for f in FILTERS if f != "none"]
+    """Every filter in the workflow's columns, then the other layouts for the default filter
+    and for the fastest compressor, and the previous storage."""
+    combos = [(f, "columns") for f in FILTERS if f != "none"]
     for layout in layouts:
-        if layout != "tiles":
+        if layout != "columns":
             combos += [(DEFAULT_FILTER, layout), ("lzf+shuffle", layout)]
-    return [*combos, PREVIOUS]
+    return [*dict.fromkeys([*combos, PREVIOUS])]
 
 
 def main(argv=None) -> None:
@@ -124,7 +132,7 @@ def main(argv=None) -> None:
     ap.add_argument("--point", default="M0.855_a1_V287.03")
     ap.add_argument("--modes", type=int, default=2, help="modes of the point measured")
     ap.add_argument("--repeat", type=int, default=3, help="best of this many writes and reads")
-    ap.add_argument("--layouts", default="tiles,rows,rows-2,columns,auto")
+    ap.add_argument("--layouts", default="columns,tiles,rows,rows-2,auto")
     args = ap.parse_args(argv)
     arrays = _arrays(args.results, args.point, args.modes)
     shapes = sorted({a.shape for _, a in arrays})
@@ -132,7 +140,7 @@ def main(argv=None) -> None:
     print(
         f"{len(arrays)} arrays of {args.point} ({', '.join(lbl for lbl, _ in arrays)}), "
         f"shapes {shapes} (time steps x panels), float64, {raw / 2**20:.1f} MiB in memory; "
-        f"best of {args.repeat}; tiles {CHUNK_TILE}"
+        f"best of {args.repeat}; tiles {CHUNK_TILE}, columns {chunk_shape(shapes[0])}"
     )
     with tempfile.TemporaryDirectory(prefix="lvae-storage-") as tmp:
         folder = Path(tmp)
@@ -154,7 +162,7 @@ def main(argv=None) -> None:
     print(head)
     print("-" * len(head))
     for (name, layout), m in rows:
-        mark = {(DEFAULT_FILTER, "tiles"): "  <- default", PREVIOUS: "  <- before"}.get(
+        mark = {(DEFAULT_FILTER, "columns"): "  <- default", PREVIOUS: "  <- before"}.get(
             (name, layout), ""
         )
         print(
@@ -163,7 +171,7 @@ def main(argv=None) -> None:
             f"{m['write'] / base_w:>7.2f} {m['read'] / base_r:>7.2f}{mark}"
         )
     print("size, write and read: ratios to the baseline (smaller is better); all bit for bit")
-    chosen = dict(rows)[(DEFAULT_FILTER, "tiles")]
+    chosen = dict(rows)[(DEFAULT_FILTER, "columns")]
     ms = 1e3 / len(arrays)
     print(
         f"per array: baseline write {ms * base_w:.0f} ms, read {ms * base_r:.0f} ms; "

@@ -103,22 +103,26 @@ for _shuffle in (False, True):
             "shuffle": _shuffle,
         }
 
-#: the filter of the Cp histories, chosen from the measurements of benchmarks/storage.py
-DEFAULT_FILTER = "gzip-6+shuffle"
-#: chunk of a compressed 2-D array (time steps x panels; 512 KiB of float64): blocks of whole
-#: time steps would hold 2 steps of a 50k-panel mesh in 1 MiB and lose the correlation in
-#: time that the compressor finds (benchmarks/storage.py, layout rows-2); a block of panels
-#: keeps it whatever the mesh, and a block of time steps is read whole
+#: the filter of the Cp histories, chosen from the measurements of benchmarks/storage.py:
+#: gzip level 1 after shuffle in :func:`chunk_shape`'s columns keeps them as small as level 6
+#: in 64 x 1024 tiles (the previous storage) and writes them 1.6 times faster
+DEFAULT_FILTER = "gzip-1+shuffle"
+#: values in one chunk of a compressed 2-D array (time steps x panels): 1 MiB of float64
+CHUNK_VALUES = 2**17
+#: the previous chunks of a compressed 2-D array (benchmarks/storage.py, layout tiles)
 CHUNK_TILE = (64, 1024)
 #: arrays of at most this many elements are stored contiguous and uncompressed
 _MAX_PLAIN_SIZE = 4096
 
 
 def chunk_shape(shape: tuple[int, ...]) -> tuple[int, ...]:
-    """The chunks of a compressed array: :data:`CHUNK_TILE` blocks of a 2-D array (time steps x
-    panels), cut to its shape; 65536 elements of a 1-D array; h5py's guess (True) else."""
+    """The chunks of a compressed array: a 2-D array (time steps x panels) in columns, whole
+    panel histories 1 MiB at a time (the compressor sees each panel's correlation in time,
+    whatever the width of the mesh; reading a few time steps decompresses the whole array);
+    65536 elements of a 1-D array; h5py's guess (True) else."""
     if len(shape) == 2:
-        return tuple(max(1, min(n, c)) for n, c in zip(shape, CHUNK_TILE, strict=True))
+        n_t, n_p = (max(1, n) for n in shape)
+        return (n_t, max(1, min(n_p, CHUNK_VALUES // n_t)))
     if len(shape) == 1:
         return (max(1, min(shape[0], 65536)),)
     return True

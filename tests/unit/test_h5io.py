@@ -12,7 +12,7 @@ import pytest
 
 from scripts.common.artefacts import UnsteadyCp
 from scripts.common.h5io import (
-    CHUNK_TILE,
+    CHUNK_VALUES,
     DEFAULT_FILTER,
     FILTERS,
     atomic_path,
@@ -107,20 +107,20 @@ def test_every_filter_reads_back_bit_for_bit(tmp_path, filter_name):
         if filter_name == "none":
             assert ds.chunks is None and ds.compression is None
         else:
-            assert ds.chunks == (64, 1024)
+            assert ds.chunks == chunk_shape(a.shape)
             assert ds.compression == FILTERS[filter_name]["compression"]
             assert ds.shuffle == FILTERS[filter_name]["shuffle"]
 
 
-def test_the_cp_histories_are_stored_with_the_default_filter_in_tiles(tmp_path):
-    """UnsteadyCp (cp.h5): the large history compressed with DEFAULT_FILTER in
-    CHUNK_TILE blocks cut to its shape, the short series contiguous; read back bit for bit."""
+def test_the_cp_histories_are_stored_with_the_default_filter_in_columns(tmp_path):
+    """UnsteadyCp (cp.h5): the large history compressed with DEFAULT_FILTER in blocks of whole
+    panel histories (1 MiB), the short series contiguous; read back bit for bit."""
     cp = _awkward_floats((801, 300))
     t = np.arange(801) * 2.5e-4
     run = UnsteadyCp("m07_pitch", t, np.sin(t), cp, {"mach": 0.8}, ("surrogate", "1"))
     run.to_h5(tmp_path / "cp.h5", params={})
     with h5py.File(tmp_path / "cp.h5", "r") as f:
-        assert f["cp"].chunks == (64, 300)
+        assert f["cp"].chunks == (801, CHUNK_VALUES // 801) == (801, 163)
         assert f["cp"].compression == FILTERS[DEFAULT_FILTER]["compression"]
         assert f["cp"].compression_opts == FILTERS[DEFAULT_FILTER]["compression_opts"]
         assert f["cp"].shuffle
@@ -130,7 +130,8 @@ def test_the_cp_histories_are_stored_with_the_default_filter_in_tiles(tmp_path):
 
 
 def test_chunks_follow_the_array(tmp_path):
-    assert chunk_shape((2001, 50000)) == CHUNK_TILE
+    assert chunk_shape((2001, 50000)) == (2001, 65)  # 1 MiB of whole panel histories
+    assert chunk_shape((200000, 50)) == (200000, 1)  # one history when it is longer
     assert chunk_shape((10, 20)) == (10, 20)
     assert chunk_shape((100000,)) == (65536,)
     with pytest.raises(ValueError, match="HDF5 filter 'zstd': use one of"):

@@ -6,6 +6,8 @@
 # one job per forced run: the steady part removed from its Cp history and the rest projected
 # on every mode (nothing written between the two: the Cp history is read once)
 rule project_forces:
+    # scheduling only (README, Performance): every point's CFD and GAF first
+    priority: 2
     input:
         cp=cp_of_mode,
         steady="results/cfd/{point}/steady.h5",
@@ -47,6 +49,8 @@ if BATCH_POINT:
     ruleorder: project_forces_of_point > project_forces
 
     rule project_forces_of_point:
+        # scheduling only (README, Performance): every point's CFD and GAF first
+        priority: 2
         input:
             cp=[f"results/cfd/{{point}}/{d}/cp.h5" for d in RUN_DIRS],
             steady="results/cfd/{point}/steady.h5",
@@ -67,6 +71,8 @@ if BATCH_POINT:
 
 
 rule identify_gaf:
+    # scheduling only (README, Performance): every point's CFD and GAF first
+    priority: 2
     input:
         forces=forces_of_point,
     output:

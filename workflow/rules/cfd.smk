@@ -4,6 +4,8 @@
 
 
 rule cfd_steady:
+    # scheduling only (README, Performance): every point's CFD and GAF first
+    priority: 2
     input:
         unpack(lambda wildcards: workflow_extra_input(ADAPTER, ADAPTER_OPTIONS)),
         surface="results/mesh/surface.vtu",
@@ -28,6 +30,8 @@ rule cfd_steady:
 
 
 rule cfd_unsteady:
+    # scheduling only (README, Performance): every point's CFD and GAF first
+    priority: 2
     input:
         unpack(lambda wildcards: workflow_extra_input(ADAPTER, ADAPTER_OPTIONS)),
         surface="results/mesh/surface.vtu",
@@ -144,6 +148,8 @@ if BATCH_POINT:
     ruleorder: cfd_forced_runs_of_point > cfd_mirror_pair
 
     rule cfd_forced_runs_of_point:
+        # scheduling only (README, Performance): every point's CFD and GAF first
+        priority: 2
         input:
             unpack(lambda wildcards: workflow_extra_input(ADAPTER, ADAPTER_OPTIONS)),
             surface="results/mesh/surface.vtu",

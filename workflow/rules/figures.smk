@@ -2,6 +2,8 @@
 
 
 rule aero_figures:
+    # scheduling only: the longest analysis jobs first, beside the stability jobs
+    priority: 1
     input:
         forces=forces_of_point,
         gaf="results/aero/{point}/gaf.h5",

@@ -59,6 +59,8 @@ rule pole_sensitivity:
 
 
 rule sweep:
+    # scheduling only: the longest analysis jobs first, beside the stability jobs
+    priority: 1
     input:
         gafs=lambda wildcards: [
             f"results/aero/{p}/gaf.h5" for p in SWEEPS[wildcards.sweep]["points"]
