@@ -40,4 +40,5 @@ groups:
   pole_sensitivity: analysis
   sweep: analysis
   sensitivity_summary: analysis
+  sensitivity_case_figure: analysis
   linearity_check: analysis

@@ -11,7 +11,8 @@ from __future__ import annotations
 
 GAF_ON = frozenset(
     {"identify_gaf", "stability", "rfa", "flutter_margin", "pole_sensitivity", "sweep"}
-    | {"sensitivity_summary", "aero_figures"}  # the figures read the forces and the GAF
+    | {"sensitivity_summary", "sensitivity_case_figure"}
+    | {"aero_figures"}  # the figures read the forces and the GAF
 )
 FORCED_RUNS_ON = frozenset({"cfd_unsteady", "project_forces"}) | GAF_ON
 MAPPING_ON = frozenset({"modes_on_surface", "modes_on_surface_figure"}) | FORCED_RUNS_ON
@@ -66,7 +67,8 @@ REUSE_MAP: dict[str, frozenset[str]] = {
     "reference_length_m": GAF_ON,
     "gaf.uncertainty": GAF_ON,
     "flutter.tolerance": frozenset(
-        {"stability", "rfa", "flutter_margin", "pole_sensitivity", "sensitivity_summary", "sweep"}
+        {"stability", "rfa", "flutter_margin", "pole_sensitivity", "sweep"}
+        | {"sensitivity_summary", "sensitivity_case_figure"}
     ),
     "flutter.rfa": frozenset({"rfa", "pole_sensitivity"}),
     "flutter.margin": frozenset({"flutter_margin", "sweep", "pole_sensitivity"}),
@@ -74,7 +76,7 @@ REUSE_MAP: dict[str, frozenset[str]] = {
     "stability.use_linearity": frozenset(
         {"cfd_unsteady_second_amplitude", "project_forces_second_amplitude"}
         | {"linearity_check", "stability", "rfa"}
-        | {"sensitivity_summary"}
+        | {"sensitivity_summary", "sensitivity_case_figure"}
     ),
     # a mesh study set on a complete campaign: its own runs only, nothing of the campaign
     # (with su2 also mesh_study_su2_volume_mesh); a change of what the campaign's rules depend

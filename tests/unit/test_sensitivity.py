@@ -6,15 +6,13 @@ import pandas as pd
 import pytest
 
 from cfd_adapters.contract import FlightCondition
+from scripts.sensitivity.shifts import pole_frame, ranking, shift_table
 from scripts.stability.case_system import Variant, case_system, solve_system
 from scripts.stability.sensitivity import (
     analytic_derivatives,
     finite_difference_derivatives,
     first_order_std,
     monte_carlo,
-    pole_frame,
-    ranking,
-    shift_table,
 )
 
 

@@ -59,6 +59,10 @@ def test_variants_that_leave_the_flow_rerun_no_cfd(small_run, column, case, valu
     assert jobs["stability"] == [f"results/stability/{case}/poles.csv"]
     if case != "reference":
         assert "pole_sensitivity" not in jobs
+        # its figure against the reference only, not the other cases'
+        assert jobs["sensitivity_case_figure"] == [f"results/sensitivity/{case}_vs_reference.png"]
+    else:
+        assert len(jobs["sensitivity_case_figure"]) == 7
 
 
 def test_new_mach_reruns_only_that_point(small_run):

@@ -33,6 +33,7 @@ def test_default_campaign_dry_run(tmp_path, batch, forced_runs):
         ("stability", 8),
         ("sweep", 1),
         ("sensitivity_summary", 1),
+        ("sensitivity_case_figure", 7),  # one per case against the reference
         ("pole_sensitivity", 1),
         ("fe_modes", 1),
         ("surface_mesh", 1),

@@ -6,8 +6,6 @@
 # one job per forced run: the steady part removed from its Cp history and the rest projected
 # on every mode (nothing written between the two: the Cp history is read once)
 rule project_forces:
-    # scheduling only (README, Performance): every point's CFD and GAF first
-    priority: 2
     input:
         cp=cp_of_mode,
         steady="results/cfd/{point}/steady.h5",
@@ -17,6 +15,8 @@ rule project_forces:
         "results/aero/{point}/mode_{mode}/forces.h5",
     log:
         "results/logs/aero/{point}/mode_{mode}_forces.log",
+    # scheduling only (README, Performance): every point's CFD and GAF first
+    priority: 2
     conda:
         "../envs/lvae.yaml"
     params:
@@ -49,8 +49,6 @@ if BATCH_POINT:
     ruleorder: project_forces_of_point > project_forces
 
     rule project_forces_of_point:
-        # scheduling only (README, Performance): every point's CFD and GAF first
-        priority: 2
         input:
             cp=[f"results/cfd/{{point}}/{d}/cp.h5" for d in RUN_DIRS],
             steady="results/cfd/{point}/steady.h5",
@@ -60,6 +58,8 @@ if BATCH_POINT:
             [f"results/aero/{{point}}/mode_{m}/forces.h5" for m in MODE_IDS],
         log:
             "results/logs/aero/{point}/forces.log",
+        # scheduling only (README, Performance): every point's CFD and GAF first
+        priority: 2
         conda:
             "../envs/lvae.yaml"
         params:
@@ -71,14 +71,14 @@ if BATCH_POINT:
 
 
 rule identify_gaf:
-    # scheduling only (README, Performance): every point's CFD and GAF first
-    priority: 2
     input:
         forces=forces_of_point,
     output:
         "results/aero/{point}/gaf.h5",
     log:
         "results/logs/aero/{point}/gaf.log",
+    # scheduling only (README, Performance): every point's CFD and GAF first
+    priority: 2
     conda:
         "../envs/lvae.yaml"
     params:

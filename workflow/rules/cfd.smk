@@ -4,8 +4,6 @@
 
 
 rule cfd_steady:
-    # scheduling only (README, Performance): every point's CFD and GAF first
-    priority: 2
     input:
         unpack(lambda wildcards: workflow_extra_input(ADAPTER, ADAPTER_OPTIONS)),
         surface="results/mesh/surface.vtu",
@@ -13,6 +11,8 @@ rule cfd_steady:
         "results/cfd/{point}/steady.h5",
     log:
         "results/logs/cfd/{point}/steady.log",
+    # scheduling only (README, Performance): every point's CFD and GAF first
+    priority: 2
     conda:
         "../envs/lvae.yaml"
     threads: cfd_resources("steady")["threads"]
@@ -30,8 +30,6 @@ rule cfd_steady:
 
 
 rule cfd_unsteady:
-    # scheduling only (README, Performance): every point's CFD and GAF first
-    priority: 2
     input:
         unpack(lambda wildcards: workflow_extra_input(ADAPTER, ADAPTER_OPTIONS)),
         surface="results/mesh/surface.vtu",
@@ -41,6 +39,8 @@ rule cfd_unsteady:
         cp_history("results/cfd/{point}/mode_{mode}/cp.h5"),
     log:
         "results/logs/cfd/{point}/mode_{mode}.log",
+    # scheduling only (README, Performance): every point's CFD and GAF first
+    priority: 2
     conda:
         "../envs/lvae.yaml"
     threads: cfd_resources("unsteady")["threads"]
@@ -148,8 +148,6 @@ if BATCH_POINT:
     ruleorder: cfd_forced_runs_of_point > cfd_mirror_pair
 
     rule cfd_forced_runs_of_point:
-        # scheduling only (README, Performance): every point's CFD and GAF first
-        priority: 2
         input:
             unpack(lambda wildcards: workflow_extra_input(ADAPTER, ADAPTER_OPTIONS)),
             surface="results/mesh/surface.vtu",
@@ -159,6 +157,8 @@ if BATCH_POINT:
             [cp_history(f"results/cfd/{{point}}/{d}/cp.h5") for d in RUN_DIRS],
         log:
             "results/logs/cfd/{point}/forced_runs.log",
+        # scheduling only (README, Performance): every point's CFD and GAF first
+        priority: 2
         conda:
             "../envs/lvae.yaml"
         threads: cfd_resources("unsteady")["threads"]

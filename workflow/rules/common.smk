@@ -2,6 +2,7 @@
 from pathlib import Path
 from types import SimpleNamespace
 import inspect
+import re
 import sys
 
 import pandas as pd
@@ -231,6 +232,7 @@ CODE = {
     ),
     "sensitivity": stage_code(
         "scripts/sensitivity/sensitivity_summary.py",
+        "scripts/sensitivity/sensitivity_case_figure.py",
         "scripts/sensitivity/pole_sensitivity.py",
         "scripts/sensitivity/sweep.py",
     ),

@@ -2,8 +2,6 @@
 
 
 rule aero_figures:
-    # scheduling only: the longest analysis jobs first, beside the stability jobs
-    priority: 1
     input:
         forces=forces_of_point,
         gaf="results/aero/{point}/gaf.h5",
@@ -27,6 +25,8 @@ rule aero_figures:
         map_cross=aero_figure("gaf_band_cross", "aero_band_map", "Fig. 13 cross"),
     log:
         "results/logs/aero/{point}/figures.log",
+    # scheduling only: the longest analysis jobs first, beside the stability jobs
+    priority: 1
     conda:
         "../envs/lvae.yaml"
     params:

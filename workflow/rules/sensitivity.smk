@@ -8,17 +8,6 @@ rule sensitivity_summary:
     output:
         summary="results/sensitivity/summary.csv",
         ranking="results/sensitivity/ranking.csv",
-        figures=[
-            report(
-                f"results/sensitivity/{c}_vs_reference.png",
-                caption="../report/sensitivity_case.rst",
-                category="Sensitivity",
-                subcategory="cases against the reference",
-                labels={"case": c},
-            )
-            for c in CASE_ROWS
-            if c != REFERENCE_CASE
-        ],
     log:
         "results/logs/sensitivity/summary.log",
     conda:
@@ -26,10 +15,37 @@ rule sensitivity_summary:
     params:
         cases=list(CASE_ROWS),
         reference=REFERENCE_CASE,
-        descriptions=CASE_DESCRIPTIONS,
         code=CODE["sensitivity"],
     script:
         "../../scripts/sensitivity/sensitivity_summary.py"
+
+
+# one job per case (the paper's Figs. 15-18): a change of one case redraws its figure only
+rule sensitivity_case_figure:
+    input:
+        case="results/stability/{case}/poles.h5",
+        reference=f"results/stability/{REFERENCE_CASE}/poles.h5",
+    output:
+        report(
+            "results/sensitivity/{case}_vs_reference.png",
+            caption="../report/sensitivity_case.rst",
+            category="Sensitivity",
+            subcategory="cases against the reference",
+            labels={"case": "{case}"},
+        ),
+    log:
+        "results/logs/sensitivity/{case}_vs_reference.log",
+    wildcard_constraints:
+        case="|".join(re.escape(c) for c in CASE_ROWS if c != REFERENCE_CASE),
+    conda:
+        "../envs/lvae.yaml"
+    params:
+        title=lambda wildcards: (
+            f"{wildcards.case} vs {REFERENCE_CASE}: {CASE_DESCRIPTIONS[wildcards.case]}"
+        ),
+        code=CODE["sensitivity"],
+    script:
+        "../../scripts/sensitivity/sensitivity_case_figure.py"
 
 
 rule pole_sensitivity:
@@ -59,8 +75,6 @@ rule pole_sensitivity:
 
 
 rule sweep:
-    # scheduling only: the longest analysis jobs first, beside the stability jobs
-    priority: 1
     input:
         gafs=lambda wildcards: [
             f"results/aero/{p}/gaf.h5" for p in SWEEPS[wildcards.sweep]["points"]
@@ -78,6 +92,8 @@ rule sweep:
         margin="results/sensitivity/sweep_{sweep}_margin.csv",
     log:
         "results/logs/sensitivity/sweep_{sweep}.log",
+    # scheduling only: the longest analysis jobs first, beside the stability jobs
+    priority: 1
     conda:
         "../envs/lvae.yaml"
     params:
@@ -98,5 +114,9 @@ rule sweep:
 rule all_sensitivity:
     input:
         rules.sensitivity_summary.output,
+        expand(
+            "results/sensitivity/{case}_vs_reference.png",
+            case=[c for c in CASE_ROWS if c != REFERENCE_CASE],
+        ),
         rules.pole_sensitivity.output,
         expand("results/sensitivity/sweep_{sweep}.csv", sweep=SWEEPS),
