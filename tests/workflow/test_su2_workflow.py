@@ -171,3 +171,37 @@ def test_real_su2_campaign_with_mirror_pairs(tmp_path):
     assert sorted(p.name for p in (tmp_path / f"results/cfd/{POINT}").iterdir() if p.is_dir()) == [
         "pair_m07_pitch+m08_yaw"
     ]
+
+
+def test_real_su2_forced_runs_of_a_point_in_one_job(su2_run, tmp_path):
+    """cfd.batch: point on the real SU2 (auto gives each SU2 run its own job): a copy of the
+    campaign switched over plans its forced runs as one job (and, the files having been made
+    by the per-run rule, their projections and what follows, as the reuse map says), runs both
+    SU2 runs in it one after the other, and gives every Cp history and the GAF bit for bit."""
+    import shutil
+
+    from workflow_helpers import assert_same_h5
+
+    d, _ = su2_run
+    copy_dir = tmp_path / "run"
+    shutil.copytree(d, copy_dir, symlinks=True)
+    cfg = copy.deepcopy(CONFIG)
+    cfg["cfd"]["batch"] = "point"
+    (copy_dir / "batch.yaml").write_text(yaml.safe_dump(cfg))
+    args = ("--directory", str(copy_dir), "--configfile", str(copy_dir / "batch.yaml"))
+    res = snakemake("-n", *args, "--", TARGET)
+    jobs = planned_jobs(res.stdout + res.stderr, batched_as_per_run=False)
+    assert set(jobs) == {"cfd_forced_runs_of_point", "project_forces_of_point"} | {
+        "identify_gaf",
+        "stability",
+    }, sorted(jobs)
+    assert len(jobs["cfd_forced_runs_of_point"]) == 1
+    snakemake(*args, "--cores", "2", "--", TARGET)
+    log = (copy_dir / f"results/logs/cfd/{POINT}/forced_runs.log").read_text()
+    assert log.count("Exit Success (SU2_CFD)") == 2  # both runs, in this one job
+    for rel in (
+        f"results/cfd/{POINT}/mode_m07_pitch/cp.h5",
+        f"results/cfd/{POINT}/mode_m08_yaw/cp.h5",
+        f"results/aero/{POINT}/gaf.h5",
+    ):
+        assert_same_h5(d / rel, copy_dir / rel, attrs=False, what=rel)
