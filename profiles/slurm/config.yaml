@@ -28,6 +28,8 @@ groups:
   # cfd.batch: point (the surrogate): a point's forced runs with all their projections
   cfd_forced_runs_of_point: forced_run
   project_forces_of_point: forced_run
+  cfd_forced_runs_of_point_second_amplitude: forced_run
+  project_forces_of_point_second_amplitude: forced_run
   cfd_unsteady_second_amplitude: forced_run
   project_forces_second_amplitude: forced_run
   # motion.excitation: mirror_pairs: the pair's run with both modes' projections

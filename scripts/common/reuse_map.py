@@ -36,6 +36,8 @@ MIRROR_PAIR_RULES = {
 BATCH_RULES = {
     "cfd_forced_runs_of_point": "cfd_unsteady",
     "project_forces_of_point": "project_forces",
+    "cfd_forced_runs_of_point_second_amplitude": "cfd_unsteady_second_amplitude",
+    "project_forces_of_point_second_amplitude": "project_forces_second_amplitude",
 }
 MIRROR_PAIRS_ON = frozenset({"cfd_mirror_pair", "project_forces"}) | GAF_ON
 EVERYTHING = frozenset({"fe_modes", "surface_mesh", "cfd_steady"}) | MODES_ON

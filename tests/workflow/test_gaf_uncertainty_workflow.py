@@ -22,7 +22,7 @@ def test_use_linearity_makes_the_check_an_input_of_the_stability_rule(tmp_path):
     res = snakemake(TARGET, "-n", "--directory", str(tmp_path), "--configfile", on)
     jobs = planned_jobs(res.stdout + res.stderr)
     assert jobs["linearity_check"] == ["results/aero/M0.855_a1_V287.03/linearity.csv"]
-    assert len(jobs["cfd_unsteady_second_amplitude"]) == 4
+    assert len(jobs["cfd_unsteady_second_amplitude"]) == 1  # the point's 4 runs, one job
     off = _config(tmp_path, False)
     res = snakemake(TARGET, "-n", "--directory", str(tmp_path), "--configfile", off)
     jobs = planned_jobs(res.stdout + res.stderr)

@@ -231,6 +231,6 @@ def test_lean_the_linearity_check_reads_forces_and_reruns_no_cfd_for_the_gaf(lea
     second = {f"{r}_second_amplitude" for r in ("cfd_unsteady", "project_forces")}
     forced = {"cfd_unsteady", "project_forces"}
     assert set(jobs) == forced | second | {"identify_gaf", "linearity_check", "stability"}
-    # the point's forced runs and projections one job each (cfd.batch: auto); the check's
-    # runs at the second amplitude one job per run
-    assert all(len(jobs[r]) == 1 for r in forced) and all(len(jobs[r]) == 4 for r in second)
+    # the point's forced runs and projections, at either amplitude, one job each (cfd.batch:
+    # auto on the surrogate)
+    assert all(len(jobs[r]) == 1 for r in forced | second)

@@ -61,13 +61,12 @@ def test_aero_figures_of_the_points_of_the_named_cases(tmp_path):
 def test_linearity_target_dry_run(tmp_path):
     res = snakemake("all_linearity", "-n", "--directory", str(tmp_path), "--quiet", "rules")
     out = res.stdout + res.stderr
-    # every forced run again at the second amplitude, one comparison per CFD point
-    assert any(
-        line.split()[:2] == ["cfd_unsteady_second_amplitude", "40"] for line in out.splitlines()
-    ), out
-    assert any(
-        line.split()[:2] == ["project_forces_second_amplitude", "40"] for line in out.splitlines()
-    ), out
+    # every forced run again at the second amplitude, one comparison per CFD point; a point's
+    # runs in one job, their projections in another (cfd.batch: auto on the surrogate)
+    for rule in ("cfd_forced_runs_of_point", "project_forces_of_point"):
+        assert any(
+            line.split()[:2] == [f"{rule}_second_amplitude", "5"] for line in out.splitlines()
+        ), out
     assert any(line.split()[:2] == ["linearity_check", "5"] for line in out.splitlines()), out
 
 

@@ -69,6 +69,19 @@ if BATCH_POINT:
         script:
             "../../scripts/aero/project_forces.py"
 
+    ruleorder: project_forces_of_point_second_amplitude > project_forces_second_amplitude
+
+    use rule project_forces_of_point as project_forces_of_point_second_amplitude with:
+        input:
+            cp=[f"results/cfd/{{point}}/{d}/cp_linearity.h5" for d in RUN_DIRS],
+            steady="results/cfd/{point}/steady.h5",
+            surface="results/mesh/surface.vtu",
+            modes="results/mesh/modes_on_surface.h5",
+        output:
+            [f"results/aero/{{point}}/mode_{m}/forces_linearity.h5" for m in MODE_IDS],
+        log:
+            "results/logs/aero/{point}/forces_linearity.log",
+
 
 rule identify_gaf:
     input:

@@ -68,11 +68,7 @@ use rule cfd_unsteady as cfd_unsteady_second_amplitude with:
     params:
         flight=flight_of_point,
         mode_id=lambda wildcards: wildcards.mode,
-        motion={
-            **MOTION_LAW,
-            "amplitude": config["motion"]["amplitude"]
-            * config["gaf"]["linearity"]["amplitude_factor"],
-        },
+        motion=MOTION_LAW_SECOND,
         law_code=LAW_CODE,
         adapter=ADAPTER,
         adapter_options=workflow_adapter_options(ADAPTER, ADAPTER_OPTIONS),
@@ -128,11 +124,7 @@ use rule cfd_mirror_pair as cfd_mirror_pair_second_amplitude with:
         flight=flight_of_point,
         mode_id=lambda wildcards: wildcards.pair,
         mode_ids=lambda wildcards: wildcards.pair.split("+"),
-        motion={
-            **MOTION_LAW,
-            "amplitude": config["motion"]["amplitude"]
-            * config["gaf"]["linearity"]["amplitude_factor"],
-        },
+        motion=MOTION_LAW_SECOND,
         excitation=EXCITATION_PARAMS,
         law_code=LAW_CODE,
         adapter=ADAPTER,
@@ -178,6 +170,25 @@ if BATCH_POINT:
             code=CODE["cfd"],
         script:
             "../../scripts/cfd/cfd_unsteady.py"
+
+    ruleorder: cfd_forced_runs_of_point_second_amplitude > cfd_unsteady_second_amplitude
+    ruleorder: cfd_forced_runs_of_point_second_amplitude > cfd_mirror_pair_second_amplitude
+
+    # the linearity check's runs at the second amplitude, also one job per point
+    use rule cfd_forced_runs_of_point as cfd_forced_runs_of_point_second_amplitude with:
+        output:
+            [cp_history(f"results/cfd/{{point}}/{d}/cp_linearity.h5") for d in RUN_DIRS],
+        log:
+            "results/logs/cfd/{point}/forced_runs_linearity.log",
+        params:
+            flight=flight_of_point,
+            runs=RUNS,
+            motion=MOTION_LAW_SECOND,
+            excitation=EXCITATION_PARAMS if PAIRS else None,
+            law_code=LAW_CODE,
+            adapter=ADAPTER,
+            adapter_options=workflow_adapter_options(ADAPTER, ADAPTER_OPTIONS),
+            code=CODE["cfd"],
 
 
 rule all_cfd:

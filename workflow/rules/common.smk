@@ -128,6 +128,12 @@ if MAPPING.points == "fe_grids":
     _checked(check_surface_grids_given, VEHICLE["structure"])
 # the time law alone: what a per-mode forced run depends on (not the excitation's keys)
 MOTION_LAW = law_params(config["motion"])
+# the linearity check's forced runs: the same law at amplitude x gaf.linearity.amplitude_factor
+MOTION_LAW_SECOND = {
+    **MOTION_LAW,
+    "amplitude": config["motion"]["amplitude"]
+    * config["gaf"]["linearity"]["amplitude_factor"],
+}
 # per_mode (one forced run per mode), simultaneous (all modes in one run per CFD point) or
 # mirror_pairs (a pitch and a yaw mode per run)
 EXCITATION = _checked(Excitation.from_params, config["motion"])
