@@ -7,8 +7,8 @@ Run after a campaign (the default one: `.venv/bin/snakemake`):
 
     .venv/bin/python benchmarks/storage.py [--results results] [--point M0.855_a1_V287.03]
 
-It reads the raw Cp (results/cfd/<point>/mode_*/cp.h5) and the Cp with the steady part removed
-(results/aero/<point>/mode_*/dcp.h5) of ``--modes`` modes of the point, writes each with every
+It reads the raw Cp (results/cfd/<point>/mode_*/cp.h5) of ``--modes`` modes of the point (the
+workflow writes no other history since the steady-removed dcp.h5 went), writes each with every
 filter into a temporary folder (best of ``--repeat`` writes and reads, the page cache warm: the
 times are the filters' CPU cost, not the disk's), and prints one row per filter and layout.
 Chunk layouts: ``columns`` (scripts/common/h5io.py, chunk_shape: 1 MiB blocks of whole panel
@@ -45,7 +45,7 @@ PREVIOUS = ("gzip-6+shuffle", "tiles")
 
 
 def _arrays(results: Path, point: str, n_modes: int) -> list[tuple[str, np.ndarray]]:
-    """(label, array) of the Cp and dCp histories of the first ``n_modes`` modes of a point."""
+    """(label, array) of the Cp histories of the first ``n_modes`` modes of a point."""
     out = []
     cps = sorted((results / "cfd" / point).glob("mode_*/cp.h5"))[:n_modes]
     if not cps:
@@ -56,9 +56,6 @@ def _arrays(results: Path, point: str, n_modes: int) -> list[tuple[str, np.ndarr
     for cp in cps:
         mode = cp.parent.name
         out.append((f"cp {mode}", read_h5(cp)[0]["cp"]))
-        dcp = results / "aero" / point / mode / "dcp.h5"
-        if dcp.is_file():
-            out.append((f"dcp {mode}", read_h5(dcp)[0]["dcp"]))
     return out
 
 
@@ -100,8 +97,8 @@ def _best(f, repeat: int, *args) -> tuple[float, object]:
 
 
 def measure(arrays, filter_name: str, layout: str, folder: Path, repeat: int) -> dict:
-    """Sizes (bytes, per kind cp/dcp) and best write and read times (s), summed over arrays."""
-    size = {"cp": 0, "dcp": 0}
+    """Size (bytes) and best write and read times (s), summed over arrays."""
+    size = 0
     t_write = t_read = 0.0
     for i, (label, arr) in enumerate(arrays):
         path = folder / f"{i}.h5"
@@ -109,7 +106,7 @@ def measure(arrays, filter_name: str, layout: str, folder: Path, repeat: int) ->
         tr, back = _best(_read, repeat, path)
         if back.dtype != arr.dtype or back.shape != arr.shape or back.tobytes() != arr.tobytes():
             raise SystemExit(f"{filter_name} {layout}: {label} does not read back bit for bit")
-        size[label.split()[0]] += os.path.getsize(path)
+        size += os.path.getsize(path)
         t_write += tw
         t_read += tr
         path.unlink()
@@ -151,14 +148,14 @@ def main(argv=None) -> None:
         # the baseline again at the end: the drift of the machine's speed during the run
         again = measure(arrays, *BASELINE, folder, args.repeat)
     print(
-        f"baseline ({BASELINE[0]}, {BASELINE[1]}): cp {base['size']['cp'] / 2**20:.2f} MiB, "
-        f"dcp {base['size']['dcp'] / 2**20:.2f} MiB; write {raw / base['write'] / 2**20:.0f} "
+        f"baseline ({BASELINE[0]}, {BASELINE[1]}): {base['size'] / 2**20:.2f} MiB; "
+        f"write {raw / base['write'] / 2**20:.0f} "
         f"MiB/s, read {raw / base['read'] / 2**20:.0f} MiB/s (again at the end: write "
         f"{raw / again['write'] / 2**20:.0f}, read {raw / again['read'] / 2**20:.0f} MiB/s)"
     )
     base_w = min(base["write"], again["write"])
     base_r = min(base["read"], again["read"])
-    head = f"{'filter':<16} {'chunks':<10} {'size cp':>8} {'size dcp':>9} {'write':>7} {'read':>7}"
+    head = f"{'filter':<16} {'chunks':<10} {'size':>8} {'write':>7} {'read':>7}"
     print(head)
     print("-" * len(head))
     for (name, layout), m in rows:
@@ -166,8 +163,7 @@ def main(argv=None) -> None:
             (name, layout), ""
         )
         print(
-            f"{name:<16} {layout:<10} {m['size']['cp'] / base['size']['cp']:>8.3f} "
-            f"{m['size']['dcp'] / max(1, base['size']['dcp']):>9.3f} "
+            f"{name:<16} {layout:<10} {m['size'] / base['size']:>8.3f} "
             f"{m['write'] / base_w:>7.2f} {m['read'] / base_r:>7.2f}{mark}"
         )
     print("size, write and read: ratios to the baseline (smaller is better); all bit for bit")
