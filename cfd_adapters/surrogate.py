@@ -396,7 +396,8 @@ class SurrogateAdapter(CFDAdapter):
 
     @classmethod
     def runs_in_seconds(cls, **options) -> bool:
-        """A forced run of the default mesh takes about 0.3 s, less than a job's start-up."""
+        """A forced run of the default mesh takes about 0.05 s (a point's 8 runs 0.4 s in one
+        job, cProfile), less than a job's start-up (about 1 s of Python imports)."""
         return True
 
     @classmethod

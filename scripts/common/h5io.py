@@ -105,7 +105,7 @@ for _shuffle in (False, True):
 
 #: the filter of the Cp histories, chosen from the measurements of benchmarks/storage.py:
 #: gzip level 1 after shuffle in :func:`chunk_shape`'s columns keeps them as small as level 6
-#: in 64 x 1024 tiles (the previous storage) and writes them 1.6 times faster
+#: in 64 x 1024 tiles (the previous storage) and writes them 1.6 to 1.9 times faster
 DEFAULT_FILTER = "gzip-1+shuffle"
 #: values in one chunk of a compressed 2-D array (time steps x panels): 1 MiB of float64
 CHUNK_VALUES = 2**17
