@@ -164,7 +164,6 @@ with threadpool_limits(limits=1, user_api="blas"):
     MODE_IDS = _checked(selected_mode_ids, VEHICLE["structure"], config["selection"])
 # motion.excitation: mirror_pairs: the k-th pitch mode with the k-th yaw mode in one run
 PAIRS, UNPAIRED = mirror_pairs(MODE_IDS) if MIRROR_PAIRS else ([], list(MODE_IDS))
-PAIR_OF = {m: pair_name(p) for p in PAIRS for m in p}
 ADAPTER = config["cfd"]["adapter"]
 ADAPTER_CLASS = _checked(adapter_class, ADAPTER)
 ADAPTER_OPTIONS = config["cfd"]["options"].get(ADAPTER, {})
@@ -319,20 +318,15 @@ def simultaneous_runtime_min():
 def cp_of_mode(wildcards, name="cp.h5"):
     """The forced run a mode's forces come from: its own, or its mirror pair's (``name``:
     cp.h5, or cp_linearity.h5 at the linearity check's second amplitude)."""
-    if wildcards.mode in PAIR_OF:
-        return f"results/cfd/{wildcards.point}/pair_{PAIR_OF[wildcards.mode]}/{name}"
-    return f"results/cfd/{wildcards.point}/mode_{wildcards.mode}/{name}"
+    run_dir = RUN_DIRS[RUN_OF_MODE[MODE_IDS.index(wildcards.mode)]]
+    return f"results/cfd/{wildcards.point}/{run_dir}/{name}"
 
 
 def cfd_runs_of_points():
     """The Cp histories of every CFD point, one per forced run of the excitation."""
     if SIMULTANEOUS:
         return expand("results/cfd/{point}/simultaneous/cp.h5", point=POINTS)
-    return expand(
-        "results/cfd/{point}/pair_{pair}/cp.h5",
-        point=POINTS,
-        pair=map(pair_name, PAIRS),
-    ) + expand("results/cfd/{point}/mode_{mode}/cp.h5", point=POINTS, mode=UNPAIRED)
+    return expand("results/cfd/{point}/{run_dir}/cp.h5", point=POINTS, run_dir=RUN_DIRS)
 
 
 def forces_of_point(wildcards):
