@@ -1,40 +1,49 @@
 """Pole shifts of the cases against the reference case (the sensitivity study's tables) and the
 figure of one case against the reference (the form of the paper's Figs. 15-18). Light on
-imports (numpy, pandas, matplotlib where it draws): the figure's job is one per case."""
+imports: the figure's job (one per case) reads and draws with numpy, h5py and matplotlib only;
+pandas (0.25 s of a job's start-up) is imported by the tables' functions alone."""
+
+from __future__ import annotations
 
 import math
 
 import numpy as np
-import pandas as pd
 
 
-def pole_frame(mode_ids, planes, s: np.ndarray, omega_ref: float) -> pd.DataFrame:
-    """Poles of one case keyed by their dominant structural mode."""
+def pole_columns(mode_ids, planes, s: np.ndarray, omega_ref: float) -> dict[str, np.ndarray]:
+    """Poles of one case keyed by their dominant structural mode, column by column."""
     s = np.asarray(s)
-    return pd.DataFrame(
-        {
-            "mode": list(mode_ids),
-            "plane": list(planes),
-            "s_real_rad_s": s.real,
-            "s_imag_rad_s": s.imag,
-            "frequency_hz": s.imag / (2 * math.pi),
-            "zeta": -s.real / np.abs(s),
-            "real_over_omega1": s.real / omega_ref,
-            "imag_over_omega1": s.imag / omega_ref,
-        }
-    )
+    return {
+        "mode": np.asarray([str(m) for m in mode_ids]),
+        "plane": np.asarray([str(p) for p in planes]),
+        "s_real_rad_s": s.real,
+        "s_imag_rad_s": s.imag,
+        "frequency_hz": s.imag / (2 * math.pi),
+        "zeta": -s.real / np.abs(s),
+        "real_over_omega1": s.real / omega_ref,
+        "imag_over_omega1": s.imag / omega_ref,
+    }
 
 
-def shift_table(reference: pd.DataFrame, cases: dict[str, pd.DataFrame]) -> pd.DataFrame:
+def pole_frame(mode_ids, planes, s: np.ndarray, omega_ref: float):
+    """:func:`pole_columns` as a DataFrame (the tables' form)."""
+    import pandas as pd
+
+    return pd.DataFrame(pole_columns(mode_ids, planes, s, omega_ref))
+
+
+def shift_table(reference, cases: dict):
     """Per variant and pole: reference and perturbed pole, change of frequency and damping.
 
     Poles are matched through the structural mode each root started from (the g-method follows
     one root per structural mode), so a mode subset compares only its own poles.
     """
+    import pandas as pd
+
     rows = []
-    ref = reference.set_index("mode")
+    ref = pd.DataFrame(reference).set_index("mode")
     for name, df in cases.items():
-        for _, r in df.iterrows():
+        for _, r in pd.DataFrame(df).iterrows():
             if r["mode"] not in ref.index:
                 continue
             q = ref.loc[r["mode"]]
@@ -58,7 +67,7 @@ def shift_table(reference: pd.DataFrame, cases: dict[str, pd.DataFrame]) -> pd.D
     return pd.DataFrame(rows)
 
 
-def ranking(shifts: pd.DataFrame) -> pd.DataFrame:
+def ranking(shifts):
     """For every pole, the variants ordered by how much they move its damping ratio."""
     if shifts.empty:
         return shifts
@@ -69,16 +78,17 @@ def ranking(shifts: pd.DataFrame) -> pd.DataFrame:
     return df[cols].reset_index(drop=True)
 
 
-def load_poles(path) -> pd.DataFrame:
-    """The pole frame (:func:`pole_frame`) of a case's poles.h5."""
+def load_poles(path) -> dict[str, np.ndarray]:
+    """The pole columns (:func:`pole_columns`) of a case's poles.h5."""
     from scripts.common.h5io import read_h5
 
     d, _ = read_h5(path)
-    return pole_frame(d["mode_id"], d["plane"], d["s_rad_s"], float(d["reference_omega1_rad_s"]))
+    return pole_columns(d["mode_id"], d["plane"], d["s_rad_s"], float(d["reference_omega1_rad_s"]))
 
 
-def plot_comparison(path, reference: pd.DataFrame, case: pd.DataFrame, title: str) -> None:
-    """Reference vs perturbed poles, nondimensional (the form of the paper's Figs. 15-18)."""
+def plot_comparison(path, reference, case, title: str) -> None:
+    """Reference vs perturbed poles (:func:`pole_columns`, or their DataFrame), nondimensional
+    (the form of the paper's Figs. 15-18)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -104,20 +114,25 @@ def plot_comparison(path, reference: pd.DataFrame, case: pd.DataFrame, title: st
         s=30,
         label="perturbed",
     )
-    ref = reference.set_index("mode")
-    for _, r in case.iterrows():
-        if r["mode"] in ref.index:
-            q = ref.loc[r["mode"]]
+    ref = {m: i for i, m in enumerate(reference["mode"])}
+    x_ref, y_ref = (
+        np.asarray(reference["real_over_omega1"]),
+        np.asarray(reference["imag_over_omega1"]),
+    )
+    x, y = np.asarray(case["real_over_omega1"]), np.asarray(case["imag_over_omega1"])
+    for i, (mode, plane) in enumerate(zip(case["mode"], case["plane"], strict=True)):
+        if mode in ref:
+            j = ref[mode]
             ax.annotate(
                 "",
-                (r["real_over_omega1"], r["imag_over_omega1"]),
-                (q["real_over_omega1"], q["imag_over_omega1"]),
+                (x[i], y[i]),
+                (x_ref[j], y_ref[j]),
                 arrowprops=dict(arrowstyle="->", color="0.4", lw=0.7),
             )
-        pitch = r["plane"] == "pitch"
+        pitch = plane == "pitch"
         ax.annotate(
-            r["mode"],
-            (r["real_over_omega1"], r["imag_over_omega1"]),
+            mode,
+            (x[i], y[i]),
             textcoords="offset points",
             xytext=(0, 8) if pitch else (0, -12),
             ha="center",
@@ -125,7 +140,7 @@ def plot_comparison(path, reference: pd.DataFrame, case: pd.DataFrame, title: st
             color="tab:blue" if pitch else "tab:orange",
         )
     ax.axvline(0.0, color="0.5", lw=0.8)
-    top = float(max(reference["imag_over_omega1"].max(), case["imag_over_omega1"].max()))
+    top = float(max(np.max(y_ref), np.max(y)))
     ax.set_ylim(-0.05 * top, 1.08 * top)
     ax.set_xlabel(r"Re$(s)/\omega_1$  [-]   ($\omega_1$: reference first natural frequency)")
     ax.set_ylabel(r"Im$(s)/\omega_1$  [-]   (labels: pitch above, yaw below)")

@@ -25,7 +25,58 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg as sla
-from scipy.interpolate import CubicSpline
+
+
+class NotAKnotSpline:
+    """Cubic spline with not-a-knot ends through (x, y) along axis 0, y real or complex of any
+    trailing shape: scipy's ``CubicSpline(x, y, axis=0)`` for 4 or more points, the same
+    tridiagonal system for the knot slopes solved by the same LAPACK call (``solve_banded``),
+    evaluated by numpy (so the stability steps do not import scipy.interpolate, 0.2 s of every
+    job's start-up, and scipy.optimize with it). Outside [x0, xn] the end cubics extend."""
+
+    def __init__(self, x: np.ndarray, y: np.ndarray):
+        x = np.asarray(x, dtype=float)
+        y = np.asarray(y)
+        n = x.size
+        if n < 4 or y.shape[0] != n or np.any(np.diff(x) <= 0):
+            raise ValueError(f"spline: {n} points, y {y.shape}: give >= 4 increasing x, y (n, ...)")
+        dx = np.diff(x)
+        dxr = dx.reshape((n - 1,) + (1,) * (y.ndim - 1))
+        slope = np.diff(y, axis=0) / dxr
+        A = np.zeros((3, n))
+        b = np.empty(y.shape, dtype=slope.dtype)
+        A[1, 1:-1] = 2 * (dx[:-1] + dx[1:])
+        A[0, 2:] = dx[:-1]
+        A[-1, :-2] = dx[1:]
+        b[1:-1] = 3 * (dxr[1:] * slope[:-1] + dxr[:-1] * slope[1:])
+        A[1, 0] = dx[1]
+        A[0, 1] = d = x[2] - x[0]
+        b[0] = ((dxr[0] + 2 * d) * dxr[1] * slope[0] + dxr[0] ** 2 * slope[1]) / d
+        A[1, -1] = dx[-2]
+        A[-1, -2] = d = x[-1] - x[-3]
+        b[-1] = (dxr[-1] ** 2 * slope[-2] + (2 * d + dxr[-1]) * dxr[-2] * slope[-1]) / d
+        s = sla.solve_banded(
+            (1, 1), A, b.reshape(n, -1), overwrite_ab=True, overwrite_b=True, check_finite=False
+        ).reshape(b.shape)
+        # Hermite cubic per interval, (n - 1, 4, ...): c0 t^3 + c1 t^2 + s0 t + y0, t = x - x_i
+        t = (s[:-1] + s[1:] - 2 * slope) / dxr
+        self.x = x
+        self._inner = x[1:-1]
+        self.c = np.stack([t / dxr, (slope - s[:-1]) / dxr - t, s[:-1], y[:-1]], axis=1)
+
+    def __call__(self, xq, nu: int = 0) -> np.ndarray:
+        """The spline (nu = 0) or its first derivative (nu = 1) at xq (any shape)."""
+        xq = np.asarray(xq, dtype=float)
+        i = np.searchsorted(self._inner, xq, side="right")  # interval, end ones extended
+        t = (xq - self.x[i]).reshape(xq.shape + (1,) * (self.c.ndim - 2))
+        c = self.c[i]  # one gather of the intervals' coefficients
+        k = (slice(None),) * xq.ndim
+        c0, c1, c2 = c[k + (0,)], c[k + (1,)], c[k + (2,)]
+        if nu == 0:
+            return ((c0 * t + c1) * t + c2) * t + c[k + (3,)]
+        if nu == 1:
+            return (3 * c0 * t + 2 * c1) * t + c2
+        raise ValueError(f"spline: derivative order {nu}: give 0 or 1")
 
 
 class TabulatedGAF:
@@ -50,7 +101,7 @@ class TabulatedGAF:
             w = np.concatenate([-omega[::-1], omega])
             e = np.concatenate([np.conj(E[::-1]), E])
         self.omega_max = float(omega[-1])
-        self._spline = CubicSpline(w, e, axis=0)
+        self._spline = NotAKnotSpline(w, e)
 
     def __call__(self, omega: float) -> np.ndarray:
         return self._spline(omega)

@@ -4,7 +4,13 @@ import numpy as np
 import pytest
 
 from scripts.stability.case_system import Variant, modal_matrices, solve_system, system_for
-from scripts.stability.flutter import TabulatedGAF, exact_quadratic_poles, g_method, quadratic_eigen
+from scripts.stability.flutter import (
+    NotAKnotSpline,
+    TabulatedGAF,
+    exact_quadratic_poles,
+    g_method,
+    quadratic_eigen,
+)
 from scripts.stability.stability import eigenvector_table, pole_table
 
 
@@ -21,6 +27,35 @@ def _errors_over_shift(poles, exact, omega):
         shift = abs(ex[p.start_mode] - 1j * omega[p.start_mode])
         err.append(abs(p.s - ex[p.start_mode]) / shift)
     return np.array(err)
+
+
+def test_spline_reproduces_cubics_and_scipy():
+    """The g-method's spline: a cubic exactly (value and slope, inside and beyond the ends, on an
+    uneven grid), and scipy's CubicSpline (not-a-knot) on random complex data to round-off."""
+    from scipy.interpolate import CubicSpline
+
+    rng = np.random.default_rng(3)
+    x = np.sort(rng.uniform(-2.0, 3.0, 9))
+    c = rng.normal(size=(4, 2, 3)) + 1j * rng.normal(size=(4, 2, 3))
+    xq = np.linspace(-2.5, 3.5, 41)
+    X = xq[:, None, None]
+    f = NotAKnotSpline(
+        x,
+        c[0]
+        + c[1] * x[:, None, None]
+        + c[2] * x[:, None, None] ** 2
+        + c[3] * x[:, None, None] ** 3,
+    )
+    assert np.allclose(f(xq), c[0] + c[1] * X + c[2] * X**2 + c[3] * X**3, rtol=0, atol=1e-11)
+    assert np.allclose(f(xq, 1), c[1] + 2 * c[2] * X + 3 * c[3] * X**2, rtol=0, atol=1e-11)
+    for n, shape in ((4, ()), (5, (3,)), (40, (2, 2))):
+        x = np.sort(rng.uniform(-3.0, 3.0, n))
+        y = rng.normal(size=(n, *shape)) + 1j * rng.normal(size=(n, *shape))
+        ref, own = CubicSpline(x, y, axis=0), NotAKnotSpline(x, y)
+        for q in (np.concatenate([rng.uniform(-4, 4, 30), x]), 0.25, x[-1]):
+            for nu in (0, 1):
+                assert np.shape(own(q, nu)) == np.shape(ref(q, nu))
+                assert np.max(np.abs(own(q, nu) - ref(q, nu))) < 1e-13 * np.max(np.abs(ref(q, nu)))
 
 
 def test_quadratic_eigen_solves_the_polynomial():
