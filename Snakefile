@@ -38,3 +38,12 @@ rule all:
         f"results/stability/{REFERENCE_CASE}/margin.csv",
         # the mesh study's figures when config.mesh_study is set (the paper's Fig. 8)
         rules.all_mesh_study.input,
+
+
+# once every job is done, end without Snakemake's idle one-second timers (common.smk)
+onsuccess:
+    cancel_scheduler_timers()
+
+
+onerror:
+    cancel_scheduler_timers()

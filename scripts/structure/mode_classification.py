@@ -10,9 +10,12 @@ point).
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
-import scipy.sparse
+
+if TYPE_CHECKING:  # scipy.sparse is imported where it is used (not at the workflow's parse)
+    import scipy.sparse
 
 _CLUSTER_RTOL = 1e-6
 
@@ -96,6 +99,8 @@ def finish_modes(
     phi_e = np.array(phi_e, dtype=float, copy=True)
     lam_e = np.array(lam_e, dtype=float, copy=True)
     freq = np.sqrt(np.maximum(lam_e, 0.0)) / (2 * np.pi)
+    import scipy.sparse
+
     mass_sparse = scipy.sparse.csr_array(mass)  # banded: sparse products are O(n)
     transform = np.eye(phi_e.shape[1])
     _make_clusters_plane_pure(
@@ -136,6 +141,8 @@ def _make_clusters_plane_pure(
     """Rotate each degenerate cluster, in place, to the M-orthonormal basis that diagonalises
     its pitch kinetic energy (pitch-dominant first); its eigenvalues become their mean.
     ``transform`` (n_modes, n_modes) is updated with the same column operations."""
+    import scipy.sparse
+
     m_pitch = scipy.sparse.csr_array(mass[np.ix_(pitch_dofs, pitch_dofs)])
     for c in _clusters(freq, cluster_rtol):
         if c.size < 2:
@@ -162,6 +169,8 @@ def _kinetic_energy_split(
     phi: np.ndarray, mass: np.ndarray, mass_sparse: scipy.sparse.csr_array, masks: np.ndarray
 ) -> np.ndarray:
     """(n_modes, 4) fractions of each mode's kinetic energy in the groups of ``masks``."""
+    import scipy.sparse
+
     total_ke = quad_forms(phi, mass_sparse)
     return np.stack(
         [quad_forms(phi[g], scipy.sparse.csr_array(mass[np.ix_(g, g)])) / total_ke for g in masks],

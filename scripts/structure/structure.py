@@ -14,8 +14,6 @@ public names are importable from here too.
 from __future__ import annotations
 
 import numpy as np
-import scipy.linalg
-import scipy.sparse
 
 from scripts.structure.beam_model import POISSON, BeamModel, assemble, build_beam_model, dof_map
 from scripts.structure.modal_data import DOF_NAMES, KE_GROUPS, N_RIGID, FEModes, Modes, mode_ids
@@ -80,6 +78,8 @@ def free_free_modes(
         If the number of modes below ``rigid_tolerance_hz`` is not 6, or the axial load
         buckles the vehicle.
     """
+    import scipy.sparse
+
     K, M, K_ext, _, dm = assemble(model)
     lam, phi, f_all = _free_free_eigenpairs(K, M, rigid_tolerance_hz)
     masks = group_masks(dm)
@@ -121,6 +121,8 @@ def _free_free_eigenpairs(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """All eigenvalues, eigenvectors and signed frequencies of ``K phi = lambda M phi``,
     checked to hold exactly ``N_RIGID`` rigid-body modes below ``rigid_tolerance_hz``."""
+    import scipy.linalg
+
     lam, phi = scipy.linalg.eigh(K, M)
     f_all = np.sign(lam) * np.sqrt(np.abs(lam)) / (2 * np.pi)
     n_rigid = int(np.count_nonzero(f_all < rigid_tolerance_hz))
@@ -146,6 +148,9 @@ def _softened_modes(
 ) -> dict[str, np.ndarray]:
     """The loaded problem ``(K - K_G) phi = omega^2 M phi`` in the span of the unloaded
     elastic modes ``un``, finished as they are and put in their order (MAC matching)."""
+    import scipy.linalg
+    import scipy.sparse
+
     kg = scipy.sparse.csr_array(geometric_stiffness(model, axial_compression_N))
     pe = un["phi"]
     kr = np.diag(un["lam"]) - pe.T @ (kg @ pe)

@@ -2,6 +2,7 @@
 from pathlib import Path
 from types import SimpleNamespace
 import inspect
+import os
 import re
 import sys
 
@@ -160,8 +161,45 @@ _checked(parse_geometry, VEHICLE["geometry"])
 # file in every dry run and every SLURM job; on one BLAS thread, as the step jobs run (Snakemake
 # sets OPENBLAS_NUM_THREADS to a job's threads), since OpenBLAS's threads spinning against other
 # processes on the same cores made the solve many times slower (benchmarks/parse_time.py)
-with threadpool_limits(limits=1, user_api="blas"):
-    MODE_IDS = _checked(selected_mode_ids, VEHICLE["structure"], config["selection"])
+
+
+def _mode_ids(structure, selection):
+    """selected_mode_ids, remembered in .snakemake/lvae/ for a beam model: the key is the
+    structure and selection (canonical JSON) and the code of the structure stage that computes
+    them (its import closure), so an edit of either solves again. The solve is 0.3 s of every
+    `snakemake` call (a no-op, a dry run, each SLURM job); an imported FE file is read each time
+    (milliseconds). A bad input is never remembered: its error shows on every call."""
+    import hashlib
+    import json
+
+    if structure.get("source", "beam") != "beam":
+        with threadpool_limits(limits=1, user_api="blas"):
+            return selected_mode_ids(structure, selection)
+    from importlib.metadata import version
+
+    key = hashlib.sha256(
+        json.dumps([structure, selection], sort_keys=True, default=str).encode()
+        + code_hash(["scripts/structure/structure.py"], workflow.basedir).encode()
+        + f"numpy {version('numpy')} scipy {version('scipy')}".encode()
+    ).hexdigest()[:24]
+    path = Path(".snakemake/lvae") / f"mode_ids-{key}.json"
+    try:
+        return [str(i) for i in json.loads(path.read_text())]
+    except (OSError, ValueError, TypeError):
+        pass
+    with threadpool_limits(limits=1, user_api="blas"):
+        ids = selected_mode_ids(structure, selection)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        tmp.write_text(json.dumps(ids))
+        os.replace(tmp, path)
+    except OSError:
+        pass  # a read-only working directory: solve again next time
+    return ids
+
+
+MODE_IDS = _checked(_mode_ids, VEHICLE["structure"], config["selection"])
 # motion.excitation: mirror_pairs: the k-th pitch mode with the k-th yaw mode in one run
 PAIRS, UNPAIRED = mirror_pairs(MODE_IDS) if MIRROR_PAIRS else ([], list(MODE_IDS))
 ADAPTER = config["cfd"]["adapter"]
@@ -512,3 +550,17 @@ def aero_figure(name, caption, figure, **labels):
         subcategory="{point}",
         labels={"figure": figure, **labels},
     )
+
+
+def cancel_scheduler_timers():
+    """End the run without waiting for Snakemake's idle scheduler timers: after every scheduling
+    pass with jobs still waiting for a core, its job rate limiter (--max-jobs-per-timespan, never
+    under 1 s: "ms" reads as minutes) leaves a one-second threading.Timer that only wakes the
+    scheduler again, and the interpreter waits for those threads at exit, so every run that ran
+    jobs ended up to 1 s late (a no-op run, which schedules nothing, did not). Called once all
+    jobs are done (onsuccess, onerror), when there is nothing left for them to wake."""
+    import threading
+
+    for t in threading.enumerate():
+        if isinstance(t, threading.Timer):
+            t.cancel()
