@@ -48,19 +48,23 @@ def plot_modes_on_surface(
         mag_c = np.linalg.norm(modes_on_surface.psi_centroids_m[i], axis=1)
         peak = float(np.linalg.norm(psi, axis=1).max())
         s = scale_fraction * length / peak if peak > 0 else 0.0
+        # one collection per block of cells (all triangles, or all quadrilaterals): an
+        # (n, k, 2) array takes matplotlib's fast path (one template path for the block), where a
+        # list of polygons built each path alone (1.2 s of the 8 modes' figure)
         polys, polys0, colours, start = [], [], [], 0
         for _, cells in surface.blocks:
-            polys.extend((x0 + s * psi)[cells][:, :, [0, lateral]])
-            polys0.extend(x0[cells][:, :, [0, lateral]])
-            colours.append(mag_c[start : start + len(cells)])
+            polys.append((x0 + s * psi)[cells][:, :, [0, lateral]])
+            polys0.append(x0[cells][:, :, [0, lateral]])
+            colours.append(mag_c[start : start + len(cells)] / (mag_c.max() or 1.0))
             start += len(cells)
-        c = np.concatenate(colours) / (mag_c.max() or 1.0)
-        ax.add_collection(
-            PolyCollection(polys0, facecolors="none", edgecolors="0.75", linewidths=0.3)
-        )
-        ax.add_collection(
-            PolyCollection(polys, facecolors=cmap(c), edgecolors="none", linewidths=0, alpha=0.9)
-        )
+        for p0 in polys0:
+            ax.add_collection(
+                PolyCollection(p0, facecolors="none", edgecolors="0.75", linewidths=0.3)
+            )
+        for p, c in zip(polys, colours, strict=True):
+            ax.add_collection(
+                PolyCollection(p, facecolors=cmap(c), edgecolors="none", linewidths=0, alpha=0.9)
+            )
         if fe_points is not None:
             g = fe_points + s * modes_on_surface.fe_displacement_m[i]
             ax.plot(
