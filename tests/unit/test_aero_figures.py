@@ -240,16 +240,15 @@ def test_modes_on_surface_figure(tmp_path, modes, coarse):
     ):
         assert ax.get_title().startswith(f"{m}: f = {f:.3g} Hz, {p}")
         assert ax.get_ylabel() == ("y (m)" if p == "yaw" else "z (m)")
-        undeformed, deformed = ax.collections
-        assert len(deformed.get_paths()) == len(undeformed.get_paths()) == surface.n_panels
+        # one outline and one filled collection per block of cells, the outlines first
+        nb = len(surface.blocks)
+        assert len(ax.collections) == 2 * nb
+        und = [q for c in ax.collections[:nb] for q in c.get_paths()]
+        dfm = [q for c in ax.collections[nb:] for q in c.get_paths()]
+        assert len(dfm) == len(und) == surface.n_panels
         # the largest displacement of the drawn (projected) nodes is 5 % of the length
         lateral = 1 if p == "yaw" else 2
-        d = np.concatenate(
-            [
-                a.vertices - b.vertices
-                for a, b in zip(deformed.get_paths(), undeformed.get_paths(), strict=True)
-            ]
-        )
+        d = np.concatenate([a.vertices - b.vertices for a, b in zip(dfm, und, strict=True)])
         psi_in_plane = np.abs(psi[0][i][:, [0, lateral]]).max()
         peak = np.linalg.norm(psi[0][i], axis=1).max()
         assert np.abs(d).max() == pytest.approx(0.05 * length * psi_in_plane / peak, rel=1e-9)
