@@ -58,6 +58,44 @@ def test_spline_reproduces_cubics_and_scipy():
                 assert np.max(np.abs(own(q, nu) - ref(q, nu))) < 1e-13 * np.max(np.abs(ref(q, nu)))
 
 
+def test_newton_follows_a_root_of_the_quadratic_eigenproblem():
+    """The g-method's root update after its first iteration: from a start near an eigenpair of
+    (sigma^2 M2 + sigma M1 + M0) u = 0, Newton's method lands on that eigenpair (the companion
+    matrix's, to 1e-12); what it accepts from a start on another root's eigenvector is that
+    vector's branch, never a jump."""
+    from scripts.stability.flutter import _follow_root, quadratic_eigen_stack
+
+    rng = np.random.default_rng(7)
+    n, b = 5, 6
+    M2 = np.diag(rng.uniform(1.0, 2.0, n))
+    M1 = 0.05 * (rng.normal(size=(b, n, n)) + 1j * rng.normal(size=(b, n, n)))
+    M0 = np.diag(-rng.uniform(1.0, 4.0, n))[None] + 0.05 * rng.normal(size=(b, n, n))
+    lam, vec = quadratic_eigen_stack(M2, M1, M0)
+    j = np.argmax(lam.real, axis=1)  # one root of each problem
+    rows = np.arange(b)
+    s0 = lam[rows, j] + 1e-3 * (1 + 1j)
+    u0 = vec[rows, :, j] + 1e-3 * rng.normal(size=(b, n))
+    sig, u, ok = _follow_root(M2, M1, M0, s0, u0, np.ones(b))
+    assert ok.all()
+    assert np.max(np.abs(sig - lam[rows, j])) < 1e-12
+    for k in range(b):
+        r = (sig[k] ** 2 * M2 + sig[k] * M1[k] + M0[k]) @ u[k]
+        assert np.linalg.norm(r) < 1e-12 * np.linalg.norm(u[k])
+    # half the problems started at this root's sigma with another root's eigenvector: what it
+    # accepts is an eigenpair on the start vector's branch (MAC >= 0.99), never a jump; the
+    # rest (here all of that half) is refused, for the full eigen-solve to pick
+    other = np.argmin(lam.real, axis=1)
+    u0 = np.where(rows[:, None] < b // 2, vec[rows, :, j], vec[rows, :, other])
+    sig, u, ok = _follow_root(M2, M1, M0, lam[rows, j], u0, np.ones(b))
+    assert ok[: b // 2].all() and not ok[b // 2 :].all()
+    for k in np.flatnonzero(ok):
+        assert np.min(np.abs(lam[k] - sig[k])) < 1e-10
+        mac = abs(np.vdot(u0[k], u[k])) ** 2 / (
+            np.vdot(u0[k], u0[k]).real * np.vdot(u[k], u[k]).real
+        )
+        assert mac >= 0.99
+
+
 def test_quadratic_eigen_solves_the_polynomial():
     rng = np.random.default_rng(1)
     M2, M1, M0 = (rng.normal(size=(4, 4)) for _ in range(3))
