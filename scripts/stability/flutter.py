@@ -279,9 +279,10 @@ def g_method(
     pitch/yaw pairs of a symmetric vehicle). That choice among all 2n eigenvalues is made at the
     first iteration; after it omega moves by Im(sigma) only, and each root is updated by
     Newton's method on its eigenpair from the previous one (``_follow_root``: an (n + 1)-square
-    solve per step instead of the 2n-square companion eigen-solve, a third of the time of the
-    Mach sweep's 1,657 solves); a root that Newton cannot follow on its branch is picked by the
-    eigen-solve again. The poles are the same to round-off (3.7e-14 rad/s over the default
+    solve per step instead of the 2n-square companion eigen-solve: in the default Mach sweep's
+    1,657 g-method solves, 1,657 eigen-solves instead of 4,889 and none fell back, the g-method
+    6.7 -> 4.3 s under cProfile); a root that Newton cannot follow on its branch is picked by
+    the eigen-solve again. The poles are the same to round-off (3.7e-14 rad/s over the default
     campaign's cases).
     """
     M = np.asarray(M, dtype=float)
