@@ -7,6 +7,13 @@ spacing at a time; then, on the default mesh, per pole of every case of config/f
 (its CFD point, density, frequency scale and modes).
 
 Run: .venv/bin/python benchmarks/mesh_convergence.py
+
+    .venv/bin/python benchmarks/mesh_convergence.py --theory compressible_potential [--record-s 0.4]
+
+measures the other theory of the surrogate the same way on three meshes; its E is not a
+polynomial in s, so the reference poles are the g-method's on its exact frequency response
+(``frequency_response``, the frequency route) tabulated on the identified GAF's own frequencies:
+what is left is the time route's and the identification's error, the same spline in both.
 """
 
 import sys
@@ -18,7 +25,7 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
-from surrogate_chain import identify_surrogate_gaf  # noqa: E402
+from surrogate_chain import DEFAULT_MOTION, identify_surrogate_gaf  # noqa: E402
 
 from cfd_adapters.contract import FlightCondition  # noqa: E402
 from scripts.mesh.rigid_sections import expand_rigid_sections  # noqa: E402
@@ -58,7 +65,68 @@ def errors(veh, modes, fl, dx, nc):
     return surf.n_panels, rel, shift, re, [ex[p.start_mode] for p in poles]
 
 
+def errors_tabulated(veh, modes, fl, dx, nc, options, motion=None):
+    """As :func:`errors` for a theory whose E is no polynomial: (n_panels, GAF max rel err,
+    pole err / shift, Re(s) rel err per pole, reference poles), the reference the g-method's
+    poles on the exact frequency response at the identified GAF's frequencies."""
+    from dataclasses import replace
+
+    surf = build_surface_mesh(veh["geometry"], dx, nc, 12)
+    cents = surf.panel_geometry().centroid_m
+    psi = (
+        expand_rigid_sections(modes.beam_x_m, modes.shapes, surf.nodes_m),
+        expand_rigid_sections(modes.beam_x_m, modes.shapes, cents),
+    )
+    gaf, ad = identify_surrogate_gaf(modes, surf, psi, fl, motion or DEFAULT_MOTION, options)
+    Ex = ad.frequency_response(surf, fl, psi[0], 1j * gaf.omega_rad_s)
+    band = (gaf.k > 0) & (gaf.k <= 1.1)
+    size = np.abs(Ex[band]).max(axis=0)
+    above = size > 1e-6 * size.max()
+    rel = (np.abs(gaf.E[band] - Ex[band]).max(axis=0) / size)[above].max()
+    exact_gaf = replace(gaf, E=Ex, E_uncertainty=None)
+    v = Variant.from_params({"density_kg_m3": 0.842, "speed_m_s": fl.speed_m_s})
+    ref = {p.start_mode: p.s for p in solve_system(system_for(exact_gaf, modes, v))}
+    poles = sorted(solve_system(system_for(gaf, modes, v)), key=lambda p: p.start_mode)
+    shift = max(
+        abs(p.s - ref[p.start_mode]) / abs(ref[p.start_mode] - 1j * modes.omega_rad_s[p.start_mode])
+        for p in poles
+    )
+    re = np.array(
+        [(p.s.real - ref[p.start_mode].real) / abs(ref[p.start_mode].real) for p in poles]
+    )
+    return surf.n_panels, rel, shift, re, [ref[p.start_mode] for p in poles]
+
+
+def main_tabulated(theory, record_s=None):
+    veh = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
+    modes = select_modes(free_free_modes(build_beam_model(veh["structure"])), n_modes=8)
+    fl = FlightCondition(0.855, 1.0, 287.03, 0.842, 2.526)
+    meshes = [(0.3, 16), DEFAULT, (0.075, 32)]
+    motion = {**DEFAULT_MOTION, "record_s": record_s or DEFAULT_MOTION["record_s"]}
+    rows = {m: errors_tabulated(veh, modes, fl, *m, {"theory": theory}, motion) for m in meshes}
+    print(
+        f"theory {theory}, record {motion['record_s']} s: the workflow's chain against its exact "
+        "frequency response"
+    )
+    print("axial  circ  panels  GAF max rel err  pole err/shift  worst Re(s) rel err")
+    for (dx, nc), (n, rel, shift, re, _) in rows.items():
+        print(f"{dx:5.3f}  {nc:4d}  {n:6d}  {rel:15.2e}  {shift:14.2e}  {np.abs(re).max():19.2e}")
+    print("\nrelative error of Re(s) per pole (signed: + means the workflow's pole is less damped)")
+    ex = rows[DEFAULT][4]
+    print("pole  Im s (rad/s)  zeta ref    " + "  ".join(f"{dx:.3f}/{nc:<3d}" for dx, nc in rows))
+    for i, s in enumerate(ex):
+        cells = "  ".join(f"{rows[m][3][i]:+9.1e}" for m in rows)
+        print(f"{i + 1:4d}  {s.imag:12.2f}  {-s.real / abs(s):10.2e}  {cells}")
+
+
 def main():
+    if "--theory" in sys.argv:
+        theory = sys.argv[sys.argv.index("--theory") + 1]
+        record = None
+        if "--record-s" in sys.argv:
+            record = float(sys.argv[sys.argv.index("--record-s") + 1])
+        if theory != "slender_body":
+            return main_tabulated(theory, record)
     veh = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
     modes = select_modes(free_free_modes(build_beam_model(veh["structure"])), n_modes=8)
     fl = FlightCondition(0.855, 1.0, 287.03, 0.842, 2.526)

@@ -21,21 +21,23 @@ DEFAULT_MOTION = dict(
 )
 
 
-def identify_surrogate_gaf(modes, surface, psi, flight, motion=DEFAULT_MOTION):
-    """(GAF, adapter): steady run, one forced run per mode, Eq. 10 projection, FFT ratio."""
-    runs, adapter = surrogate_runs(modes, surface, psi, flight, motion)
+def identify_surrogate_gaf(modes, surface, psi, flight, motion=DEFAULT_MOTION, options=None):
+    """(GAF, adapter): steady run, one forced run per mode, Eq. 10 projection, FFT ratio;
+    ``options``: the surrogate's (cfd.options.surrogate, e.g. its theory)."""
+    runs, adapter = surrogate_runs(modes, surface, psi, flight, motion, options)
     gaf = identify_gaf(runs, flight.reference_length_m, flight.speed_m_s, 1.1, 1.0, 1e-3, 1e-2)
     return gaf, adapter
 
 
-def surrogate_runs(modes, surface, psi, flight, motion=DEFAULT_MOTION):
+def surrogate_runs(modes, surface, psi, flight, motion=DEFAULT_MOTION, options=None):
     """(runs, adapter): the generalized forces of one forced run per mode (ModalForces)."""
-    adapter = SurrogateAdapter()
+    options = dict(options or {})
+    adapter = SurrogateAdapter(**options)
     law = MotionLaw.from_params(motion)
     steady = adapter.steady(surface, flight)
     runs = []
     for j, mid in enumerate(modes.mode_id):
-        _, mot, sol = run_unsteady(surface, flight, psi[0][j], law, steady.cp, "surrogate", {})
+        _, mot, sol = run_unsteady(surface, flight, psi[0][j], law, steady.cp, "surrogate", options)
         e = project_pressure_on_modes(surface, sol.cp - steady.cp, mot.q, psi[0][j], psi[1])
         runs.append(
             ModalForces(
