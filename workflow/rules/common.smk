@@ -12,6 +12,7 @@ from threadpoolctl import threadpool_limits
 
 from cfd_adapters import adapter_class
 from scripts.common.code_hash import code_hash, file_hash
+from scripts.common.run_end import cancel_scheduler_timers
 from scripts.common.config_check import mesh_study_plan
 from scripts.common.config_check import validate as _validate
 from scripts.mesh.mirror import mirror_pairs, pair_name
@@ -551,17 +552,3 @@ def aero_figure(name, caption, figure, **labels):
         subcategory="{point}",
         labels={"figure": figure, **labels},
     )
-
-
-def cancel_scheduler_timers():
-    """End the run without waiting for Snakemake's idle scheduler timers: after every scheduling
-    pass with jobs still waiting for a core, its job rate limiter (--max-jobs-per-timespan, never
-    under 1 s: "ms" reads as minutes) leaves a one-second threading.Timer that only wakes the
-    scheduler again, and the interpreter waits for those threads at exit, so every run that ran
-    jobs ended up to 1 s late (a no-op run, which schedules nothing, did not). Called once all
-    jobs are done (onsuccess, onerror), when there is nothing left for them to wake."""
-    import threading
-
-    for t in threading.enumerate():
-        if isinstance(t, threading.Timer):
-            t.cancel()
