@@ -38,39 +38,16 @@ MESHES = [(0.3, 16), (0.15, 32), (0.1, 48), (0.075, 64), (0.075, 32), (0.15, 64)
 DEFAULT = (0.15, 32)
 
 
-def errors(veh, modes, fl, dx, nc):
-    """(n_panels, GAF max rel err, pole err / shift, Re(s) rel err per pole, exact poles)."""
-    M, K = modal_matrices(modes.modal_mass, modes.omega_rad_s)
-    surf = build_surface_mesh(veh["geometry"], dx, nc, 12)
-    cents = surf.panel_geometry().centroid_m
-    psi = (
-        expand_rigid_sections(modes.beam_x_m, modes.shapes, surf.nodes_m),
-        expand_rigid_sections(modes.beam_x_m, modes.shapes, cents),
-    )
-    gaf, ad = identify_surrogate_gaf(modes, surf, psi, fl)
-    band = (gaf.k > 0) & (gaf.k <= 1.1)
-    Ex = ad.frequency_response(surf, fl, psi[0], 1j * gaf.omega_rad_s[band])
-    size = np.abs(Ex).max(axis=0)
-    above = size > 1e-6 * size.max()
-    rel = (np.abs(gaf.E[band] - Ex).max(axis=0) / size)[above].max()
-    A = ad.frequency_response_coefficients(surf, fl, psi[0])
-    ex = {p.start_mode: p.s for p in exact_quadratic_poles(M, K, fl.dynamic_pressure_pa, *A)}
-    v = Variant.from_params({"density_kg_m3": 0.842, "speed_m_s": 287.03})
-    poles = sorted(solve_system(system_for(gaf, modes, v)), key=lambda p: p.start_mode)
-    shift = max(
-        abs(p.s - ex[p.start_mode]) / abs(ex[p.start_mode] - 1j * modes.omega_rad_s[p.start_mode])
-        for p in poles
-    )
-    re = np.array([(p.s.real - ex[p.start_mode].real) / abs(ex[p.start_mode].real) for p in poles])
-    return surf.n_panels, rel, shift, re, [ex[p.start_mode] for p in poles]
-
-
-def errors_tabulated(veh, modes, fl, dx, nc, options, motion=None):
-    """As :func:`errors` for a theory whose E is no polynomial: (n_panels, GAF max rel err,
-    pole err / shift, Re(s) rel err per pole, reference poles), the reference the g-method's
-    poles on the exact frequency response at the identified GAF's frequencies."""
+def errors(veh, modes, fl, dx, nc, options=None, motion=None):
+    """(n_panels, GAF max rel err, pole err / shift, Re(s) rel err per pole, reference poles) of
+    the workflow's chain on one mesh. The reference: the exact quadratic eigenproblem for
+    ``slender_body`` (E = A0 + A1 s + A2 s^2); for a theory whose E is no polynomial
+    (``options["theory"]``), the g-method's poles on its exact frequency response at the
+    identified GAF's own frequencies (the same spline as the workflow's)."""
     from dataclasses import replace
 
+    options = dict(options or {})
+    M, K = modal_matrices(modes.modal_mass, modes.omega_rad_s)
     surf = build_surface_mesh(veh["geometry"], dx, nc, 12)
     cents = surf.panel_geometry().centroid_m
     psi = (
@@ -83,54 +60,24 @@ def errors_tabulated(veh, modes, fl, dx, nc, options, motion=None):
     size = np.abs(Ex[band]).max(axis=0)
     above = size > 1e-6 * size.max()
     rel = (np.abs(gaf.E[band] - Ex[band]).max(axis=0) / size)[above].max()
-    exact_gaf = replace(gaf, E=Ex, E_uncertainty=None)
     v = Variant.from_params({"density_kg_m3": 0.842, "speed_m_s": fl.speed_m_s})
-    ref = {p.start_mode: p.s for p in solve_system(system_for(exact_gaf, modes, v))}
+    if options.get("theory", "slender_body") == "slender_body":
+        A = ad.frequency_response_coefficients(surf, fl, psi[0])
+        ref = exact_quadratic_poles(M, K, fl.dynamic_pressure_pa, *A)
+    else:
+        ref = solve_system(system_for(replace(gaf, E=Ex, E_uncertainty=None), modes, v))
+    ex = {p.start_mode: p.s for p in ref}
     poles = sorted(solve_system(system_for(gaf, modes, v)), key=lambda p: p.start_mode)
     shift = max(
-        abs(p.s - ref[p.start_mode]) / abs(ref[p.start_mode] - 1j * modes.omega_rad_s[p.start_mode])
+        abs(p.s - ex[p.start_mode]) / abs(ex[p.start_mode] - 1j * modes.omega_rad_s[p.start_mode])
         for p in poles
     )
-    re = np.array(
-        [(p.s.real - ref[p.start_mode].real) / abs(ref[p.start_mode].real) for p in poles]
-    )
-    return surf.n_panels, rel, shift, re, [ref[p.start_mode] for p in poles]
+    re = np.array([(p.s.real - ex[p.start_mode].real) / abs(ex[p.start_mode].real) for p in poles])
+    return surf.n_panels, rel, shift, re, [ex[p.start_mode] for p in poles]
 
 
-def main_tabulated(theory, record_s=None):
-    veh = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
-    modes = select_modes(free_free_modes(build_beam_model(veh["structure"])), n_modes=8)
-    fl = FlightCondition(0.855, 1.0, 287.03, 0.842, 2.526)
-    meshes = [(0.3, 16), DEFAULT, (0.075, 32)]
-    motion = {**DEFAULT_MOTION, "record_s": record_s or DEFAULT_MOTION["record_s"]}
-    rows = {m: errors_tabulated(veh, modes, fl, *m, {"theory": theory}, motion) for m in meshes}
-    print(
-        f"theory {theory}, record {motion['record_s']} s: the workflow's chain against its exact "
-        "frequency response"
-    )
-    print("axial  circ  panels  GAF max rel err  pole err/shift  worst Re(s) rel err")
-    for (dx, nc), (n, rel, shift, re, _) in rows.items():
-        print(f"{dx:5.3f}  {nc:4d}  {n:6d}  {rel:15.2e}  {shift:14.2e}  {np.abs(re).max():19.2e}")
-    print("\nrelative error of Re(s) per pole (signed: + means the workflow's pole is less damped)")
-    ex = rows[DEFAULT][4]
-    print("pole  Im s (rad/s)  zeta ref    " + "  ".join(f"{dx:.3f}/{nc:<3d}" for dx, nc in rows))
-    for i, s in enumerate(ex):
-        cells = "  ".join(f"{rows[m][3][i]:+9.1e}" for m in rows)
-        print(f"{i + 1:4d}  {s.imag:12.2f}  {-s.real / abs(s):10.2e}  {cells}")
-
-
-def main():
-    if "--theory" in sys.argv:
-        theory = sys.argv[sys.argv.index("--theory") + 1]
-        record = None
-        if "--record-s" in sys.argv:
-            record = float(sys.argv[sys.argv.index("--record-s") + 1])
-        if theory != "slender_body":
-            return main_tabulated(theory, record)
-    veh = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
-    modes = select_modes(free_free_modes(build_beam_model(veh["structure"])), n_modes=8)
-    fl = FlightCondition(0.855, 1.0, 287.03, 0.842, 2.526)
-    rows = {mesh: errors(veh, modes, fl, *mesh) for mesh in MESHES}
+def print_rows(rows) -> None:
+    """The per-mesh table and, per pole, the signed relative error of Re(s) on every mesh."""
     print("axial  circ  panels  GAF max rel err  pole err/shift  worst Re(s) rel err")
     for (dx, nc), (n, rel, shift, re, _) in rows.items():
         print(f"{dx:5.3f}  {nc:4d}  {n:6d}  {rel:15.2e}  {shift:14.2e}  {np.abs(re).max():19.2e}")
@@ -140,7 +87,30 @@ def main():
     for i, s in enumerate(ex):
         cells = "  ".join(f"{rows[m][3][i]:+9.1e}" for m in rows)
         print(f"{i + 1:4d}  {s.imag:12.2f}  {-s.real / abs(s):10.2e}  {cells}")
-    per_case(veh, modes)
+
+
+def main():
+    theory, record = "slender_body", None
+    if "--theory" in sys.argv:
+        theory = sys.argv[sys.argv.index("--theory") + 1]
+    if "--record-s" in sys.argv:
+        record = float(sys.argv[sys.argv.index("--record-s") + 1])
+    veh = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
+    modes = select_modes(free_free_modes(build_beam_model(veh["structure"])), n_modes=8)
+    fl = FlightCondition(0.855, 1.0, 287.03, 0.842, 2.526)
+    motion = {**DEFAULT_MOTION, "record_s": record or DEFAULT_MOTION["record_s"]}
+    if theory == "slender_body":
+        rows = {mesh: errors(veh, modes, fl, *mesh, motion=motion) for mesh in MESHES}
+        print_rows(rows)
+        per_case(veh, modes)
+        return
+    meshes = [(0.3, 16), DEFAULT, (0.075, 32)]
+    rows = {m: errors(veh, modes, fl, *m, {"theory": theory}, motion) for m in meshes}
+    print(
+        f"theory {theory}, record {motion['record_s']} s: the workflow's chain against its exact "
+        "frequency response (zeta exact: of the g-method on it)"
+    )
+    print_rows(rows)
 
 
 def per_case(veh, modes):
