@@ -206,6 +206,14 @@ def main(argv=None) -> None:
         )
     if per_rule:
         total = sum(c for _, _, c in per_rule)
+        cold_wall, cold_cpu = next((w, c) for what, w, c, _, _ in rows if ": cold," in what)
+        lines += [
+            "",
+            f"cold run: its CPU over {args.cores} cores, {cold_cpu / args.cores:.2f} s, against "
+            f"{cold_wall:.2f} s of wall ({cold_cpu / args.cores / cold_wall:.0%}: the share of the "
+            "wall time both cores were busy, at most; near 100 % the run is bound by its CPU, "
+            "which only less work shortens)",
+        ]
         lines += ["", f"cold run, CPU time of the job scripts ({total:.1f} s in all):"]
         lines += [
             f"  {n:34s} {k:4d} jobs {c:8.1f} s {100 * c / total:5.1f} %" for n, k, c in per_rule
