@@ -101,7 +101,12 @@ class TabulatedGAF:
             w = np.concatenate([-omega[::-1], omega])
             e = np.concatenate([np.conj(E[::-1]), E])
         self.omega_max = float(omega[-1])
-        self._spline = NotAKnotSpline(w, e)
+        if w.size >= 4:
+            self._spline = NotAKnotSpline(w, e)
+        else:  # two or three samples: scipy's own special cases (a line, a parabola)
+            from scipy.interpolate import CubicSpline
+
+            self._spline = CubicSpline(w, e, axis=0)
 
     def __call__(self, omega: float) -> np.ndarray:
         return self._spline(omega)

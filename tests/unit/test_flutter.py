@@ -96,6 +96,18 @@ def test_newton_follows_a_root_of_the_quadratic_eigenproblem():
         assert mac >= 0.99
 
 
+def test_tabulated_gaf_of_two_frequencies_is_a_parabola_in_omega():
+    """Two samples at omega = 0 and w1 mirror to three: the spline is the parabola through them
+    (E(0) real, E(i w1)), value and slope, as scipy's CubicSpline gives it."""
+    E0, E1 = 2.0, 3.0 + 0.5j
+    tab = TabulatedGAF(np.array([0.0, 10.0]), np.array([[[E0]], [[E1]]]))
+    # through (-10, conj E1), (0, E0), (10, E1): E0 + i Im(E1) w / 10 + (Re E1 - E0) (w / 10)^2
+    for w in (0.0, 4.0, 10.0):
+        expect = E0 + 1j * E1.imag * w / 10 + (E1.real - E0) * (w / 10) ** 2
+        assert tab(w)[0, 0] == pytest.approx(expect, abs=1e-12)
+    assert tab.d_domega(4.0)[0, 0] == pytest.approx(1j * E1.imag / 10 + 2 * (E1.real - E0) * 0.04)
+
+
 def test_quadratic_eigen_solves_the_polynomial():
     rng = np.random.default_rng(1)
     M2, M1, M0 = (rng.normal(size=(4, 4)) for _ in range(3))
