@@ -40,7 +40,7 @@ rule all:
         rules.all_mesh_study.input,
 
 
-# once every job is done, end without Snakemake's idle one-second timers (common.smk)
+# once every job is done, end without Snakemake's idle one-second timers (scripts/common/run_end.py)
 onsuccess:
     cancel_scheduler_timers()
 

@@ -25,15 +25,9 @@ def pole_columns(mode_ids, planes, s: np.ndarray, omega_ref: float) -> dict[str,
     }
 
 
-def pole_frame(mode_ids, planes, s: np.ndarray, omega_ref: float):
-    """:func:`pole_columns` as a DataFrame (the tables' form)."""
-    import pandas as pd
-
-    return pd.DataFrame(pole_columns(mode_ids, planes, s, omega_ref))
-
-
 def shift_table(reference, cases: dict):
-    """Per variant and pole: reference and perturbed pole, change of frequency and damping.
+    """Per variant and pole: reference and perturbed pole, change of frequency and damping
+    (the poles as :func:`pole_columns`, or their DataFrame).
 
     Poles are matched through the structural mode each root started from (the g-method follows
     one root per structural mode), so a mode subset compares only its own poles.

@@ -336,7 +336,6 @@ def g_method(
             sig, vec = quadratic_eigen_stack(M, M1[bad], M0[bad])
             i = _closest_roots(sig, vec, sigma_prev[idx[bad]], u_prev[idx[bad]], w[bad])
             rows = np.arange(bad.size)
-            sig_i, u_i = sig_i.copy(), u_i.copy()
             sig_i[bad] = sig[rows, i]
             u_i[bad] = vec[rows, :, i]
         sigma_prev[idx] = sig_i.real  # the real part carries to the next omega

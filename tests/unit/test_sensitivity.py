@@ -6,7 +6,7 @@ import pandas as pd
 import pytest
 
 from cfd_adapters.contract import FlightCondition
-from scripts.sensitivity.shifts import pole_frame, ranking, shift_table
+from scripts.sensitivity.shifts import pole_columns, ranking, shift_table
 from scripts.stability.case_system import Variant, case_system, solve_system
 from scripts.stability.sensitivity import (
     analytic_derivatives,
@@ -118,9 +118,9 @@ def test_monte_carlo_agrees_with_first_order(identified, modes):
 
 
 def test_shift_table_and_ranking():
-    ref = pole_frame(["a", "b"], ["pitch", "yaw"], np.array([-1 + 10j, -2 + 20j]), 10.0)
-    c1 = pole_frame(["a", "b"], ["pitch", "yaw"], np.array([-1.5 + 10j, -2 + 21j]), 10.0)
-    c2 = pole_frame(["a"], ["pitch"], np.array([-1.1 + 10j]), 10.0)
+    ref = pole_columns(["a", "b"], ["pitch", "yaw"], np.array([-1 + 10j, -2 + 20j]), 10.0)
+    c1 = pole_columns(["a", "b"], ["pitch", "yaw"], np.array([-1.5 + 10j, -2 + 21j]), 10.0)
+    c2 = pole_columns(["a"], ["pitch"], np.array([-1.1 + 10j]), 10.0)
     sh = shift_table(ref, {"c1": c1, "c2": c2})
     assert len(sh) == 3
     r = sh[(sh.case == "c1") & (sh["mode"] == "b")].iloc[0]
