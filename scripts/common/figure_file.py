@@ -8,11 +8,16 @@ from scripts.common.h5io import atomic_path
 
 DPI = 150
 
+#: zlib level of the PNG files: 3 against Pillow's default 6 encodes a figure in 18 ms against
+#: 32 ms (a GAF row of the default campaign, 870 x 735 pixels, best of 15) for a file 7 % larger
+#: (77.0 kB against 71.7 kB); the pixels are the same.
+PNG_COMPRESS_LEVEL = 3
+
 
 def save_png(fig: Figure, path) -> Figure:
     """Write ``fig`` to ``path`` as PNG (nothing at ``path`` until it is complete)."""
     with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=DPI, format="png")
+        fig.savefig(tmp, dpi=DPI, format="png", pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
     return fig
 
 

@@ -225,15 +225,6 @@ def margin_sweep(
 
 
 # ------------------------------------------------------------------------------ plots
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def plot_sweep(
     path,
     sweep: Sweep,
@@ -250,10 +241,12 @@ def plot_sweep(
     ``x_scale`` multiplies the sweep parameter for the abscissa; frequencies and real parts are
     divided by ``omega_ref`` (named ``omega_label`` on the axes).
     """
-    from scripts.common.h5io import atomic_path
+    from matplotlib.figure import Figure
 
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(6.4, 4.8), constrained_layout=True)
+    from scripts.common.figure_file import save_png
+
+    fig = Figure(figsize=(6.4, 4.8), layout="constrained")
+    ax = fig.subplots()
     x = sweep.x * x_scale
     for b, lab in enumerate(sweep.labels):
         s = sweep.s[:, b]
@@ -287,9 +280,7 @@ def plot_sweep(
     ax.set_title(title, fontsize=9)
     ax.grid(True, lw=0.4, alpha=0.5)
     ax.legend(fontsize=7, ncol=2)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=150, format="png")
-    plt.close(fig)
+    save_png(fig, path)
 
 
 def write_margin_outputs(margin: Margin, omega_ref: float, out, title: str) -> None:

@@ -44,12 +44,12 @@ def derivative_table(analytic: pd.DataFrame, fd: pd.DataFrame) -> pd.DataFrame:
 
 
 def plot_uncertainty(path, mc: np.ndarray, sys_, omega_ref: float, title: str) -> None:
-    import matplotlib
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from scripts.common.figure_file import save_png
 
-    fig, ax = plt.subplots(figsize=(6.4, 6.0), constrained_layout=True)
+    fig = Figure(figsize=(6.4, 6.0), layout="constrained")
+    ax = fig.subplots()
     for j, mid in enumerate(sys_.mode_ids):
         ax.scatter(mc[:, j].real / omega_ref, mc[:, j].imag / omega_ref, s=2, alpha=0.3)
         ax.annotate(
@@ -64,9 +64,7 @@ def plot_uncertainty(path, mc: np.ndarray, sys_, omega_ref: float, title: str) -
     ax.set_ylabel(r"Im$(s)/\omega_1$  [-]")
     ax.set_title(title, fontsize=9)
     ax.grid(True, lw=0.4, alpha=0.5)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=150, format="png")
-    plt.close(fig)
+    save_png(fig, path)
 
 
 def main(snakemake) -> None:

@@ -192,15 +192,13 @@ def margin_over_sweep(
 def plot_sweep(
     path, poles: pd.DataFrame, grid, parameter: str, title: str, margin: pd.DataFrame | None = None
 ) -> None:
-    import matplotlib
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from scripts.common.figure_file import save_png
 
     n = 1 if margin is None else 2
-    fig, axes = plt.subplots(
-        n, 1, figsize=(6.4, 4.0 * n), constrained_layout=True, sharex=True, squeeze=False
-    )
+    fig = Figure(figsize=(6.4, 4.0 * n), layout="constrained")
+    axes = fig.subplots(n, 1, sharex=True, squeeze=False)
     ax = axes[0, 0]
     for mode, d in poles.groupby("mode", sort=False):
         ls = "-" if d["plane"].iloc[0] == "pitch" else "--"
@@ -241,9 +239,7 @@ def plot_sweep(
         for g in grid:
             ax2.axvline(g, color="0.8", lw=0.6, zorder=0)
     axes[-1, 0].set_xlabel(unit + "   (grey lines: CFD grid points)")
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=150, format="png")
-    plt.close(fig)
+    save_png(fig, path)
 
 
 UNCERTAINTY_COLUMNS = [
