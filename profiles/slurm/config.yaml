@@ -37,10 +37,10 @@ groups:
   cfd_mirror_pair_second_amplitude: forced_run
   identify_gaf: analysis
   stability: analysis
+  stability_reference: analysis
   rfa: analysis
   flutter_margin: analysis
   pole_sensitivity: analysis
   sweep: analysis
   sensitivity_summary: analysis
-  sensitivity_case_figure: analysis
   linearity_check: analysis

@@ -9,9 +9,13 @@ configuration a cached file depends on.
 
 from __future__ import annotations
 
+#: "stability_reference" is the reference case's stability job, "stability" every other case's
+#: (which draws the case against the reference too)
+STABILITY = frozenset({"stability_reference", "stability"})
 GAF_ON = frozenset(
-    {"identify_gaf", "stability", "rfa", "flutter_margin", "pole_sensitivity", "sweep"}
-    | {"sensitivity_summary", "sensitivity_case_figure"}
+    {"identify_gaf", "rfa", "flutter_margin", "pole_sensitivity", "sweep"}
+    | STABILITY
+    | {"sensitivity_summary"}
     | {"aero_figures"}  # the figures read the forces and the GAF
 )
 FORCED_RUNS_ON = frozenset({"cfd_unsteady", "project_forces"}) | GAF_ON
@@ -69,16 +73,16 @@ REUSE_MAP: dict[str, frozenset[str]] = {
     "reference_length_m": GAF_ON,
     "gaf.uncertainty": GAF_ON,
     "flutter.tolerance": frozenset(
-        {"stability", "rfa", "flutter_margin", "pole_sensitivity", "sweep"}
-        | {"sensitivity_summary", "sensitivity_case_figure"}
+        {"rfa", "flutter_margin", "pole_sensitivity", "sweep"} | STABILITY | {"sensitivity_summary"}
     ),
     "flutter.rfa": frozenset({"rfa", "pole_sensitivity"}),
     "flutter.margin": frozenset({"flutter_margin", "sweep", "pole_sensitivity"}),
     "sensitivity.uncertainty": frozenset({"pole_sensitivity"}),
     "stability.use_linearity": frozenset(
         {"cfd_unsteady_second_amplitude", "project_forces_second_amplitude"}
-        | {"linearity_check", "stability", "rfa"}
-        | {"sensitivity_summary", "sensitivity_case_figure"}
+        | {"linearity_check", "rfa"}
+        | STABILITY
+        | {"sensitivity_summary"}
     ),
     # a mesh study set on a complete campaign: its own runs only, nothing of the campaign
     # (with su2 also mesh_study_su2_volume_mesh); a change of what the campaign's rules depend

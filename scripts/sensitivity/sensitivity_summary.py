@@ -1,5 +1,6 @@
 """Step: pole shifts of every case against the reference and their ranking (the figure of each
-case against the reference, the paper's Figs. 15-18, is the step sensitivity_case_figure.py)."""
+case against the reference, the paper's Figs. 15-18, is drawn by the case's stability job,
+scripts/stability/stability.py)."""
 
 import logging
 

@@ -83,14 +83,12 @@ def load_poles(path) -> dict[str, np.ndarray]:
 def plot_comparison(path, reference, case, title: str) -> None:
     """Reference vs perturbed poles (:func:`pole_columns`, or their DataFrame), nondimensional
     (the form of the paper's Figs. 15-18)."""
-    import matplotlib
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from scripts.common.figure_file import save_png
 
-    from scripts.common.h5io import atomic_path
-
-    fig, ax = plt.subplots(figsize=(6.4, 6.0), constrained_layout=True)
+    fig = Figure(figsize=(6.4, 6.0), layout="constrained")
+    ax = fig.subplots()
     ax.scatter(
         reference["real_over_omega1"],
         reference["imag_over_omega1"],
@@ -141,6 +139,4 @@ def plot_comparison(path, reference, case, title: str) -> None:
     ax.set_title(title, fontsize=9)
     ax.grid(True, lw=0.4, alpha=0.5)
     ax.legend(fontsize=8, loc="lower left")
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=150, format="png")
-    plt.close(fig)
+    save_png(fig, path)

@@ -1,7 +1,8 @@
 """Step: flutter eigenanalysis of one case (g-method on the identified GAF, Eq. 14).
 
 Writes the poles (one row per aeroelastic pole), the aeroelastic eigenvectors in the form of the
-paper's Table 2, the pole map in the form of its Fig. 14, and an HDF5 file with everything.
+paper's Table 2, the pole map in the form of its Fig. 14, an HDF5 file with everything and, for a
+case other than the reference, its poles against the reference's (the form of Figs. 15-18).
 The paper's "damping ratio" is the ratio of the real to the imaginary part of the pole; it is
 reported as ``real_imag_ratio`` beside zeta = -Re(s)/|s|.
 
@@ -283,13 +284,13 @@ def plot_poles(
 
     With the columns of :func:`flag_poles`: unstable poles as red stars, Re(s) +- the damping
     bound from the GAF's uncertainty as an error bar (purple where it straddles zero)."""
-    import matplotlib
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from scripts.common.figure_file import save_png
 
     w1 = float(np.min(omega_rad_s)) if omega_ref_rad_s is None else float(omega_ref_rad_s)
-    fig, ax = plt.subplots(figsize=(6.4, 6.8), layout="constrained")
+    fig = Figure(figsize=(6.4, 6.8), layout="constrained")
+    ax = fig.subplots()
     ax.scatter(
         np.zeros(len(omega_rad_s)),
         np.asarray(omega_rad_s) / w1,
@@ -305,9 +306,7 @@ def plot_poles(
     _pole_map_frame(ax, x, err, w1, float(np.max(np.asarray(omega_rad_s)) / w1), title)
     # below the axes: error bars and unstable poles are never hidden behind it
     fig.legend(fontsize=7.5, loc="outside lower center", ncols=2, framealpha=0.95)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=150, format="png")
-    plt.close(fig)
+    save_png(fig, path)
 
 
 # --- issue 4: solver choice and the eigenvector figure (Table 2 form) -----------------------
@@ -353,16 +352,16 @@ def solve_by_method(sys_, flutter: dict) -> list[Pole]:
 def plot_eigenvectors(path, table: pd.DataFrame, poles: list[Pole], title: str) -> None:
     """The eigenvector table as a figure: |u| (colour, max = 1) and phase in degrees relative
     to the largest component (text), one column per pole, one row per structural mode."""
-    import matplotlib
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from scripts.common.figure_file import save_png
 
     mag = table[[c for c in table.columns if c.endswith("_magnitude")]].to_numpy()
     ph = table[[c for c in table.columns if c.endswith("_phase_deg")]].to_numpy()
     ph = np.where(np.abs(ph) < 0.5, 0.0, ph)  # no "-0" for the reference components
     n_m, n_p = mag.shape
-    fig, ax = plt.subplots(figsize=(1.0 + 0.9 * n_p, 1.2 + 0.45 * n_m), constrained_layout=True)
+    fig = Figure(figsize=(1.0 + 0.9 * n_p, 1.2 + 0.45 * n_m), layout="constrained")
+    ax = fig.subplots()
     im = ax.imshow(mag, cmap="Blues", vmin=0.0, vmax=1.0, aspect="auto")
     for i in range(n_m):
         for j in range(n_p):
@@ -385,9 +384,7 @@ def plot_eigenvectors(path, table: pd.DataFrame, poles: list[Pole], title: str) 
     ax.set_ylabel("structural mode")
     fig.colorbar(im, ax=ax, label="|u| / max |u|  [-]  (text: |u|, phase [deg] rel. to max)")
     ax.set_title(title, fontsize=8)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=150, format="png")
-    plt.close(fig)
+    save_png(fig, path)
 
 
 def linearity_input(inputs, use_linearity: bool):
@@ -507,6 +504,11 @@ def main(snakemake) -> None:
     plot_poles(out.png, table, sys_.omega_rad_s, sys_.planes, title, w_ref)
     if hasattr(out, "eigenvectors_png"):
         plot_eigenvectors(out.eigenvectors_png, vec, poles, f"{p.case}: aeroelastic eigenvectors")
+    if hasattr(out, "comparison"):  # a case other than the reference: against its poles
+        from scripts.sensitivity.shifts import load_poles, plot_comparison
+
+        reference = load_poles(snakemake.input.reference)
+        plot_comparison(out.comparison, reference, load_poles(out.h5), p.comparison_title)
     with atomic_path(out.poles) as tmp:
         table.to_csv(tmp, index=False, float_format="%.8g")
 

@@ -44,4 +44,4 @@ def test_use_linearity_makes_the_check_an_input_of_the_stability_rule(tmp_path):
 
     # off again: the stability rule alone reruns (its params changed), no CFD and no GAF
     res = snakemake(TARGET, "-n", "--directory", str(tmp_path), "--configfile", off)
-    assert list(planned_jobs(res.stdout + res.stderr)) == ["stability"]
+    assert list(planned_jobs(res.stdout + res.stderr)) == ["stability_reference"]

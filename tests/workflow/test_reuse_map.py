@@ -56,13 +56,15 @@ def test_variants_that_leave_the_flow_rerun_no_cfd(small_run, column, case, valu
 
     jobs = _dry_run_with_cases(small_run, edit)
     assert not any(r in jobs for r in CFD_RULES), jobs
-    assert jobs["stability"] == [f"results/stability/{case}/poles.csv"]
     if case != "reference":
+        # that case's one job (its figure against the reference with it), not the other cases'
+        assert jobs["stability"] == [f"results/stability/{case}/poles.csv"]
+        assert "stability_reference" not in jobs
         assert "pole_sensitivity" not in jobs
-        # its figure against the reference only, not the other cases'
-        assert jobs["sensitivity_case_figure"] == [f"results/sensitivity/{case}_vs_reference.png"]
     else:
-        assert len(jobs["sensitivity_case_figure"]) == 7
+        # every case's figure against the reference is drawn again, with its case's poles
+        assert jobs["stability_reference"] == ["results/stability/reference/poles.csv"]
+        assert len(jobs["stability"]) == 7
 
 
 def test_new_mach_reruns_only_that_point(small_run):

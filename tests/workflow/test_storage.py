@@ -226,11 +226,11 @@ def test_lean_the_linearity_check_reads_forces_and_reruns_no_cfd_for_the_gaf(lea
     assert len(list((d / "results/aero").glob("*/mode_*/forces_linearity.h5"))) == 4
     assert _plan(d, cfg, tmp_path, target) == {}
     jobs = _plan(d, merged(cfg, {"gaf": {"max_decay": 0.02}}), tmp_path, target)
-    assert set(jobs) == {"identify_gaf", "linearity_check", "stability"}, sorted(jobs)
+    assert set(jobs) == {"identify_gaf", "linearity_check", "stability_reference"}, sorted(jobs)
     jobs = _plan(d, merged(cfg, {"motion": {"amplitude": 0.3}}), tmp_path, target)
     second = {f"{r}_second_amplitude" for r in ("cfd_unsteady", "project_forces")}
     forced = {"cfd_unsteady", "project_forces"}
-    assert set(jobs) == forced | second | {"identify_gaf", "linearity_check", "stability"}
+    assert set(jobs) == forced | second | {"identify_gaf", "linearity_check", "stability_reference"}
     # the point's forced runs and projections, at either amplitude, one job each (cfd.batch:
     # auto on the surrogate)
     assert all(len(jobs[r]) == 1 for r in forced | second)

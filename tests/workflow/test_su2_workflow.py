@@ -120,7 +120,8 @@ def _dry_run_with_su2_options(d, tmp_path, su2_options):
     return planned_jobs(res.stdout + res.stderr)
 
 
-AFTER_CFD = {"project_forces", "identify_gaf", "stability"}
+# the reference case's poles: the reference case's stability job
+AFTER_CFD = {"project_forces", "identify_gaf", "stability_reference"}
 
 
 @pytest.mark.parametrize(
@@ -193,7 +194,7 @@ def test_real_su2_forced_runs_of_a_point_in_one_job(su2_run, tmp_path):
     jobs = planned_jobs(res.stdout + res.stderr, batched_as_per_run=False)
     assert set(jobs) == {"cfd_forced_runs_of_point", "project_forces_of_point"} | {
         "identify_gaf",
-        "stability",
+        "stability_reference",
     }, sorted(jobs)
     assert len(jobs["cfd_forced_runs_of_point"]) == 1
     snakemake(*args, "--cores", "2", "--", TARGET)

@@ -30,10 +30,10 @@ def test_default_campaign_dry_run(tmp_path, batch, forced_runs):
         *forced_runs,
         ("identify_gaf", 5),
         ("aero_figures", 1),  # the aero stage's figures: the reference case's point
-        ("stability", 8),
+        ("stability_reference", 1),
+        ("stability", 7),  # each with its figure against the reference
         ("sweep", 1),
         ("sensitivity_summary", 1),
-        ("sensitivity_case_figure", 7),  # one per case against the reference
         ("pole_sensitivity", 1),
         ("fe_modes", 1),
         ("surface_mesh", 1),

@@ -277,7 +277,6 @@ CODE = {
     ),
     "sensitivity": stage_code(
         "scripts/sensitivity/sensitivity_summary.py",
-        "scripts/sensitivity/sensitivity_case_figure.py",
         "scripts/sensitivity/pole_sensitivity.py",
         "scripts/sensitivity/sweep.py",
     ),

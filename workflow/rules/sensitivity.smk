@@ -1,5 +1,6 @@
-# Sensitivity study: pole shifts of every case against the reference (Figs. 15-18), analytic
-# pole derivatives checked by finite differences, uncertainty propagation.
+# Sensitivity study: pole shifts of every case against the reference (the figure of each case
+# against the reference, Figs. 15-18, is drawn by its stability job), analytic pole derivatives
+# checked by finite differences, uncertainty propagation.
 
 
 rule sensitivity_summary:
@@ -18,34 +19,6 @@ rule sensitivity_summary:
         code=CODE["sensitivity"],
     script:
         "../../scripts/sensitivity/sensitivity_summary.py"
-
-
-# one job per case (the paper's Figs. 15-18): a change of one case redraws its figure only
-rule sensitivity_case_figure:
-    input:
-        case="results/stability/{case}/poles.h5",
-        reference=f"results/stability/{REFERENCE_CASE}/poles.h5",
-    output:
-        report(
-            "results/sensitivity/{case}_vs_reference.png",
-            caption="../report/sensitivity_case.rst",
-            category="Sensitivity",
-            subcategory="cases against the reference",
-            labels={"case": "{case}"},
-        ),
-    log:
-        "results/logs/sensitivity/{case}_vs_reference.log",
-    wildcard_constraints:
-        case="|".join(re.escape(c) for c in CASE_ROWS if c != REFERENCE_CASE),
-    conda:
-        "../envs/lvae.yaml"
-    params:
-        title=lambda wildcards: (
-            f"{wildcards.case} vs {REFERENCE_CASE}: {CASE_DESCRIPTIONS[wildcards.case]}"
-        ),
-        code=CODE["sensitivity"],
-    script:
-        "../../scripts/sensitivity/sensitivity_case_figure.py"
 
 
 rule pole_sensitivity:
