@@ -7,7 +7,8 @@ import logging
 import numpy as np
 
 from scripts.common.h5io import atomic_path
-from scripts.sensitivity.shifts import load_poles, ranking, shift_table
+from scripts.sensitivity.shifts import ranking, shift_table
+from scripts.stability.comparison import load_poles
 
 log = logging.getLogger(__name__)
 

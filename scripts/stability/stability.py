@@ -505,7 +505,7 @@ def main(snakemake) -> None:
     if hasattr(out, "eigenvectors_png"):
         plot_eigenvectors(out.eigenvectors_png, vec, poles, f"{p.case}: aeroelastic eigenvectors")
     if hasattr(out, "comparison"):  # a case other than the reference: against its poles
-        from scripts.sensitivity.shifts import load_poles, plot_comparison
+        from scripts.stability.comparison import load_poles, plot_comparison
 
         reference = load_poles(snakemake.input.reference)
         plot_comparison(out.comparison, reference, load_poles(out.h5), p.comparison_title)

@@ -6,8 +6,9 @@ import pandas as pd
 import pytest
 
 from cfd_adapters.contract import FlightCondition
-from scripts.sensitivity.shifts import pole_columns, ranking, shift_table
+from scripts.sensitivity.shifts import ranking, shift_table
 from scripts.stability.case_system import Variant, case_system, solve_system
+from scripts.stability.comparison import pole_columns
 from scripts.stability.sensitivity import (
     analytic_derivatives,
     finite_difference_derivatives,

@@ -26,8 +26,10 @@ def test_margin_and_rfa_targets_dry_run(tmp_path):
     res = snakemake("all_margin", "all_rfa", "-n", "--directory", str(tmp_path), "--quiet", "rules")
     out = res.stdout + res.stderr
     counts = {ln.split()[0]: ln.split()[1] for ln in out.splitlines() if len(ln.split()) == 2}
-    # one margin and one fit per case, on the poles of the stability rule of that case
-    assert counts["flutter_margin"] == counts["rfa"] == counts["stability"], out
+    # one margin and one fit per case, on the poles of the stability job of that case (the
+    # reference's is the rule stability_reference)
+    cases = int(counts["stability"]) + int(counts["stability_reference"])
+    assert int(counts["flutter_margin"]) == int(counts["rfa"]) == cases, out
 
 
 def test_bad_flutter_config_is_one_line_error(tmp_path):

@@ -30,7 +30,8 @@ from scripts.common.h5io import read_h5
 POINT = "M0.855_a1_V287.03"
 TARGETS = [f"results/aero/{POINT}/gaf.h5", "results/stability/reference/poles.h5"]
 STABILITY = "results/stability/reference"
-# the outputs of rule stability in the order scripts/stability/stability.py writes them
+# the outputs of the reference case's stability job (rule stability_reference) in the order
+# scripts/stability/stability.py writes them
 STABILITY_OUTPUTS = [
     "eigenvectors.csv",
     "poles.h5",
@@ -249,7 +250,7 @@ def test_a_run_killed_in_its_cfd_and_while_writing_reruns_to_identical_results(
     killed = _stamps(d, left)
     if sig == signal.SIGTERM:
         assert left == [], "Snakemake removes the outputs of a job that failed"
-        assert "Removing output files of failed job stability" in _text(d, "run2")
+        assert "Removing output files of failed job stability_reference" in _text(d, "run2")
         assert not (d / ".snakemake" / "locks").exists()
         flags = []
     else:
@@ -288,7 +289,7 @@ def _killed_after_its_last_write_is_not_accepted(d, small_run):
             assert "IncompleteFilesException" in text and "--rerun-incomplete" in text, text[-3000:]
             assert all(f"{STABILITY}/{n}" in text for n in STABILITY_OUTPUTS), text[-3000:]
         else:
-            assert "stability" in planned_jobs(res.stdout), text[-3000:]
+            assert "stability_reference" in planned_jobs(res.stdout), text[-3000:]
     finally:
         for n in missing:
             (d / STABILITY / n).unlink()
