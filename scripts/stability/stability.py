@@ -505,10 +505,12 @@ def main(snakemake) -> None:
     if hasattr(out, "eigenvectors_png"):
         plot_eigenvectors(out.eigenvectors_png, vec, poles, f"{p.case}: aeroelastic eigenvectors")
     if hasattr(out, "comparison"):  # a case other than the reference: against its poles
-        from scripts.stability.comparison import load_poles, plot_comparison
+        from scripts.stability.comparison import load_poles, plot_comparison, pole_columns
 
-        reference = load_poles(snakemake.input.reference)
-        plot_comparison(out.comparison, reference, load_poles(out.h5), p.comparison_title)
+        case = pole_columns(sys_.mode_ids, sys_.planes, np.array([q.s for q in poles]), w_ref)
+        plot_comparison(
+            out.comparison, load_poles(snakemake.input.reference), case, p.comparison_title
+        )
     with atomic_path(out.poles) as tmp:
         table.to_csv(tmp, index=False, float_format="%.8g")
 
