@@ -276,6 +276,16 @@ class CFDAdapter(abc.ABC):
         parse time); None: not known before a run (the steady Cp is checked then)."""
         return None
 
+    @classmethod
+    def exact_history(cls, **options) -> bool:
+        """Whether every time step of a forced run's Cp history is the solution of its time
+        step to round-off (no inner iterations, no residual left), so that storing every n-th
+        step (``motion.store_every: auto``) loses nothing but what the input's spectrum puts
+        above the stored Nyquist frequency. False (the default) for an iterative CFD code: the
+        inner iterations' residual left in each step is broad-band, and keeping one step in n
+        would fold n times its in-band power into the band; ``auto`` then keeps every step."""
+        return False
+
     @abc.abstractmethod
     def steady(self, surface: SurfaceMesh, flight: FlightCondition) -> SteadySolution:
         """Steady Cp per panel at the flight point."""

@@ -405,6 +405,14 @@ class SurrogateAdapter(CFDAdapter):
         """Its loads are ring by ring on the surface mesh: symmetric on a symmetric mesh."""
         return True
 
+    @classmethod
+    def exact_history(cls, **options) -> bool:
+        """Both theories give every step's Cp in closed form from the motion's samples (one
+        matrix product; the compressible route's transfer functions on the record's FFT grid):
+        no inner iterations, no residual, so the stored record may keep one step in n
+        (motion.store_every)."""
+        return True
+
     def _crossflow(self, flight: FlightCondition) -> np.ndarray:
         """Coefficient vector (y, z) of W D a in P, 4 eta C_dc |alpha| / (pi V) * diag(1/2, 1)."""
         c = 4.0 * self.eta * self.cdc * abs(flight.alpha_rad) / (np.pi * flight.speed_m_s)

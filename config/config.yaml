@@ -40,6 +40,10 @@ motion:
   kappa: 0.1
   time_step_s: 2.5e-4
   record_s: 0.2
+  # time steps between two stored samples of each record (cp.h5): auto keeps one step in 4 on
+  # the surrogate (Nyquist 3,142 rad/s against the band's 125; the GAF moves by 8e-12) and every
+  # step on SU2, whose inner residual would fold into the band (scripts/cfd/motion.py)
+  store_every: auto
   parameters: {}
   # per_mode: one forced run per mode (the paper's method); simultaneous: all modes in one run
   # per CFD point, mode m's pulse at m * pulse_spacing_s (null: record_s), the record cut into

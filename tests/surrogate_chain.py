@@ -30,21 +30,24 @@ def identify_surrogate_gaf(modes, surface, psi, flight, motion=DEFAULT_MOTION, o
 
 
 def surrogate_runs(modes, surface, psi, flight, motion=DEFAULT_MOTION, options=None):
-    """(runs, adapter): the generalized forces of one forced run per mode (ModalForces)."""
+    """(runs, adapter): the generalized forces of one forced run per mode (ModalForces), each
+    record stored as the workflow stores it (motion.store_every, default auto)."""
     options = dict(options or {})
     adapter = SurrogateAdapter(**options)
     law = MotionLaw.from_params(motion)
+    keep = slice(None, None, law.store_stride(True, law.time_grid().size - 1))
     steady = adapter.steady(surface, flight)
     runs = []
     for j, mid in enumerate(modes.mode_id):
         _, mot, sol = run_unsteady(surface, flight, psi[0][j], law, steady.cp, "surrogate", options)
-        e = project_pressure_on_modes(surface, sol.cp - steady.cp, mot.q, psi[0][j], psi[1])
+        q = mot.q[keep]
+        e = project_pressure_on_modes(surface, sol.cp[keep] - steady.cp, q, psi[0][j], psi[1])
         runs.append(
             ModalForces(
                 mid,
                 np.asarray(modes.mode_id),
-                mot.time_s,
-                mot.q,
+                mot.time_s[keep],
+                q,
                 e,
                 (adapter.name, adapter.version),
                 flight.as_dict(),

@@ -45,6 +45,7 @@ def subtract_steady(run: UnsteadyCp, steady: SteadyCp) -> UnsteadyCp:
         "dcp",
         run.window_steps,
         run.mirror_pair,
+        run.store_every,
     )
 
 

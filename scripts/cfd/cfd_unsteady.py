@@ -13,9 +13,10 @@ from cfd_adapters import (
     PrescribedMotion,
     SteadySolution,
     SurfaceMesh,
+    adapter_class,
     make_adapter,
 )
-from scripts.cfd.motion import Excitation, MotionLaw
+from scripts.cfd.motion import Excitation, MotionLaw, aliased_input
 from scripts.common.artefacts import ModesOnSurface, SteadyCp, UnsteadyCp
 from scripts.mesh.mirror import MirrorMap
 
@@ -92,6 +93,15 @@ def run_mirror_pair(
     return _drive(surface, flight, motion, steady_cp, adapter_name, options)
 
 
+def worst_per_stored_step(residual: np.ndarray | None, stride: int) -> np.ndarray | None:
+    """The inner residual of a record stored one step in ``stride``: at each stored step the
+    largest of the steps since the previous stored one (a step left unconverged stays seen)."""
+    if residual is None or stride == 1:
+        return residual
+    r = np.asarray(residual)
+    return np.concatenate([r[:1], r[1:].reshape(-1, stride).max(axis=1)])
+
+
 def forced_run(
     ids: list[str],
     surface: SurfaceMesh,
@@ -109,6 +119,13 @@ def forced_run(
     law = MotionLaw.from_params(motion_params)
     fields = modes.psi_nodes_m[[modes.index(m) for m in ids]]
     kind = {}
+    # the stored record's stride (motion.store_every), settled before any CFD runs
+    exact = adapter_class(adapter_name).exact_history(**options)
+    if excitation is not None and excitation["excitation"] == "simultaneous":
+        exc = Excitation.from_params({**motion_params, **excitation})
+        stride = law.store_stride(exact, exc.window_steps(law), exc.q(law, len(ids)))
+    else:
+        stride = law.store_stride(exact, law.time_grid().size - 1)
     if excitation is None:
         adapter, motion, sol = run_unsteady(
             surface, flight, fields[0], law, steady_cp, adapter_name, options
@@ -128,12 +145,11 @@ def forced_run(
             )
             how, kind = "mirror pair", {"mirror_pair": True}
         else:
-            exc = Excitation.from_params({**motion_params, **excitation})
             adapter, motion, sol = run_simultaneous(
                 surface, flight, fields, law, exc, steady_cp, adapter_name, options
             )
             how = f"one pulse every {exc.window_steps(law)} steps"
-            kind = {"window_steps": exc.window_steps(law)}
+            kind = {"window_steps": exc.window_steps(law) // stride}
         log.info(
             "modes %s in one run (%s): %d steps of %.3g s",
             ",".join(ids),
@@ -141,14 +157,26 @@ def forced_run(
             motion.time_s.size,
             motion.dt_s,
         )
+    if stride > 1:
+        log.info(
+            "stored one step in %d (%d samples of %.3g s; Nyquist %.0f rad/s, the input's "
+            "spectrum above it %.1e of its peak)",
+            stride,
+            motion.time_s[::stride].size,
+            stride * motion.dt_s,
+            np.pi / (stride * motion.dt_s),
+            aliased_input(motion.q, motion.dt_s, stride),
+        )
+    keep = slice(None, None, stride)
     return UnsteadyCp(
         ",".join(ids),
-        sol.time_s,
-        motion.q,
-        sol.cp,
+        sol.time_s[keep],
+        motion.q[keep],
+        sol.cp[keep],
         flight.as_dict(),
         (adapter.name, adapter.version),
-        sol.inner_residual,
+        worst_per_stored_step(sol.inner_residual, stride),
+        store_every=stride,
         **kind,
     )
 

@@ -9,6 +9,19 @@ Defaults (C = 0.325, T = 0.05 s as in the paper, kappa = 0.1): |Q| stays above 0
 the band edge omega = 125 rad/s (k = 1.1 at the reference point) and q(0) / C = exp(-25) = 1.4e-11,
 so the surface starts from rest; the time step must resolve the pulse, dt <= kappa T / 20.
 A user law is ``module:function`` called as ``function(t, **parameters) -> q`` (array of t).
+
+The stored record (``motion.store_every``): the CFD steps at dt, but the band needs far fewer
+samples (the default's Nyquist frequency pi / dt = 12,566 rad/s against a band of 125). Storing
+one step in n samples the same history at n dt; what that folds into the band is the part of
+the response above the stored Nyquist frequency pi / (n dt), the input's spectrum there times
+the transfer function. ``auto`` keeps the largest power of two n (the identification's FFT
+grid stays the same) at which the input's spectrum above pi / (n dt) is at most
+``MAX_ALIASED_INPUT`` of its peak, for an adapter whose every step is exact to round-off
+(``CFDAdapter.exact_history``); an iterative code keeps every step, since the inner residual
+left in each step is broad-band and one step in n would fold n times its in-band power into the
+band. Default: n = 4 (|Q| above 3,142 rad/s is 3e-13 of its peak, round-off; at n = 8 it is
+2e-7 above 1,571 rad/s), and the identified GAF of the default campaign moves by 8e-12 of its
+largest entry (n = 8: 6e-11, n = 16: 2.8e-4).
 """
 
 from __future__ import annotations
@@ -25,6 +38,35 @@ from scripts.common.code_hash import file_hash
 #: largest q(0)/C of a Gaussian pulse: the motion must start from rest, not by a jump
 MAX_START_RATIO = 1e-3
 _KAPPA_AT_REST = 0.5 / math.sqrt(-math.log(MAX_START_RATIO))
+#: largest |Q(omega)| / max |Q| of the input above the stored record's Nyquist frequency
+#: (``motion.store_every``): 1e-7 of the smallest admissible pulse floor in the band (1e-3)
+MAX_ALIASED_INPUT = 1e-10
+#: the strides ``motion.store_every: auto`` tries, largest first: powers of two, so that the
+#: zero-padded FFT of the identification keeps its frequency grid
+AUTO_STRIDES = (64, 32, 16, 8, 4, 2)
+
+
+def aliased_input(q: np.ndarray, dt_s: float, stride: int) -> float:
+    """max |Q(omega)| / max |Q| over omega >= pi / (stride dt) of the samples ``q`` (n_steps,)
+    or (n_steps, n_inputs) at step dt: the input's spectrum that keeping one sample in
+    ``stride`` folds into the stored band (numerically, any law; 8 times zero padded)."""
+    q = np.asarray(q, dtype=float)
+    n = 1 << int(math.ceil(math.log2(8 * q.shape[0])))
+    qf = np.abs(np.fft.rfft(q, n, axis=0))
+    w = 2.0 * math.pi * np.fft.rfftfreq(n, dt_s)
+    peak = qf.max()
+    return float(qf[w >= math.pi / (stride * dt_s)].max() / peak) if peak > 0 else 0.0
+
+
+def parse_store_every(value) -> int | None:
+    """``motion.store_every``: "auto" (None) or a whole number of steps >= 1."""
+    if value is None or value == "auto":
+        return None
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise ValueError(
+            f"motion.store_every = {value!r}: give auto or a whole number of time steps >= 1"
+        )
+    return int(value)
 
 
 def gaussian_pulse(t: np.ndarray, amplitude: float, window_s: float, kappa: float) -> np.ndarray:
@@ -63,6 +105,7 @@ class MotionLaw:
     time_step_s: float
     record_s: float
     parameters: dict | None = None
+    store_every: int | None = None  # steps between two stored samples; None: auto
 
     @classmethod
     def from_params(cls, p: dict) -> MotionLaw:
@@ -74,6 +117,7 @@ class MotionLaw:
             time_step_s=float(p["time_step_s"]),
             record_s=float(p["record_s"]),
             parameters=dict(p.get("parameters") or {}),
+            store_every=parse_store_every(p.get("store_every", "auto")),
         )
         law.validate()
         return law
@@ -150,6 +194,37 @@ class MotionLaw:
                 "must return one finite q per time sample"
             )
         return self.amplitude * q
+
+    def store_stride(self, exact_history: bool, steps: int, q: np.ndarray | None = None) -> int:
+        """Steps between two stored samples of a forced run of ``steps`` time steps driven by
+        the samples ``q`` (default: this law's record); ``steps`` (a per-mode record's, or the
+        window of one input of a run of several) must be a multiple of it. ``auto``: the largest
+        of :data:`AUTO_STRIDES` that divides ``steps`` and folds at most
+        :data:`MAX_ALIASED_INPUT` of the input's spectrum into the band, where the adapter's
+        every step is exact (``exact_history``), else 1. A number: that stride, refused with a
+        one-line error where it does not divide the steps or would alias the input."""
+        q = self.q(self.time_grid()) if q is None else q
+        if self.store_every is None:
+            if not exact_history:
+                return 1
+            for n in AUTO_STRIDES:
+                if steps % n == 0 and aliased_input(q, self.time_step_s, n) <= MAX_ALIASED_INPUT:
+                    return n
+            return 1
+        n = self.store_every
+        if n > 1 and steps % n:
+            raise ValueError(
+                f"motion.store_every = {n}: does not divide the record's {steps} time steps; "
+                "give a divisor of them, or auto"
+            )
+        if n > 1 and (a := aliased_input(q, self.time_step_s, n)) > MAX_ALIASED_INPUT:
+            raise ValueError(
+                f"motion.store_every = {n}: the input's spectrum above the stored Nyquist "
+                f"frequency {math.pi / (n * self.time_step_s):.0f} rad/s is {a:.1e} of its peak "
+                f"(> {MAX_ALIASED_INPUT:g}), so the stored record would alias into the band; "
+                "give a smaller stride, or auto"
+            )
+        return n
 
     def band_floor(self, omega_max_rad_s: float) -> float:
         """min |Q(omega)| / max |Q| over 0 <= omega <= omega_max (numerically, any law)."""

@@ -71,6 +71,9 @@ class UnsteadyCp:
     # a pitch and a yaw mode in one run (motion.excitation: mirror_pairs): mode_id "p,y", q is
     # (n_steps, 2) with equal columns, the responses told apart by the mirror image of the Cp
     mirror_pair: bool = False
+    # the CFD's time steps between two stored samples (motion.store_every): time_s is at
+    # store_every * dt
+    store_every: int = 1
 
     @property
     def driving_modes(self) -> list[str]:
@@ -90,6 +93,8 @@ class UnsteadyCp:
             attrs["window_steps"] = int(self.window_steps)
         if self.mirror_pair:
             attrs["mirror_pair"] = True
+        if self.store_every != 1:
+            attrs["store_every"] = int(self.store_every)
         write_h5(
             path,
             ds,
@@ -115,6 +120,7 @@ class UnsteadyCp:
             kind,
             int(a["window_steps"]) if "window_steps" in a else None,
             bool(a.get("mirror_pair", False)),
+            int(a.get("store_every", 1)),
         )
 
 

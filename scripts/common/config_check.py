@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import copy
 import functools
+import re
 from pathlib import Path
 
 import jsonschema
@@ -69,12 +70,19 @@ def _read_text(text: str):
     return parsed
 
 
+def _string_fits(value: str, sub: dict) -> bool:
+    """Whether a string is a value ``sub`` admits as a string (its enum and pattern)."""
+    if "enum" in sub and value not in sub["enum"]:
+        return False
+    return "pattern" not in sub or re.search(sub["pattern"], value) is not None
+
+
 def _parsed(value, sub: dict):
     """``value`` read as YAML when it is a string where ``sub`` wants another type and reads as
     a value of an admissible type, else as is (the schema then says what is wrong with it)."""
     types = sub.get("type", [])
     types = [types] if isinstance(types, str) else list(types)
-    if not isinstance(value, str) or not types or "string" in types:
+    if not isinstance(value, str) or not types or ("string" in types and _string_fits(value, sub)):
         return value
     parsed = _read_text(value)
     return parsed if any(_YAML_TYPES.get(t, lambda v: False)(parsed) for t in types) else value

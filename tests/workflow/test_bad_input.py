@@ -144,6 +144,22 @@ CASES = [
         "config.flutter.method = 'nonsense': 'nonsense' is not one of ['g', 'g-sweep', 'pk']",
     ),
     (
+        "store_every_not_a_stride",
+        config("motion={store_every: 0}"),
+        "config.motion.store_every = 0: 0 is less than the minimum of 1",
+    ),
+    (
+        "store_every_aliasing_the_pulse",
+        config("motion={store_every: 8}"),
+        "motion.store_every = 8: the input's spectrum above the stored Nyquist frequency 1571 "
+        "rad/s is 2.0e-07 of its peak (> 1e-10), so the stored record would alias",
+    ),
+    (
+        "store_every_not_dividing_the_record",
+        config("motion={store_every: 3}"),
+        "motion.store_every = 3: does not divide the record's 800 time steps",
+    ),
+    (
         "keep_cp_histories_not_a_boolean",
         config("storage={keep_cp_histories: no}"),
         "config.storage.keep_cp_histories = 'no': 'no' is not of type 'boolean'",

@@ -209,6 +209,17 @@ ADAPTER_CLASS = _checked(adapter_class, ADAPTER)
 ADAPTER_OPTIONS = config["cfd"]["options"].get(ADAPTER, {})
 # the adapter checks its options when it is made: a bad one stops the dry run
 _checked(lambda: ADAPTER_CLASS(**ADAPTER_OPTIONS))
+# motion.store_every resolved here (auto: the stride of this law on this adapter), so that the
+# forced runs' params hold the stride they store, given or found: auto and the number it finds
+# are the same runs. A given one that does not divide the records or would alias the input
+# stops the dry run
+STORE_STRIDE = _checked(
+    MOTION.store_stride,
+    ADAPTER_CLASS.exact_history(**ADAPTER_OPTIONS),
+    EXCITATION.window_steps(MOTION) if SIMULTANEOUS else MOTION.time_grid().size - 1,
+    EXCITATION.q(MOTION, len(MODE_IDS)) if SIMULTANEOUS else None,
+)
+MOTION_LAW["store_every"] = MOTION_LAW_SECOND["store_every"] = STORE_STRIDE
 # cfd.batch: the forced runs of a CFD point in one job, and their projections in another, where
 # a run costs less than a job's start-up (the surrogate); one job per run otherwise (a real CFD
 # code). The one run of simultaneous excitation is one job either way

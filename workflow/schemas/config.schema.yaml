@@ -80,6 +80,7 @@ properties:
       kappa: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.1, description: pulse width kappa}
       time_step_s: {type: number, exclusiveMinimum: 0, default: 2.5e-4, description: CFD time step}
       record_s: {type: number, exclusiveMinimum: 0, default: 0.2, description: length of the record}
+      store_every: {type: [string, integer], pattern: "^auto$", minimum: 1, default: auto, description: "time steps between two stored samples of a forced run's record: auto, or a whole number >= 1 (scripts/cfd/motion.py)"}
       parameters: {type: object, default: {}, description: keyword arguments of a user law}
       excitation:
         type: string
