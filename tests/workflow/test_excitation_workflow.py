@@ -6,7 +6,7 @@ import numpy as np
 import yaml
 from workflow_helpers import SMALL, merged, planned_jobs, snakemake
 
-from scripts.common.artefacts import GAF, ModalForces
+from scripts.common.artefacts import GAF, ModalForces, UnsteadyCp
 from scripts.common.h5io import read_h5
 
 POINT = "M0.855_a1_V287.03"
@@ -85,10 +85,13 @@ def test_simultaneous_gaf_is_the_per_mode_gaf(small_run, tmp_path):
     assert rel[above].max() < 1e-6, rel
     # same datasets, so the stability stage reads it unchanged
     assert set(read_h5(tmp_path / target)[0]) == set(read_h5(small_run / target)[0])
-    # one run of all modes, in windows of one record each
+    # one run of all modes, in windows of one record each (800 CFD steps), stored one step in
+    # 4 (motion.store_every: auto on the surrogate): 200 stored steps a window
     run = ModalForces.from_h5(tmp_path / f"results/aero/{POINT}/simultaneous/forces.h5")
     assert run.driving_modes == [str(m) for m in ref.mode_ids]
-    assert run.window_steps == 800 and run.q.shape == (4 * 800 + 1, 4)
+    assert run.window_steps == 200 and run.q.shape == (4 * 200 + 1, 4)
+    cp = UnsteadyCp.from_h5(tmp_path / f"results/cfd/{POINT}/simultaneous/cp.h5")
+    assert cp.store_every == 4 and cp.window_steps == 200
     assert not (tmp_path / f"results/cfd/{POINT}/mode_m07_pitch").exists()
 
 
