@@ -65,7 +65,7 @@ use rule cfd_unsteady as mesh_study_cfd_unsteady with:
     params:
         flight=flight_of_point,
         mode_id=lambda wildcards: wildcards.mode,
-        motion=config["motion"],
+        motion={**config["motion"], "store_every": STORE_STRIDE},
         law_code=LAW_CODE,
         adapter=ADAPTER,
         adapter_options=study_adapter_options(),
