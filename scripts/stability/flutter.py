@@ -302,12 +302,14 @@ def g_method(
     omega = np.asarray(omega_s, dtype=float).copy()
     u_prev = vec_s.T.astype(complex)  # row j: root j's eigenvector
     sigma_prev = np.zeros(n, dtype=complex)
+    started = np.zeros(n, dtype=bool)  # roots continued from a neighbouring point's pole
     if start is not None:
         for j in range(n):
             if start[j].s.imag > 0:
                 omega[j] = float(start[j].s.imag)
                 u_prev[j] = np.asarray(start[j].eigenvector, dtype=complex)
                 sigma_prev[j] = complex(start[j].s.real, 0.0)
+                started[j] = True
     converged = np.zeros(n, dtype=bool)
     active = np.ones(n, dtype=bool)
     n_iter = np.zeros(n, dtype=int)
@@ -326,11 +328,15 @@ def g_method(
         M0 = K - wc**2 * M + 1j * wc * C - q_dyn_pa * E
         # the first iteration picks each root among all 2n (and a root Newton cannot follow is
         # picked again the same way); after it, omega moves by Im(sigma) only and Newton's
-        # method follows the root from its previous (sigma, u)
-        if it == 1:
+        # method follows the root from its previous (sigma, u). A root continued from a
+        # neighbouring point's pole (``start``) is followed by Newton from that pole at once,
+        # picked by the eigen-solve only where Newton does not stay on its branch
+        if it == 1 and not started[idx].any():
             sig_i, u_i, ok = sigma_prev[idx], u_prev[idx], np.zeros(idx.size, dtype=bool)
         else:
             sig_i, u_i, ok = _follow_root(M, M1, M0, sigma_prev[idx], u_prev[idx], w)
+            if it == 1:
+                ok &= started[idx]
         if not ok.all():
             bad = np.flatnonzero(~ok)
             sig, vec = quadratic_eigen_stack(M, M1[bad], M0[bad])
