@@ -137,6 +137,32 @@ def test_g_method_on_exact_gaf_matches_quadratic_eigenproblem(modes, surface, fl
         assert np.argmax(np.abs(p.eigenvector)) == p.start_mode
 
 
+def test_a_continued_root_starts_by_newton_and_lands_on_the_same_pole(
+    modes, surface, flight, psi, monkeypatch
+):
+    """g-method with ``start`` (a sweep's continuation): the poles at 1.1 q_D started from those
+    at q_D are the poles at 1.1 q_D solved without a start (to 1e-12 rad/s), the eigenvectors
+    the same, and no companion eigen-solve is made for them (Newton from the start pole)."""
+    import scripts.stability.flutter as fl
+    from cfd_adapters.surrogate import SurrogateAdapter
+
+    M, K, (A0, A1, A2) = _exact(modes, surface, flight, psi, SurrogateAdapter())
+    q = flight.dynamic_pressure_pa
+    omega = np.arange(0.0, 1.25 * 1.1 * flight.speed_m_s / flight.reference_length_m, 1.0)
+    E = A0[None] + 1j * omega[:, None, None] * A1[None] - omega[:, None, None] ** 2 * A2[None]
+    tab = TabulatedGAF(omega, E)
+    alone = g_method(M, K, 1.1 * q, tab)
+    solves = []
+    real_solve = fl.quadratic_eigen_stack
+    monkeypatch.setattr(fl, "quadratic_eigen_stack", lambda *a: solves.append(1) or real_solve(*a))
+    continued = g_method(M, K, 1.1 * q, tab, start=g_method(M, K, q, tab))
+    assert len(solves) == 1  # the start's own solve only
+    for a, b in zip(alone, continued, strict=True):
+        assert b.converged and a.start_mode == b.start_mode
+        assert abs(a.s - b.s) < 1e-12
+        np.testing.assert_allclose(b.eigenvector, a.eigenvector, atol=1e-9)
+
+
 def test_pipeline_poles_match_exact(identified, modes, surface, flight, psi):
     """Issue 2: identified GAF then g-method vs exact: error < 2 % of the shift."""
     gaf, adapter = identified
