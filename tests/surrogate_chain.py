@@ -29,9 +29,10 @@ def identify_surrogate_gaf(modes, surface, psi, flight, motion=DEFAULT_MOTION, o
     return gaf, adapter
 
 
-def surrogate_runs(modes, surface, psi, flight, motion=DEFAULT_MOTION, options=None):
+def surrogate_runs(modes, surface, psi, flight, motion=DEFAULT_MOTION, options=None, driving=None):
     """(runs, adapter): the generalized forces of one forced run per mode (ModalForces), each
-    record stored as the workflow stores it (motion.store_every, default auto)."""
+    record stored as the workflow stores it (motion.store_every, default auto); ``driving``:
+    the ids of the modes to drive (default every mode)."""
     options = dict(options or {})
     adapter = SurrogateAdapter(**options)
     law = MotionLaw.from_params(motion)
@@ -39,6 +40,8 @@ def surrogate_runs(modes, surface, psi, flight, motion=DEFAULT_MOTION, options=N
     steady = adapter.steady(surface, flight)
     runs = []
     for j, mid in enumerate(modes.mode_id):
+        if driving is not None and mid not in driving:
+            continue
         _, mot, sol = run_unsteady(surface, flight, psi[0][j], law, steady.cp, "surrogate", options)
         q = mot.q[keep]
         e = project_pressure_on_modes(surface, sol.cp[keep] - steady.cp, q, psi[0][j], psi[1])

@@ -93,6 +93,37 @@ def test_the_stored_record_identifies_the_full_rate_gaf(modes, surface, psi, fli
     assert err[0] == pytest.approx(err[1], rel=1e-6)
 
 
+def test_an_undecayed_record_moves_by_less_than_its_own_uncertainty(modes, surface, psi, flight):
+    """compressible_potential: its convected wake has not decayed at the record's end (1e-5 to
+    1e-4 of the peak), and the DFT's end-point term of a truncated record grows with the stored
+    step: one step in 4 moves the GAF by about 2e-6 of its largest entry, uniformly over the
+    band, within the identification's own bound (truncation + noise) at every entry and
+    frequency, so the poles' damping bounds cover it."""
+    driving = [str(modes.mode_id[0]), str(modes.mode_id[2])]  # the first two pitch modes
+    options = {"theory": "compressible_potential"}
+    gafs = []
+    for motion in (DEFAULT_MOTION, {**DEFAULT_MOTION, "store_every": 1}):
+        runs, _ = surrogate_runs(modes, surface, psi, flight, motion, options, driving)
+        gafs.append(
+            identify_gaf(
+                runs,
+                flight.reference_length_m,
+                flight.speed_m_s,
+                1.1,
+                1.0,
+                1e-3,
+                1e-2,
+                driving_modes=driving,
+            )
+        )
+    stored, full = gafs
+    dE = np.abs(stored.E - full.E)
+    scale = np.abs(full.E).max()
+    assert 1e-7 * scale < dE.max() < 1e-5 * scale  # measured 2.0e-6
+    bound = full.E_uncertainty["truncation"] + full.E_uncertainty["noise"]
+    assert np.all(dE <= bound)
+
+
 def test_forced_run_stores_the_stride_and_the_worst_residual(modes, surface, psi, flight):
     ids = [str(m) for m in modes.mode_id]
     on_surface = ModesOnSurface(np.asarray(ids), psi[0], psi[1])
