@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from scripts.common.artefacts import GAF
-from scripts.stability.flutter import Pole, TabulatedGAF, g_method
+from scripts.stability.flutter import Pole, TabulatedGAF, g_method, g_method_many
 
 
 @dataclass(frozen=True)
@@ -197,6 +197,21 @@ def solve_system(sys_: CaseSystem, tol: float = 1e-10) -> list[Pole]:
     """g-method poles of a case system, one per mode in mode order; fails loudly when a root
     does not converge."""
     poles = g_method(sys_.M, sys_.K, sys_.q_dyn_pa, sys_.tabulated, tol=tol, C=sys_.C)
+    return _in_mode_order(sys_, poles)
+
+
+def solve_variants(
+    sys_: CaseSystem, K: np.ndarray, q_dyn_pa: np.ndarray, tol: float = 1e-10, start=None
+):
+    """:func:`solve_system` of the case system with other stiffness matrices K (b, n, n) and
+    dynamic pressures (b,), its GAF, M and C kept: all b systems in one batched g-method
+    (``g_method_many``; a Monte Carlo's samples, ``start`` its nominal poles). A list of b pole
+    lists in mode order."""
+    many = g_method_many(sys_.M, K, q_dyn_pa, sys_.tabulated, tol=tol, C=sys_.C, start=start)
+    return [_in_mode_order(sys_, poles) for poles in many]
+
+
+def _in_mode_order(sys_: CaseSystem, poles: list[Pole]) -> list[Pole]:
     # one root per structural mode, in the order of the modes (whatever the frequency order)
     poles = sorted(poles, key=lambda p: p.start_mode)
     bad = [sys_.mode_ids[p.start_mode] for p in poles if not p.converged]

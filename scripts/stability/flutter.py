@@ -310,9 +310,95 @@ def g_method(
                 u_prev[j] = np.asarray(start[j].eigenvector, dtype=complex)
                 sigma_prev[j] = complex(start[j].s.real, 0.0)
                 started[j] = True
-    converged = np.zeros(n, dtype=bool)
-    active = np.ones(n, dtype=bool)
-    n_iter = np.zeros(n, dtype=int)
+    return _g_iterate(
+        M,
+        K,
+        C,
+        np.asarray(q_dyn_pa, dtype=float),
+        gaf,
+        omega,
+        u_prev,
+        sigma_prev,
+        started,
+        vec_s.T,
+        tol,
+        max_iter,
+    )
+
+
+def g_method_many(
+    M: np.ndarray,
+    K: np.ndarray,
+    q_dyn_pa: np.ndarray,
+    gaf: TabulatedGAF,
+    tol: float = 1e-10,
+    max_iter: int = 60,
+    C: np.ndarray | None = None,
+    start: list[Pole] | None = None,
+) -> list[list[Pole]]:
+    """:func:`g_method` for many systems on one GAF at once: stiffness matrices K (b, n, n) and
+    dynamic pressures (b,), M and C shared (a Monte Carlo over natural frequencies and density).
+    All b n roots iterate together, one batched Newton step (or eigen-solve) per iteration; each
+    root's iteration is that of :func:`g_method` alone, so the poles are its poles (to
+    round-off: a batch's Newton loop runs until its last root has converged).
+
+    ``start``: poles of a nearby system (the nominal one of a Monte Carlo), matched to each
+    system's roots by their structural mode (``start_mode``, whatever the frequency order of a
+    system): each root starts from that pole as in :func:`g_method`'s continuation."""
+    M = np.asarray(M, dtype=float)
+    K = np.asarray(K, dtype=float)
+    q = np.asarray(q_dyn_pa, dtype=float)
+    b, n, _ = K.shape
+    if q.shape != (b,):
+        raise ValueError(f"g_method_many: {q.shape} dynamic pressures for {b} systems")
+    C = np.zeros_like(M) if C is None else np.asarray(C, dtype=float)
+    if np.any(np.linalg.eigvalsh(M) <= 0):
+        raise ValueError("mass matrix is not positive definite: check the modal masses")
+    omegas, vecs = zip(*(structural_modes(M, k) for k in K), strict=True)
+    omega = np.concatenate(omegas)
+    v = np.concatenate([vv.T for vv in vecs])  # row b n + j: system b's root j
+    u = v.astype(complex)
+    sigma = np.zeros(b * n, dtype=complex)
+    started = np.zeros(b * n, dtype=bool)
+    if start is not None:
+        # the start pole of each root: the one of its structural mode
+        s0 = np.full(n, np.nan + 0j)
+        u0 = np.zeros((n, n), dtype=complex)
+        for p in start:
+            s0[p.start_mode] = p.s
+            u0[p.start_mode] = p.eigenvector
+        sm = np.argmax(np.abs(v), axis=1)
+        started = np.isfinite(s0[sm]) & (s0[sm].imag > 0)
+        omega[started] = s0[sm][started].imag
+        u[started] = u0[sm][started]
+        sigma[started] = s0[sm][started].real
+    poles = _g_iterate(
+        M,
+        np.repeat(K, n, axis=0),
+        C,
+        np.repeat(q, n),
+        gaf,
+        omega,
+        u,
+        sigma,
+        started,
+        v,
+        tol,
+        max_iter,
+    )
+    return [poles[i * n : (i + 1) * n] for i in range(b)]
+
+
+def _g_iterate(M, K, C, q, gaf, omega, u_prev, sigma_prev, started, vec_s, tol, max_iter):
+    """The g-method's iteration of every root at once: root r from (omega_r, sigma_r, u_r) on
+    its system's K (one (n, n) for all, or row r of (R, n, n)) and dynamic pressure (a scalar or
+    row r of (R,)); ``vec_s`` row r is the root's structural mode (its ``start_mode``)."""
+    R = omega.size
+    per_root_K = np.ndim(K) == 3
+    per_root_q = np.ndim(q) == 1
+    converged = np.zeros(R, dtype=bool)
+    active = np.ones(R, dtype=bool)
+    n_iter = np.zeros(R, dtype=int)
     for it in range(1, max_iter + 1):
         out = active & ((omega > gaf.omega_max) | (omega <= 0))
         n_iter[out] = it
@@ -324,8 +410,9 @@ def g_method(
         E = gaf(w)
         dE = -1j * gaf.d_domega(w)
         wc = w[:, None, None]
-        M1 = 2j * wc * M + C - q_dyn_pa * dE
-        M0 = K - wc**2 * M + 1j * wc * C - q_dyn_pa * E
+        qi = q[idx][:, None, None] if per_root_q else q
+        M1 = 2j * wc * M + C - qi * dE
+        M0 = (K[idx] if per_root_K else K) - wc**2 * M + 1j * wc * C - qi * E
         # the first iteration picks each root among all 2n (and a root Newton cannot follow is
         # picked again the same way); after it, omega moves by Im(sigma) only and Newton's
         # method follows the root from its previous (sigma, u). A root continued from a
@@ -353,13 +440,13 @@ def g_method(
         active[idx[done]] = False
     return [
         Pole(
-            complex(sigma_prev[j].real, omega[j]),
-            normalise_eigenvector(u_prev[j]),
-            int(np.argmax(np.abs(vec_s[:, j]))),
-            int(n_iter[j]),
-            bool(converged[j]),
+            complex(sigma_prev[r].real, omega[r]),
+            normalise_eigenvector(u_prev[r]),
+            int(np.argmax(np.abs(vec_s[r]))),
+            int(n_iter[r]),
+            bool(converged[r]),
         )
-        for j in range(n)
+        for r in range(R)
     ]
 
 

@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 import scipy.linalg as sla
 
-from scripts.stability.case_system import CaseSystem, solve_system
+from scripts.stability.case_system import CaseSystem, solve_system, solve_variants
 from scripts.stability.flutter import Pole
 
 PARAMETERS = ("density_kg_m3", "speed_m_s")
@@ -191,15 +191,17 @@ def monte_carlo(
             "uncertainty: a sample has a non-positive density or frequency; "
             "reduce the relative standard deviations"
         )
-    out = np.empty((samples, len(sys_.mode_ids)), dtype=complex)
-    m = np.diag(sys_.M)
-    for k in range(samples):
-        w = sys_.omega_rad_s * fac[k]
-        one = replace(
-            sys_, q_dyn_pa=0.5 * rho[k] * speed_m_s**2, omega_rad_s=w, K=np.diag(w**2 * m)
-        )
-        out[k] = [p.s for p in solve_system(one, tol)]
-    return out
+    # every sample's system at once (one batched g-method): K = diag(omega^2 m) of its
+    # frequencies, q_D of its density; the GAF, M and C are the case's
+    n = len(sys_.mode_ids)
+    w = sys_.omega_rad_s[None, :] * fac
+    K = np.zeros((samples, n, n))
+    K[:, np.arange(n), np.arange(n)] = w**2 * np.diag(sys_.M)
+    # each root continued from the case's own pole of its mode (Newton from it, the eigen-solve
+    # where Newton leaves the branch)
+    nominal = solve_system(replace(sys_, q_dyn_pa=0.5 * density_kg_m3 * speed_m_s**2), tol)
+    poles = solve_variants(sys_, K, 0.5 * rho * speed_m_s**2, tol, start=nominal)
+    return np.array([[p.s for p in sample] for sample in poles], dtype=complex)
 
 
 def first_order_std(

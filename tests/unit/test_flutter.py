@@ -163,6 +163,53 @@ def test_a_continued_root_starts_by_newton_and_lands_on_the_same_pole(
         np.testing.assert_allclose(b.eigenvector, a.eigenvector, atol=1e-9)
 
 
+def test_many_systems_at_once_are_each_system_alone(modes, surface, flight, psi, monkeypatch):
+    """g_method_many (a Monte Carlo's samples in one batch): for 40 systems of the default
+    modes with natural frequencies scattered by 2 % (the near-degenerate pitch/yaw pairs swap
+    their frequency order in some) and density by 5 %, every pole is g_method's on that system
+    alone (1e-12 rad/s), in mode order; started from the nominal poles (matched by mode), the
+    same poles with one companion eigen-solve per root fewer."""
+    import scripts.stability.flutter as fl
+    from cfd_adapters.surrogate import SurrogateAdapter
+    from scripts.stability.flutter import g_method_many
+
+    M, K, (A0, A1, A2) = _exact(modes, surface, flight, psi, SurrogateAdapter())
+    q = flight.dynamic_pressure_pa
+    omega = np.arange(0.0, 1.25 * 1.1 * flight.speed_m_s / flight.reference_length_m, 1.0)
+    E = A0[None] + 1j * omega[:, None, None] * A1[None] - omega[:, None, None] ** 2 * A2[None]
+    tab = TabulatedGAF(omega, E)
+    rng = np.random.default_rng(3)
+    b, n = 40, M.shape[0]
+    fac = 1 + 0.02 * rng.standard_normal((b, n))
+    Ks = np.zeros((b, n, n))
+    Ks[:, np.arange(n), np.arange(n)] = np.diag(K) * fac**2
+    qs = q * (1 + 0.05 * rng.standard_normal(b))
+    w0 = np.sqrt(np.diag(K) / np.diag(M))
+    swapped = [np.any(np.diff(np.argsort(w0 * f)) < 0) for f in fac]
+    assert any(swapped)  # some samples reorder the modes' frequencies
+    alone = [
+        sorted(g_method(M, k, qq, tab), key=lambda p: p.start_mode)
+        for k, qq in zip(Ks, qs, strict=True)
+    ]
+    solves = []
+    real_solve = fl.quadratic_eigen_stack
+    monkeypatch.setattr(
+        fl, "quadratic_eigen_stack", lambda *a: solves.append(a[1].shape[0]) or real_solve(*a)
+    )
+    nominal = g_method(M, K, q, tab)
+    for start in (None, nominal):
+        solves.clear()
+        many = g_method_many(M, Ks, qs, tab, start=start)
+        for one, batch in zip(alone, many, strict=True):
+            batch = sorted(batch, key=lambda p: p.start_mode)
+            for a, c in zip(one, batch, strict=True):
+                assert c.converged and a.start_mode == c.start_mode
+                assert abs(a.s - c.s) < 1e-12
+        # every root picked by an eigen-solve without a start (320 matrices); with one, only
+        # those that leave their branch (none here)
+        assert sum(solves) >= b * n if start is None else sum(solves) < b * n // 4
+
+
 def test_pipeline_poles_match_exact(identified, modes, surface, flight, psi):
     """Issue 2: identified GAF then g-method vs exact: error < 2 % of the shift."""
     gaf, adapter = identified
