@@ -46,14 +46,18 @@ MAX_ALIASED_INPUT = 1e-10
 AUTO_STRIDES = (64, 32, 16, 8, 4, 2)
 
 
-def aliased_input(q: np.ndarray, dt_s: float, stride: int) -> float:
-    """max |Q(omega)| / max |Q| over omega >= pi / (stride dt) of the samples ``q`` (n_steps,)
-    or (n_steps, n_inputs) at step dt: the input's spectrum that keeping one sample in
-    ``stride`` folds into the stored band (numerically, any law; 8 times zero padded)."""
+def input_spectrum(q: np.ndarray, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """(omega, |Q(omega)|) of the samples ``q`` (n_steps,) or (n_steps, n_inputs) at step dt,
+    8 times zero padded (numerically, any law)."""
     q = np.asarray(q, dtype=float)
     n = 1 << int(math.ceil(math.log2(8 * q.shape[0])))
-    qf = np.abs(np.fft.rfft(q, n, axis=0))
-    w = 2.0 * math.pi * np.fft.rfftfreq(n, dt_s)
+    return 2.0 * math.pi * np.fft.rfftfreq(n, dt_s), np.abs(np.fft.rfft(q, n, axis=0))
+
+
+def aliased_input(q: np.ndarray, dt_s: float, stride: int) -> float:
+    """max |Q(omega)| / max |Q| over omega >= pi / (stride dt) of the samples ``q``: the input's
+    spectrum that keeping one sample in ``stride`` folds into the stored band."""
+    w, qf = input_spectrum(q, dt_s)
     peak = qf.max()
     return float(qf[w >= math.pi / (stride * dt_s)].max() / peak) if peak > 0 else 0.0
 
@@ -203,10 +207,10 @@ class MotionLaw:
         :data:`MAX_ALIASED_INPUT` of the input's spectrum into the band, where the adapter's
         every step is exact (``exact_history``), else 1. A number: that stride, refused with a
         one-line error where it does not divide the steps or would alias the input."""
+        if self.store_every is None and not exact_history:
+            return 1
         q = self.q(self.time_grid()) if q is None else q
         if self.store_every is None:
-            if not exact_history:
-                return 1
             for n in AUTO_STRIDES:
                 if steps % n == 0 and aliased_input(q, self.time_step_s, n) <= MAX_ALIASED_INPUT:
                     return n
@@ -228,11 +232,7 @@ class MotionLaw:
 
     def band_floor(self, omega_max_rad_s: float) -> float:
         """min |Q(omega)| / max |Q| over 0 <= omega <= omega_max (numerically, any law)."""
-        t = self.time_grid()
-        q = self.q(t)
-        n = 1 << int(math.ceil(math.log2(8 * t.size)))
-        qf = np.abs(np.fft.rfft(q, n))
-        w = 2.0 * math.pi * np.fft.rfftfreq(n, self.time_step_s)
+        w, qf = input_spectrum(self.q(self.time_grid()), self.time_step_s)
         band = w <= omega_max_rad_s
         return float(qf[band].min() / qf.max())
 
