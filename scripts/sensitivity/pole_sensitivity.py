@@ -94,6 +94,7 @@ def main(snakemake) -> None:
         int(u["samples"]),
         int(u["seed"]),
         tol,
+        nominal=poles,
     )
     sd = first_order_std(an, sys_, rho, u["density_rel_std"], u["frequency_rel_std"])
     zeta = -mc.real / np.abs(mc)

@@ -181,8 +181,11 @@ def monte_carlo(
     samples: int,
     seed: int,
     tol: float = 1e-10,
+    nominal: list[Pole] | None = None,
 ) -> np.ndarray:
-    """Poles (samples, n) for normal density and independent normal natural frequencies."""
+    """Poles (samples, n) for normal density and independent normal natural frequencies;
+    ``nominal``: the case's own poles at that density and speed, where the caller has them
+    (the samples' roots start from them)."""
     rng = np.random.default_rng(seed)
     rho = density_kg_m3 * (1 + density_rel_std * rng.standard_normal(samples))
     fac = 1 + frequency_rel_std * rng.standard_normal((samples, len(sys_.mode_ids)))
@@ -199,7 +202,8 @@ def monte_carlo(
     K[:, np.arange(n), np.arange(n)] = w**2 * np.diag(sys_.M)
     # each root continued from the case's own pole of its mode (Newton from it, the eigen-solve
     # where Newton leaves the branch)
-    nominal = solve_system(replace(sys_, q_dyn_pa=0.5 * density_kg_m3 * speed_m_s**2), tol)
+    if nominal is None:
+        nominal = solve_system(replace(sys_, q_dyn_pa=0.5 * density_kg_m3 * speed_m_s**2), tol)
     poles = solve_variants(sys_, K, 0.5 * rho * speed_m_s**2, tol, start=nominal)
     return np.array([[p.s for p in sample] for sample in poles], dtype=complex)
 
