@@ -29,7 +29,14 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from scripts.common.artefacts import GAF, ModalForces  # noqa: E402
-from scripts.common.figure_file import flight_text, line_colours, top_axis  # noqa: E402
+from scripts.common.figure_file import (  # noqa: E402
+    colorbar_beside,
+    flight_text,
+    legend_below,
+    line_colours,
+    place_axes,
+    top_axis,
+)
 from scripts.common.figure_file import save_png as _save  # noqa: E402
 
 log = logging.getLogger(__name__)
@@ -153,8 +160,10 @@ def plot_pulse(
                 break
         else:
             pulses.append(([str(r.driving_mode)], r))
-    fig = Figure(figsize=(6.4, 6.6), layout="constrained")
+    fig = Figure(figsize=(6.4, 6.6))
     ax_t, ax_k = fig.subplots(2, 1)
+    # suptitle (2 lines) and top axis above, x label and top axis between, x label below
+    place_axes(fig, [ax_t, ax_k], left=0.78, right=0.3, bottom=0.5, top=0.82, hgap=0.92)
     colours = line_colours(len(pulses))
     for (names, r), c in zip(pulses, colours, strict=True):
         label = "every forced run" if len(pulses) == 1 else ", ".join(names)
@@ -222,7 +231,7 @@ def plot_forces(
 ) -> Figure:
     """Fig. 9: e_n^(m)(t) / q_D of the driving mode m projected on every mode n; projections on
     a mode of the driving mode's plane solid, on a mode of another plane dashed."""
-    fig = Figure(figsize=(6.4, 5.0), layout="constrained")
+    fig = Figure(figsize=(6.4, 5.0))
     ax = fig.subplots()
     m = str(run.driving_mode)
     ids = [str(i) for i in run.mode_ids]
@@ -261,13 +270,15 @@ def plot_forces(
         fontsize=7,
         color="0.35",
     )
-    fig.legend(
+    below = legend_below(
+        fig,
         fontsize=7,
-        loc="outside lower center",
         ncols=min(4, len(ids)),
         title="projection mode n (solid: plane of m, dashed: other plane)",
         title_fontsize=7,
     )
+    # two title lines and the top axis above; tick labels and x label above the legend
+    place_axes(fig, ax, left=1.0, right=0.25, bottom=below + 0.5, top=0.76)
     return _save(fig, path)
 
 
@@ -278,7 +289,7 @@ def plot_gaf_row(path, gaf: GAF, row: str, planes: dict[str, str], title: str = 
     n = ids.index(row)
     k = gaf.k
     kmax = k_max_of(gaf)
-    fig = Figure(figsize=(6.4, 6.8), layout="constrained")
+    fig = Figure(figsize=(6.4, 6.8))
     ax_re, ax_im = fig.subplots(2, 1, sharex=True)
     for j, (m, c) in enumerate(zip(ids, line_colours(len(ids)), strict=True)):
         ls = "-" if planes.get(m, "") == planes.get(row, "") else "--"
@@ -290,13 +301,14 @@ def plot_gaf_row(path, gaf: GAF, row: str, planes: dict[str, str], title: str = 
     top_axis(ax_re, gaf.speed_m_s / gaf.reference_length_m / (2 * math.pi), "f (Hz)")
     plane = PLANE_NAMES.get(planes.get(row, ""), planes.get(row, "") or "no plane")
     ax_re.set_title(title or f"GAF row n = {row}, {plane}\n{flight_text(gaf.flight)}", fontsize=8.5)
-    fig.legend(
+    below = legend_below(
+        fig,
         fontsize=7,
-        loc="outside lower center",
         ncols=min(4, len(ids)),
         title="driving mode m (solid: plane of n, dashed: other plane)",
         title_fontsize=7,
     )
+    place_axes(fig, [ax_re, ax_im], left=1.0, right=0.25, bottom=below + 0.5, top=0.76, hgap=0.15)
     return _save(fig, path)
 
 
@@ -315,11 +327,21 @@ def plot_band_map(
     n_pan = max(1, len(panels))
     width = max(len(c) for _, c, _ in panels) if panels else 1
     height = max(len(r) for r, _, _ in panels) if panels else 1
+    # at least 5.8 in wide: the suptitle's lines fit above a map of few modes
     fig = Figure(
-        figsize=(1.6 + 1.05 * width * n_pan + 0.9 * (n_pan - 1), 1.9 + 0.75 * height),
-        layout="constrained",
+        figsize=(max(5.8, 1.6 + 1.05 * width * n_pan + 0.9 * (n_pan - 1)), 1.9 + 0.75 * height),
     )
     axes = np.atleast_1d(fig.subplots(1, n_pan, squeeze=False)[0])
+    # suptitle (2 lines), panel titles; mode names as tick labels; the colorbar at the right
+    box = place_axes(
+        fig,
+        [list(axes)],
+        left=0.95,
+        right=1.55,
+        bottom=0.8,
+        top=0.62 if len(panels) > 1 else 0.45,
+        wgap=0.95,
+    )
     label = r"$\int_0^{k_{max}} |E_{nm}(ik)|\,dk$ (m$^3$)"
     if not panels:
         axes[0].text(0.5, 0.5, "no modes of these planes", ha="center", va="center")
@@ -347,7 +369,7 @@ def plot_band_map(
         ax.set_xlabel("driving mode m (motion)", fontsize=8)
         ax.set_ylabel("projection mode n (force)", fontsize=8)
     if im is not None:
-        fig.colorbar(im, ax=list(axes), label=label, shrink=0.9)
+        colorbar_beside(fig, im, box, pad=0.35, shrink=0.9, label=label)
     big = max((float(b.max()) for _, _, b in panels), default=0.0)
     rel = ""
     if which == "cross" and ref > 0:

@@ -12,6 +12,7 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from scripts.common.figure_file import colorbar_beside, place_axes  # noqa: E402
 from scripts.common.figure_file import save_png as _save  # noqa: E402
 
 
@@ -36,8 +37,24 @@ def plot_modes_on_surface(
     plane = {str(m): str(p) for m, p in zip(modes.mode_id, modes.plane, strict=True)}
     x0 = surface.nodes_m
     length = float(np.ptp(x0[:, 0]))
-    fig = Figure(figsize=(8.0, 1.0 + 1.45 * len(ids)), layout="constrained")
+    fig = Figure(figsize=(8.0, 1.0 + 1.45 * len(ids)))
     axes = np.atleast_1d(fig.subplots(len(ids), 1, sharex=True, squeeze=False)[:, 0])
+    suptitle = title or (
+        f"{_wrapped(modes_on_surface.mapping)}\n"
+        f"displacement scaled to {scale_fraction:.0%} of the length {length:.3g} m; "
+        "grey: undeformed"
+    )
+    # the suptitle's lines (9 pt) and a title per mode; each axes keeps the equal aspect
+    # inside its cell
+    box = place_axes(
+        fig,
+        axes,
+        left=0.6,
+        right=1.3,
+        bottom=0.45,
+        top=0.45 + 0.17 * (suptitle.count("\n") + 1),
+        hgap=0.3,
+    )
     cmap = matplotlib.colormaps["viridis"]
     fe_points = modes_on_surface.fe_points_m
     if fe_points is not None and modes_on_surface.fe_displacement_m is None:
@@ -89,21 +106,16 @@ def plot_modes_on_surface(
         )
     axes[-1].set_xlabel("x (m)", fontsize=8)
     sm = matplotlib.cm.ScalarMappable(norm=matplotlib.colors.Normalize(0.0, 1.0), cmap=cmap)
-    fig.colorbar(
+    colorbar_beside(
+        fig,
         sm,
-        ax=list(axes),
-        label=r"$|\Psi_m| / \max |\Psi_m|$ (-) at the panel centroids",
+        box,
+        pad=0.2,
+        width=0.25,
         shrink=0.5,
+        label=r"$|\Psi_m| / \max |\Psi_m|$ (-) at the panel centroids",
     )
-    fig.suptitle(
-        title
-        or (
-            f"{_wrapped(modes_on_surface.mapping)}\n"
-            f"displacement scaled to {scale_fraction:.0%} of the length {length:.3g} m; "
-            "grey: undeformed"
-        ),
-        fontsize=9,
-    )
+    fig.suptitle(suptitle, fontsize=9)
     return _save(fig, path)
 
 

@@ -243,10 +243,12 @@ def plot_sweep(
     """
     from matplotlib.figure import Figure
 
-    from scripts.common.figure_file import save_png
+    from scripts.common.figure_file import place_axes, save_png
 
-    fig = Figure(figsize=(6.4, 4.8), layout="constrained")
+    fig = Figure(figsize=(6.4, 4.8))
     ax = fig.subplots()
+    # a two-line title; y tick labels such as -0.0012
+    place_axes(fig, ax, left=1.0, right=0.32, bottom=0.52, top=0.45)
     x = sweep.x * x_scale
     for b, lab in enumerate(sweep.labels):
         s = sweep.s[:, b]

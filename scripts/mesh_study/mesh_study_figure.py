@@ -21,7 +21,13 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from scripts.common.artefacts import GAF, ModalForces  # noqa: E402
-from scripts.common.figure_file import flight_text, line_colours, top_axis  # noqa: E402
+from scripts.common.figure_file import (  # noqa: E402
+    flight_text,
+    legend_below,
+    line_colours,
+    place_axes,
+    top_axis,
+)
 from scripts.common.figure_file import save_png as _save  # noqa: E402
 from scripts.figures.aero_figures import gaf_axes, k_max_of  # noqa: E402
 
@@ -65,7 +71,7 @@ def plot_mesh_study(
     names = list(gafs)
     last = gafs[names[-1]]
     kmax = k_max_of(last)
-    fig = Figure(figsize=(6.4, 8.2), layout="constrained")
+    fig = Figure(figsize=(6.4, 8.2))
     ax_t, ax_re, ax_im = fig.subplots(3, 1)
     ax_im.sharex(ax_re)
     t_end = 0.0
@@ -98,12 +104,22 @@ def plot_mesh_study(
         or f"Mesh study: force on n = {n} from the motion of m = {m}\n{flight_text(last.flight)}",
         fontsize=8.5,
     )
-    fig.legend(
+    below = legend_below(
+        fig,
         fontsize=7,
-        loc="outside lower center",
         ncols=1,
         title=f"mesh (band difference: against {names[-1]})",
         title_fontsize=7,
+    )
+    # between t and Re: t's x label and the f (Hz) top axis; between Re and Im: tick labels
+    place_axes(
+        fig,
+        [ax_t, ax_re, ax_im],
+        left=1.0,
+        right=0.25,
+        bottom=below + 0.5,
+        top=0.76,
+        hgap=[0.95, 0.3],
     )
     return _save(fig, path)
 

@@ -46,10 +46,11 @@ def derivative_table(analytic: pd.DataFrame, fd: pd.DataFrame) -> pd.DataFrame:
 def plot_uncertainty(path, mc: np.ndarray, sys_, omega_ref: float, title: str) -> None:
     from matplotlib.figure import Figure
 
-    from scripts.common.figure_file import save_png
+    from scripts.common.figure_file import place_axes, save_png
 
-    fig = Figure(figsize=(6.4, 6.0), layout="constrained")
+    fig = Figure(figsize=(6.4, 6.0))
     ax = fig.subplots()
+    place_axes(fig, ax, left=0.62, right=0.32, bottom=0.52, top=0.3)
     for j, mid in enumerate(sys_.mode_ids):
         ax.scatter(mc[:, j].real / omega_ref, mc[:, j].imag / omega_ref, s=2, alpha=0.3)
         ax.annotate(

@@ -194,11 +194,12 @@ def plot_sweep(
 ) -> None:
     from matplotlib.figure import Figure
 
-    from scripts.common.figure_file import save_png
+    from scripts.common.figure_file import place_axes, save_png
 
     n = 1 if margin is None else 2
-    fig = Figure(figsize=(6.4, 4.0 * n), layout="constrained")
+    fig = Figure(figsize=(6.4, 4.0 * n))
     axes = fig.subplots(n, 1, sharex=True, squeeze=False)
+    place_axes(fig, axes, left=0.95, right=0.32, bottom=0.52, top=0.42, hgap=0.15)
     ax = axes[0, 0]
     for mode, d in poles.groupby("mode", sort=False):
         ls = "-" if d["plane"].iloc[0] == "pitch" else "--"

@@ -38,10 +38,11 @@ def plot_comparison(path, reference, case, title: str) -> None:
     (the form of the paper's Figs. 15-18)."""
     from matplotlib.figure import Figure
 
-    from scripts.common.figure_file import save_png
+    from scripts.common.figure_file import place_axes, save_png
 
-    fig = Figure(figsize=(6.4, 6.0), layout="constrained")
+    fig = Figure(figsize=(6.4, 6.0))
     ax = fig.subplots()
+    place_axes(fig, ax, left=0.62, right=0.32, bottom=0.52, top=0.3)
     ax.scatter(
         reference["real_over_omega1"],
         reference["imag_over_omega1"],

@@ -286,10 +286,10 @@ def plot_poles(
     bound from the GAF's uncertainty as an error bar (purple where it straddles zero)."""
     from matplotlib.figure import Figure
 
-    from scripts.common.figure_file import save_png
+    from scripts.common.figure_file import legend_below, place_axes, save_png
 
     w1 = float(np.min(omega_rad_s)) if omega_ref_rad_s is None else float(omega_ref_rad_s)
-    fig = Figure(figsize=(6.4, 6.8), layout="constrained")
+    fig = Figure(figsize=(6.4, 6.8))
     ax = fig.subplots()
     ax.scatter(
         np.zeros(len(omega_rad_s)),
@@ -305,7 +305,8 @@ def plot_poles(
     _draw_aeroelastic(ax, table, unstable)
     _pole_map_frame(ax, x, err, w1, float(np.max(np.asarray(omega_rad_s)) / w1), title)
     # below the axes: error bars and unstable poles are never hidden behind it
-    fig.legend(fontsize=7.5, loc="outside lower center", ncols=2, framealpha=0.95)
+    below = legend_below(fig, fontsize=7.5, ncols=2, framealpha=0.95)
+    place_axes(fig, ax, left=0.62, right=0.32, bottom=below + 0.5, top=0.3)
     save_png(fig, path)
 
 
@@ -354,14 +355,16 @@ def plot_eigenvectors(path, table: pd.DataFrame, poles: list[Pole], title: str) 
     to the largest component (text), one column per pole, one row per structural mode."""
     from matplotlib.figure import Figure
 
-    from scripts.common.figure_file import save_png
+    from scripts.common.figure_file import colorbar_beside, place_axes, save_png
 
     mag = table[[c for c in table.columns if c.endswith("_magnitude")]].to_numpy()
     ph = table[[c for c in table.columns if c.endswith("_phase_deg")]].to_numpy()
     ph = np.where(np.abs(ph) < 0.5, 0.0, ph)  # no "-0" for the reference components
     n_m, n_p = mag.shape
-    fig = Figure(figsize=(1.0 + 0.9 * n_p, 1.2 + 0.45 * n_m), layout="constrained")
+    fig = Figure(figsize=(1.0 + 0.9 * n_p, 1.2 + 0.45 * n_m))
     ax = fig.subplots()
+    # mode names left, two-line pole labels and the x label below, the colorbar's label right
+    box = place_axes(fig, ax, left=0.95, right=1.2, bottom=0.66, top=0.28)
     im = ax.imshow(mag, cmap="Blues", vmin=0.0, vmax=1.0, aspect="auto")
     for i in range(n_m):
         for j in range(n_p):
@@ -382,7 +385,14 @@ def plot_eigenvectors(path, table: pd.DataFrame, poles: list[Pole], title: str) 
     ax.set_yticklabels(list(table["mode"]), fontsize=7)
     ax.set_xlabel("aeroelastic pole (frequency Im(s) / 2 pi)")
     ax.set_ylabel("structural mode")
-    fig.colorbar(im, ax=ax, label="|u| / max |u|  [-]  (text: |u|, phase [deg] rel. to max)")
+    colorbar_beside(
+        fig,
+        im,
+        box,
+        pad=0.12,
+        width=0.2,
+        label="|u| / max |u|  [-]  (text: |u|, phase [deg] rel. to max)",
+    )
     ax.set_title(title, fontsize=8)
     save_png(fig, path)
 

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from figure_layout import assert_laid_out
 
 from scripts.cfd.motion import gaussian_pulse, gaussian_pulse_spectrum
 from scripts.common.artefacts import GAF, ModalForces
@@ -84,6 +85,7 @@ def test_pulse_figure_labels_band_and_floor(tmp_path):
         lambda w: np.abs(gaussian_pulse_spectrum(w, 0.325, 0.05, 0.1)) / q0,
     )
     _png(tmp_path / "pulse.png")
+    assert_laid_out(fig)
     ax_t, ax_k = fig.axes[:2]
     assert ax_t.get_xlabel() == "t (s)" and ax_t.get_ylabel().startswith("q (-)")
     assert "omega L_{ref} / V" in ax_k.get_xlabel() and "(-)" in ax_k.get_xlabel()
@@ -113,6 +115,7 @@ def test_pulse_spectrum_matches_closed_form():
 def test_forces_figure(tmp_path):
     fig = plot_forces(tmp_path / "forces_m08_yaw.png", _run("m08_yaw"), PLANES)
     _png(tmp_path / "forces_m08_yaw.png")
+    assert_laid_out(fig)
     ax = fig.axes[0]
     assert ax.get_xlabel() == "t (s)"
     assert ax.get_ylabel() == r"$e_n^{(m)}(t) / q_D$ (m$^3$)"
@@ -130,6 +133,7 @@ def test_gaf_row_figure(tmp_path):
     gaf = _gaf()
     fig = plot_gaf_row(tmp_path / "row.png", gaf, "m07_pitch", PLANES)
     _png(tmp_path / "row.png")
+    assert_laid_out(fig)
     ax_re, ax_im = fig.axes[:2]
     assert ax_re.get_ylabel() == "Re $E_{nm}$ (m$^3$)"
     assert ax_im.get_ylabel() == "Im $E_{nm}$ (m$^3$)"
@@ -193,6 +197,7 @@ def test_plane_split_of_the_maps(tmp_path):
         path = tmp_path / f"gaf_band_{which}.png"
         fig = plot_band_map(path, gaf, PLANES, which)
         _png(path)
+        assert_laid_out(fig)
         axes = [ax for ax in fig.axes if ax.images]
         assert len(axes) == n_panels
         for ax, (rows, cols, block) in zip(axes, maps[which], strict=True):
@@ -232,6 +237,7 @@ def test_modes_on_surface_figure(tmp_path, modes, coarse):
     path = tmp_path / "modes_on_surface.png"
     fig = plot_modes_on_surface(path, surface, mos, modes, 0.05)
     _png(path)
+    assert_laid_out(fig)
     panels = [ax for ax in fig.axes if ax.get_title()]  # not the colour bar
     assert len(panels) == len(modes.mode_id) == 8
     length = float(np.ptp(surface.nodes_m[:, 0]))
@@ -272,6 +278,7 @@ def test_modes_on_surface_figure_shows_the_fe_grid_points(tmp_path, modes, coars
     path = tmp_path / "m.png"
     fig = plot_modes_on_surface(path, surface, mos, modes, 0.05)
     _png(path)
+    assert_laid_out(fig)
     panels = [ax for ax in fig.axes if ax.get_title()]
     length = float(np.ptp(surface.nodes_m[:, 0]))
     for i, (ax, p) in enumerate(zip(panels, modes.plane, strict=True)):

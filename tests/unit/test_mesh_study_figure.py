@@ -3,6 +3,7 @@ numbers of the full GAF; the band difference of the figure's legend; the figure 
 
 import numpy as np
 import pytest
+from figure_layout import assert_laid_out
 
 from scripts.aero.identify_gaf import identify_gaf
 from scripts.cfd.motion import gaussian_pulse
@@ -88,6 +89,7 @@ def test_the_mesh_study_figure_has_one_curve_per_mesh_and_the_band_limit(tmp_pat
         labels,
     )
     assert (tmp_path / "f.png").stat().st_size > 0
+    assert_laid_out(fig)
     ax_t, ax_re, ax_im = fig.axes[:3]
     assert ax_im.get_xlabel() == r"$k = \omega L_{ref} / V$ (-)"
     assert (
