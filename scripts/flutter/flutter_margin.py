@@ -23,7 +23,14 @@ import numpy as np
 import pandas as pd
 import scipy.linalg as sla
 
-from scripts.stability.flutter import Pole, TabulatedGAF, g_method, match_roots
+from scripts.stability.flutter import (
+    GridGAF,
+    Pole,
+    SystemGAFs,
+    g_method,
+    g_method_many,
+    match_roots,
+)
 
 Solver = Callable[[float, "list[Pole] | None"], "list[Pole]"]
 
@@ -39,28 +46,36 @@ class Sweep:
     poles: list[list[Pole]] = field(repr=False, default_factory=list)
 
 
+def _on_branches(prev: list[Pole] | None, poles: list[Pole]) -> list[Pole]:
+    """The poles of a sweep's point in the order of the previous point's branches (MAC)."""
+    if prev is None:
+        return poles
+    s_prev = np.array([p.s for p in prev])
+    u_prev = np.stack([p.eigenvector for p in prev], axis=1)
+    s_new = np.array([p.s for p in poles])
+    u_new = np.stack([p.eigenvector for p in poles], axis=1)
+    scale = max(float(np.nanmax(np.abs(s_prev))), 1e-12)
+    perm = match_roots(s_prev, u_prev, s_new, u_new, scale)
+    return [poles[i] for i in perm]
+
+
+def _sweep_of(x: np.ndarray, points: list[list[Pole]], labels) -> Sweep:
+    S = [np.array([p.s if p.converged else np.nan + 0j for p in poles]) for poles in points]
+    U = [np.stack([p.eigenvector for p in poles], axis=1) for poles in points]
+    return Sweep(x, np.array(S), np.array(U), list(labels), points)
+
+
 def tracked_sweep(x: np.ndarray, solve: Solver, labels: list[str]) -> Sweep:
     """Solve at every x (continuation from the previous point) and track the branches by MAC."""
     x = np.asarray(x, dtype=float)
-    S, U, P = [], [], []
+    P = []
     prev: list[Pole] | None = None
     for xi in x:
-        poles = solve(float(xi), prev)
-        if prev is not None:
-            s_prev = np.array([p.s for p in prev])
-            u_prev = np.stack([p.eigenvector for p in prev], axis=1)
-            s_new = np.array([p.s for p in poles])
-            u_new = np.stack([p.eigenvector for p in poles], axis=1)
-            scale = max(float(np.nanmax(np.abs(s_prev))), 1e-12)
-            perm = match_roots(s_prev, u_prev, s_new, u_new, scale)
-            poles = [poles[i] for i in perm]
-        s = np.array([p.s if p.converged else np.nan + 0j for p in poles])
-        S.append(s)
-        U.append(np.stack([p.eigenvector for p in poles], axis=1))
+        poles = _on_branches(prev, solve(float(xi), prev))
         P.append(poles)
         if all(p.converged for p in poles):
             prev = poles
-    return Sweep(x, np.array(S), np.array(U), list(labels), P)
+    return _sweep_of(x, P, labels)
 
 
 @dataclass
@@ -194,8 +209,41 @@ def margin_sweep(
     q_ratio_max : top of the sweep in q_D / q_flight.
     n_points : points of the sweep (the crossing is then refined by Brent's method).
     """
-    from scripts.stability.case_system import rescale_gaf_speed
+    g = sys_.gaf
+    V0 = float(g.speed_m_s)
+    grid = GridGAF(g.omega_rad_s * g.reference_length_m / V0, g.E[None], g.reference_length_m)
+    (m,) = margin_sweeps(
+        sys_.M,
+        sys_.C,
+        sys_.K[None],
+        np.array([float(sys_.q_dyn_pa)]),
+        grid.systems(np.ones((1, 1)), np.array([V0])),
+        list(sys_.mode_ids),
+        through,
+        q_ratio_max,
+        n_points,
+        tol,
+    )
+    return m
 
+
+def margin_sweeps(
+    M: np.ndarray,
+    C: np.ndarray,
+    K: np.ndarray,
+    q_flight_pa: np.ndarray,
+    gafs: SystemGAFs,
+    mode_ids: list[str],
+    through: str = "density",
+    q_ratio_max: float = 3.0,
+    n_points: int = 31,
+    tol: float = 1e-10,
+) -> list[Margin]:
+    """:func:`margin_sweep` of b systems at once (K (b, n, n), flight dynamic pressures (b,),
+    ``gafs`` each system's GAF at its flight speed, M and C shared: a sweep's margin at every
+    value): every point of the b sweeps in one batched g-method (``g_method_many``), each root
+    continued from its own system's previous point, the branches tracked per system; a
+    crossing refined per system."""
     if through not in ("density", "speed"):
         raise ValueError(f"flutter.margin.through = {through!r}: use 'density' or 'speed'")
     if not (q_ratio_max > 0 and n_points >= 3):
@@ -203,25 +251,47 @@ def margin_sweep(
             f"flutter.margin: q_ratio_max = {q_ratio_max!r}, n_points = {n_points!r}: give a "
             "positive multiple and at least 3 points"
         )
-    q0 = float(sys_.q_dyn_pa)
-    V0 = float(sys_.gaf.speed_m_s)
-    rho0 = 2.0 * q0 / V0**2
+    q0 = np.asarray(q_flight_pa, dtype=float)
+    V0 = np.asarray(gafs.V, dtype=float)
+    b = q0.size
 
-    def solve(x, start):
-        if through == "density":
-            tab = sys_.tabulated
-        else:
-            g = rescale_gaf_speed(sys_.gaf, V0 * math.sqrt(x))
-            tab = TabulatedGAF(g.omega_rad_s, g.E)
-        return g_method(sys_.M, sys_.K, x * q0, tab, tol=tol, C=sys_.C, start=start)
+    def gafs_at(x: float, rows=slice(None)):
+        V = V0[rows] * (math.sqrt(x) if through == "speed" else 1.0)
+        return gafs.grid.systems(gafs.W[rows], V)
 
     x = np.linspace(0.0, q_ratio_max, n_points)
     if through == "speed":
         x = x[1:]
-    sw = tracked_sweep(x, solve, list(sys_.mode_ids))
-    cr = first_crossing(sw, solve)
-    q_div = divergence_dynamic_pressure(sys_.K, sys_.tabulated(0.0))
-    return Margin(through, q0, V0, rho0, sw, cr, q_div)
+    points: list[list[list[Pole]]] = [[] for _ in range(b)]
+    prev: list[list[Pole] | None] = [None] * b
+    for xi in x:
+        solved = g_method_many(M, K, xi * q0, gafs_at(float(xi)), tol=tol, C=C, start=prev)
+        for i, poles in enumerate(solved):
+            poles = _on_branches(prev[i], poles)
+            points[i].append(poles)
+            if all(p.converged for p in poles):
+                prev[i] = poles
+    margins = []
+    for i in range(b):
+
+        def solve(xv, start, i=i):
+            gi = gafs_at(xv, slice(i, i + 1)).per_root(len(mode_ids))
+            return g_method(M, K[i], xv * q0[i], gi, tol=tol, C=C, start=start)
+
+        sw = _sweep_of(x, points[i], mode_ids)
+        E0 = gafs.grid.evaluate(gafs.W[i : i + 1], V0[i : i + 1], np.zeros(1))[0][0]
+        margins.append(
+            Margin(
+                through,
+                float(q0[i]),
+                float(V0[i]),
+                2.0 * float(q0[i]) / float(V0[i]) ** 2,
+                sw,
+                first_crossing(sw, solve),
+                divergence_dynamic_pressure(K[i], E0),
+            )
+        )
+    return margins
 
 
 # ------------------------------------------------------------------------------ plots

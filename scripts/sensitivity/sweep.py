@@ -10,6 +10,7 @@ own GAF.
 
 import logging
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
@@ -17,8 +18,8 @@ from scipy.interpolate import CubicSpline, interp1d
 
 from scripts.common.artefacts import GAF
 from scripts.common.h5io import atomic_path
-from scripts.stability.case_system import Variant, solve_system, system_for
-from scripts.stability.flutter import TabulatedGAF
+from scripts.stability.case_system import CaseSystem, Variant, in_mode_order, system_for
+from scripts.stability.flutter import GridGAF, Pole, TabulatedGAF, g_method_many
 
 log = logging.getLogger(__name__)
 
@@ -59,62 +60,90 @@ def interpolate_gaf(grid: np.ndarray, E_grid: np.ndarray, value: float, kind: st
     return gaf_interpolant(grid, E_grid, kind)(value)
 
 
-def poles_at(k, E_k, template: GAF, speed_m_s, variant_params, modes, tol=1e-10):
-    """g-method poles of the interpolated GAF at one sweep value (``flutter.tolerance``)."""
-    L = template.reference_length_m
-    gaf = GAF(
-        template.mode_ids,
-        k * speed_m_s / L,
-        E_k,
-        L,
-        speed_m_s,
-        template.flight,
-        template.adapter,
-        template.band_omega_max_rad_s,
-    )
-    v = Variant.from_params({**variant_params, "speed_m_s": speed_m_s})
-    sys_ = system_for(gaf, modes, v)
-    return sys_, solve_system(sys_, tol)
+def grid_weights(grid: np.ndarray, values, kind: str) -> np.ndarray:
+    """(b, G): the weights of the grid points in the GAF interpolated at each value
+    (:func:`gaf_interpolant` of the identity: the interpolation is linear in the tables)."""
+    at = gaf_interpolant(grid, np.eye(grid.size), kind)
+    return np.array([at(float(v)) for v in np.atleast_1d(values)])
+
+
+@dataclass
+class SweepSystems:
+    """The sweep's systems: the structure of the variant (M, C, K, its modes) from the first
+    grid point's case system, the grid's GAFs on their common k grid (its modes) as a
+    :class:`scripts.stability.flutter.GridGAF`; every value of a sweep is weights on the grid,
+    a speed and a density."""
+
+    base: CaseSystem
+    grid_gaf: GridGAF
+    density_kg_m3: float
+
+    @classmethod
+    def of(cls, gafs, modes, variant_params: dict) -> "SweepSystems":
+        k, E_grid = gafs_on_common_k(gafs)
+        v = Variant.from_params({**variant_params, "speed_m_s": gafs[0].speed_m_s})
+        base = system_for(gafs[0], modes, v)
+        ids = [str(m) for m in gafs[0].mode_ids]
+        idx = [ids.index(m) for m in base.mode_ids]
+        E = E_grid[:, :, idx][:, :, :, idx]
+        return cls(base, GridGAF(k, E, gafs[0].reference_length_m), v.density_kg_m3)
+
+    def solve(self, W, speeds, density=None, K=None, tol=1e-10) -> list[list[Pole]]:
+        """g-method poles (mode order) of b systems: grid weights W (b, G), speeds (b,),
+        densities (b,) (default the variant's), stiffness K (b, n, n) (default the case's)."""
+        W = np.atleast_2d(W)
+        V = np.asarray(speeds, dtype=float)
+        rho = self.density_kg_m3 if density is None else np.asarray(density, dtype=float)
+        q = 0.5 * rho * V**2 * np.ones(V.size)
+        K = np.broadcast_to(self.base.K, (V.size,) + self.base.K.shape) if K is None else K
+        b = self.base
+        many = g_method_many(b.M, K, q, self.grid_gaf.systems(W, V), tol=tol, C=b.C)
+        return [in_mode_order(b, poles) for poles in many]
 
 
 def sweep_poles(gafs, grid, speeds, fine, fine_speeds, variant_params, modes, kind, tol=1e-10):
-    k, E_grid = gafs_on_common_k(gafs)
+    systems = SweepSystems.of(gafs, modes, variant_params)
+    base = systems.base
     rows = []
-    E_at = gaf_interpolant(grid, E_grid, kind)
-    for value, speed in zip(fine, fine_speeds, strict=True):
-        E_k = E_at(value)
-        sys_, poles = poles_at(k, E_k, gafs[0], speed, variant_params, modes, tol)
+    for value, poles in zip(
+        fine, systems.solve(grid_weights(grid, fine, kind), fine_speeds, tol=tol), strict=True
+    ):
         for p in poles:
             rows.append(
                 {
                     "value": value,
-                    "mode": sys_.mode_ids[p.start_mode],
-                    "plane": sys_.planes[p.start_mode],
+                    "mode": base.mode_ids[p.start_mode],
+                    "plane": base.planes[p.start_mode],
                     "s_real_rad_s": p.s.real,
                     "s_imag_rad_s": p.s.imag,
                     "zeta": -p.s.real / abs(p.s),
                 }
             )
     loo = []
-    for i in range(1, grid.size - 1):
-        keep = np.arange(grid.size) != i
-        E_i = interpolate_gaf(grid[keep], E_grid[keep], grid[i], kind)
-        _, p_int = poles_at(k, E_i, gafs[i], speeds[i], variant_params, modes, tol)
-        sys_, p_dir = poles_at(k, E_grid[i], gafs[i], speeds[i], variant_params, modes, tol)
-        for a, b in zip(p_int, p_dir, strict=True):
-            shift = abs(b.s - 1j * sys_.omega_rad_s[b.start_mode])
-            loo.append(
-                {
-                    "value": grid[i],
-                    "mode": sys_.mode_ids[b.start_mode],
-                    "s_direct_real": b.s.real,
-                    "s_direct_imag": b.s.imag,
-                    "s_interpolated_real": a.s.real,
-                    "s_interpolated_imag": a.s.imag,
-                    "error_over_shift": abs(a.s - b.s) / shift,
-                    "zeta_error": abs(-a.s.real / abs(a.s) + b.s.real / abs(b.s)),
-                }
-            )
+    inner = list(range(1, grid.size - 1))
+    if inner:
+        # each interior point from the others (its own weight 0) and from its own GAF
+        W_int = np.zeros((len(inner), grid.size))
+        for r, i in enumerate(inner):
+            keep = np.arange(grid.size) != i
+            W_int[r, keep] = grid_weights(grid[keep], [grid[i]], kind)[0]
+        W_dir = np.eye(grid.size)[inner]
+        solved = systems.solve(np.vstack([W_int, W_dir]), np.tile(speeds[inner], 2), tol=tol)
+        for r, i in enumerate(inner):
+            for a, b in zip(solved[r], solved[len(inner) + r], strict=True):
+                shift = abs(b.s - 1j * base.omega_rad_s[b.start_mode])
+                loo.append(
+                    {
+                        "value": grid[i],
+                        "mode": base.mode_ids[b.start_mode],
+                        "s_direct_real": b.s.real,
+                        "s_direct_imag": b.s.imag,
+                        "s_interpolated_real": a.s.real,
+                        "s_interpolated_imag": a.s.imag,
+                        "error_over_shift": abs(a.s - b.s) / shift,
+                        "zeta_error": abs(-a.s.real / abs(a.s) + b.s.real / abs(b.s)),
+                    }
+                )
     return pd.DataFrame(rows), pd.DataFrame(loo)
 
 
@@ -135,57 +164,48 @@ def monte_carlo_over_grid(
 ):
     """Poles (samples, n) with the swept parameter normal about ``center`` (clipped to the
     grid), the GAF interpolated between grid points; density and natural frequencies may vary
-    too (independent normals)."""
-    from dataclasses import replace
-
+    too (independent normals). Every sample in one batched g-method."""
     rng = np.random.default_rng(seed)
-    k, E_grid = gafs_on_common_k(gafs)
+    systems = SweepSystems.of(gafs, modes, variant_params)
     values = np.clip(center + std * rng.standard_normal(samples), grid.min(), grid.max())
     rho = variant_params["density_kg_m3"] * (1 + density_rel_std * rng.standard_normal(samples))
     fac = 1 + frequency_rel_std * rng.standard_normal((samples, len(modes.mode_id)))
-    out = np.empty((samples, len(modes.mode_id)), dtype=complex)
-    speed_of = interp1d(grid, speeds)
-    E_at = gaf_interpolant(grid, E_grid, kind)
-    for i, v in enumerate(values):
-        E_k = E_at(v)
-        L = gafs[0].reference_length_m
-        speed = float(speed_of(v))
-        gaf = GAF(
-            gafs[0].mode_ids,
-            k * speed / L,
-            E_k,
-            L,
-            speed,
-            gafs[0].flight,
-            gafs[0].adapter,
-            gafs[0].band_omega_max_rad_s,
-        )
-        var = Variant.from_params({**variant_params, "speed_m_s": speed, "density_kg_m3": rho[i]})
-        sys_ = system_for(gaf, modes, var)
-        w = sys_.omega_rad_s * fac[i]
-        sys_ = replace(sys_, omega_rad_s=w, K=np.diag(w**2 * np.diag(sys_.M)))
-        out[i] = [p.s for p in solve_system(sys_, tol)]
-    return values, out
+    base = systems.base
+    w = base.omega_rad_s * fac[:, : base.omega_rad_s.size]
+    K = np.zeros((samples,) + base.K.shape)
+    K[:, np.arange(w.shape[1]), np.arange(w.shape[1])] = w**2 * np.diag(base.M)
+    speed = interp1d(grid, speeds)(values)
+    poles = systems.solve(grid_weights(grid, values, kind), speed, rho, K, tol)
+    return values, np.array([[p.s for p in ps] for ps in poles])
 
 
 def margin_over_sweep(
     gafs, grid, fine, fine_speeds, variant_params, modes, kind, margin, tol=1e-10
 ):
     """Flutter margin (q_flutter / q_flight, divergence) at every sweep value, on the
-    interpolated GAF: a continuous curve over the envelope."""
-    from scripts.flutter.flutter_margin import margin_sweep
+    interpolated GAF: a continuous curve over the envelope, every value's sweep in one
+    batched g-method per point of the margin's sweep."""
+    from scripts.flutter.flutter_margin import margin_sweeps
 
-    k, E_grid = gafs_on_common_k(gafs)
-    rows = []
-    E_at = gaf_interpolant(grid, E_grid, kind)
-    for value, speed in zip(fine, fine_speeds, strict=True):
-        E_k = E_at(value)
-        sys_, _ = poles_at(k, E_k, gafs[0], speed, variant_params, modes, tol)
-        m = margin_sweep(
-            sys_, margin["through"], float(margin["q_ratio_max"]), int(margin["n_points"])
-        )
-        row = m.summary().iloc[0].to_dict()
-        rows.append({"value": value, **row})
+    systems = SweepSystems.of(gafs, modes, variant_params)
+    b = systems.base
+    V = np.asarray(fine_speeds, dtype=float)
+    margins = margin_sweeps(
+        b.M,
+        b.C,
+        np.broadcast_to(b.K, (V.size,) + b.K.shape),
+        0.5 * systems.density_kg_m3 * V**2,
+        systems.grid_gaf.systems(grid_weights(grid, fine, kind), V),
+        list(b.mode_ids),
+        margin["through"],
+        float(margin["q_ratio_max"]),
+        int(margin["n_points"]),
+        tol,
+    )
+    rows = [
+        {"value": value, **m.summary().iloc[0].to_dict()}
+        for value, m in zip(fine, margins, strict=True)
+    ]
     return pd.DataFrame(rows)
 
 

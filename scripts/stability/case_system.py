@@ -197,7 +197,7 @@ def solve_system(sys_: CaseSystem, tol: float = 1e-10) -> list[Pole]:
     """g-method poles of a case system, one per mode in mode order; fails loudly when a root
     does not converge."""
     poles = g_method(sys_.M, sys_.K, sys_.q_dyn_pa, sys_.tabulated, tol=tol, C=sys_.C)
-    return _in_mode_order(sys_, poles)
+    return in_mode_order(sys_, poles)
 
 
 def solve_variants(
@@ -208,10 +208,10 @@ def solve_variants(
     (``g_method_many``; a Monte Carlo's samples, ``start`` its nominal poles). A list of b pole
     lists in mode order."""
     many = g_method_many(sys_.M, K, q_dyn_pa, sys_.tabulated, tol=tol, C=sys_.C, start=start)
-    return [_in_mode_order(sys_, poles) for poles in many]
+    return [in_mode_order(sys_, poles) for poles in many]
 
 
-def _in_mode_order(sys_: CaseSystem, poles: list[Pole]) -> list[Pole]:
+def in_mode_order(sys_: CaseSystem, poles: list[Pole]) -> list[Pole]:
     # one root per structural mode, in the order of the modes (whatever the frequency order)
     poles = sorted(poles, key=lambda p: p.start_mode)
     bad = [sys_.mode_ids[p.start_mode] for p in poles if not p.converged]

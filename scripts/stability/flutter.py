@@ -64,11 +64,16 @@ class NotAKnotSpline:
         self._inner = x[1:-1]
         self.c = np.stack([t / dxr, (slope - s[:-1]) / dxr - t, s[:-1], y[:-1]], axis=1)
 
+    def interval(self, xq: np.ndarray):
+        """(i, t): the interval of each of xq (the end ones extended) and xq - x_i."""
+        i = np.searchsorted(self._inner, xq, side="right")
+        return i, xq - self.x[i]
+
     def __call__(self, xq, nu: int = 0) -> np.ndarray:
         """The spline (nu = 0) or its first derivative (nu = 1) at xq (any shape)."""
         xq = np.asarray(xq, dtype=float)
-        i = np.searchsorted(self._inner, xq, side="right")  # interval, end ones extended
-        t = (xq - self.x[i]).reshape(xq.shape + (1,) * (self.c.ndim - 2))
+        i, t = self.interval(xq)
+        t = t.reshape(xq.shape + (1,) * (self.c.ndim - 2))
         c = self.c[i]  # one gather of the intervals' coefficients
         k = (slice(None),) * xq.ndim
         c0, c1, c2 = c[k + (0,)], c[k + (1,)], c[k + (2,)]
@@ -93,13 +98,7 @@ class TabulatedGAF:
             raise ValueError("GAF E contains NaN or inf: rerun the identification")
         if np.any(np.diff(omega) <= 0):
             raise ValueError("GAF omega grid is not strictly increasing: sort it")
-        if omega[0] == 0.0:
-            w = np.concatenate([-omega[:0:-1], omega])
-            e = np.concatenate([np.conj(E[:0:-1]), E])
-            e[omega.size - 1] = E[0].real  # E(0) is real for a real system
-        else:
-            w = np.concatenate([-omega[::-1], omega])
-            e = np.concatenate([np.conj(E[::-1]), E])
+        w, e = _both_sides(omega, E)
         self.omega_max = float(omega[-1])
         if w.size >= 4:
             self._spline = NotAKnotSpline(w, e)
@@ -113,6 +112,96 @@ class TabulatedGAF:
 
     def d_domega(self, omega: float) -> np.ndarray:
         return self._spline(omega, 1)
+
+    def at(self, roots: np.ndarray, omega: np.ndarray):
+        """(E, dE/domega) at omega (one per root of a g-method; every root on this GAF)."""
+        return self(omega), self.d_domega(omega)
+
+
+def _both_sides(x: np.ndarray, y: np.ndarray):
+    """Samples at x >= 0 extended to -x by y(-x) = conj(y(x)), y(0) real (a real system)."""
+    if x[0] == 0.0:
+        xx = np.concatenate([-x[:0:-1], x])
+        yy = np.concatenate([np.conj(y[:0:-1]), y])
+        yy[x.size - 1] = y[0].real
+    else:
+        xx = np.concatenate([-x[::-1], x])
+        yy = np.concatenate([np.conj(y[::-1]), y])
+    return xx, yy
+
+
+class GridGAF:
+    """The GAFs of a grid of CFD points on one reduced-frequency grid (``E`` (G, n_k, n, n),
+    ``k`` = omega L / V), and any linear combination of them read at any speed:
+
+        E(i omega) = sum_g W_g E_g(i k),  k = omega L / V,
+
+    each E_g the spline of :class:`TabulatedGAF` in k. A sweep's interpolation across its grid
+    (a cubic spline or a line in the grid parameter) is linear in the tables, so are the
+    not-a-knot spline in k and its derivative, and a spline is the same on a scaled abscissa:
+    with W the interpolation's weights this is, to round-off, the TabulatedGAF of the
+    interpolated table at that speed (``rescale_gaf_speed`` for another speed), for many
+    systems at once (:meth:`systems`)."""
+
+    def __init__(self, k: np.ndarray, E: np.ndarray, reference_length_m: float):
+        k = np.asarray(k, dtype=float)
+        E = np.asarray(E, dtype=complex)
+        if E.ndim != 4 or E.shape[1] != k.size or E.shape[2] != E.shape[3] or k.size < 3:
+            raise ValueError(f"grid GAF: E {E.shape} on {k.size} k: give (G, n_k, n, n), n_k >= 3")
+        kk, e = _both_sides(k, np.moveaxis(E, 0, 1))  # (2 n_k - 1, G, n, n)
+        self._spline = NotAKnotSpline(kk, e)
+        self.k_max = float(k[-1])
+        self.L = float(reference_length_m)
+        self.G = E.shape[0]
+
+    def evaluate(self, W: np.ndarray, V: np.ndarray, omega: np.ndarray):
+        """(E, dE/domega), each (R, n, n), of combination W[r] (G,) at speed V[r], omega[r]."""
+        i, t = self._spline.interval(omega * self.L / V)
+        c = self._spline.c[i]  # (R, 4, G, n, n)
+        cw = np.einsum("rcgij,rg->rcij", c, W)
+        t = t[:, None, None]
+        c0, c1, c2, c3 = cw[:, 0], cw[:, 1], cw[:, 2], cw[:, 3]
+        E = ((c0 * t + c1) * t + c2) * t + c3
+        dE = ((3 * c0 * t + 2 * c1) * t + c2) * (self.L / V)[:, None, None]
+        return E, dE
+
+    def systems(self, W: np.ndarray, V: np.ndarray) -> SystemGAFs:
+        """The GAFs of b systems: combination W (b, G) at speed V (b,)."""
+        W = np.atleast_2d(np.asarray(W, dtype=float))
+        V = np.broadcast_to(np.asarray(V, dtype=float), (W.shape[0],))
+        if W.shape[1] != self.G:
+            raise ValueError(f"grid GAF: weights {W.shape} for {self.G} grid points")
+        return SystemGAFs(self, W, V.copy())
+
+
+@dataclass
+class SystemGAFs:
+    """Per-system GAFs of a batched g-method (:func:`g_method_many`): system b reads
+    ``grid`` with weights W[b] at speed V[b]; ``per_root(n)`` the view of its n roots each."""
+
+    grid: GridGAF
+    W: np.ndarray
+    V: np.ndarray
+
+    @property
+    def omega_max(self) -> np.ndarray:
+        return self.grid.k_max * self.V / self.grid.L
+
+    def __len__(self) -> int:
+        return self.V.size
+
+    def per_root(self, n: int) -> SystemGAFs:
+        return SystemGAFs(self.grid, np.repeat(self.W, n, axis=0), np.repeat(self.V, n))
+
+    def at(self, roots: np.ndarray, omega: np.ndarray):
+        """(E, dE/domega) of each root (rows of the per-root view) at its omega."""
+        return self.grid.evaluate(self.W[roots], self.V[roots], omega)
+
+    def __call__(self, omega: float) -> np.ndarray:
+        """E at omega of a one-system view (as TabulatedGAF's call)."""
+        if len(self) != 1:
+            raise ValueError("grid GAF: E(omega) of a single system only")
+        return self.grid.evaluate(self.W, self.V, np.array([float(omega)]))[0][0]
 
 
 def _mac(u: np.ndarray, v: np.ndarray) -> float:
@@ -330,21 +419,23 @@ def g_method_many(
     M: np.ndarray,
     K: np.ndarray,
     q_dyn_pa: np.ndarray,
-    gaf: TabulatedGAF,
+    gaf: TabulatedGAF | SystemGAFs,
     tol: float = 1e-10,
     max_iter: int = 60,
     C: np.ndarray | None = None,
-    start: list[Pole] | None = None,
+    start: list[Pole] | list[list[Pole] | None] | None = None,
 ) -> list[list[Pole]]:
-    """:func:`g_method` for many systems on one GAF at once: stiffness matrices K (b, n, n) and
-    dynamic pressures (b,), M and C shared (a Monte Carlo over natural frequencies and density).
-    All b n roots iterate together, one batched Newton step (or eigen-solve) per iteration; each
-    root's iteration is that of :func:`g_method` alone, so the poles are its poles (to
-    round-off: a batch's Newton loop runs until its last root has converged).
+    """:func:`g_method` for many systems at once: stiffness matrices K (b, n, n) and dynamic
+    pressures (b,), M and C shared, on one GAF (a Monte Carlo over natural frequencies and
+    density) or one GAF per system (:class:`SystemGAFs`: a sweep's interpolated GAFs at their
+    speeds). All b n roots iterate together, one batched Newton step (or eigen-solve) per
+    iteration; each root's iteration is that of :func:`g_method` alone, so the poles are its
+    poles (to round-off: a batch's Newton loop runs until its last root has converged).
 
-    ``start``: poles of a nearby system (the nominal one of a Monte Carlo), matched to each
-    system's roots by their structural mode (``start_mode``, whatever the frequency order of a
-    system): each root starts from that pole as in :func:`g_method`'s continuation."""
+    ``start``: poles of a nearby system (the nominal one of a Monte Carlo), or one such list
+    (or None) per system (a sweep's previous point), matched to each system's roots by their
+    structural mode (``start_mode``, whatever the frequency order of a system): each root
+    starts from that pole as in :func:`g_method`'s continuation."""
     M = np.asarray(M, dtype=float)
     K = np.asarray(K, dtype=float)
     q = np.asarray(q_dyn_pa, dtype=float)
@@ -361,17 +452,26 @@ def g_method_many(
     sigma = np.zeros(b * n, dtype=complex)
     started = np.zeros(b * n, dtype=bool)
     if start is not None:
-        # the start pole of each root: the one of its structural mode
-        s0 = np.full(n, np.nan + 0j)
-        u0 = np.zeros((n, n), dtype=complex)
-        for p in start:
-            s0[p.start_mode] = p.s
-            u0[p.start_mode] = p.eigenvector
+        # the start pole of each root: the one of its structural mode in its system's list
+        per_system = len(start) == b and all(p is None or isinstance(p, list) for p in start)
+        lists = start if per_system else [start] * b
+        s0 = np.full((b, n), np.nan + 0j)
+        u0 = np.zeros((b, n, n), dtype=complex)
+        for i, poles in enumerate(lists):
+            for p in poles or []:
+                s0[i, p.start_mode] = p.s
+                u0[i, p.start_mode] = p.eigenvector
+        sys_of = np.repeat(np.arange(b), n)
         sm = np.argmax(np.abs(v), axis=1)
-        started = np.isfinite(s0[sm]) & (s0[sm].imag > 0)
-        omega[started] = s0[sm][started].imag
-        u[started] = u0[sm][started]
-        sigma[started] = s0[sm][started].real
+        s0r, u0r = s0[sys_of, sm], u0[sys_of, sm]
+        started = np.isfinite(s0r) & (s0r.imag > 0)
+        omega[started] = s0r[started].imag
+        u[started] = u0r[started]
+        sigma[started] = s0r[started].real
+    if isinstance(gaf, SystemGAFs):
+        if len(gaf) != b:
+            raise ValueError(f"g_method_many: {len(gaf)} GAFs for {b} systems")
+        gaf = gaf.per_root(n)
     poles = _g_iterate(
         M,
         np.repeat(K, n, axis=0),
@@ -407,8 +507,8 @@ def _g_iterate(M, K, C, q, gaf, omega, u_prev, sigma_prev, started, vec_s, tol, 
         if idx.size == 0:
             break
         w = omega[idx]
-        E = gaf(w)
-        dE = -1j * gaf.d_domega(w)
+        E, dE = gaf.at(idx, w)
+        dE = -1j * dE
         wc = w[:, None, None]
         qi = q[idx][:, None, None] if per_root_q else q
         M1 = 2j * wc * M + C - qi * dE
