@@ -76,12 +76,18 @@ def plot_modes_on_surface(
             start += len(cells)
         for p0 in polys0:
             ax.add_collection(
-                PolyCollection(p0, facecolors="none", edgecolors="0.75", linewidths=0.3)
+                PolyCollection(p0, facecolors="none", edgecolors="0.75", linewidths=0.3),
+                autolim=False,
             )
         for p, c in zip(polys, colours, strict=True):
             ax.add_collection(
-                PolyCollection(p, facecolors=cmap(c), edgecolors="none", linewidths=0, alpha=0.9)
+                PolyCollection(p, facecolors=cmap(c), edgecolors="none", linewidths=0, alpha=0.9),
+                autolim=False,
             )
+        # the data limits from the vertices at once (autolim measures every polygon's path:
+        # 0.3 s of the 8 modes' figure)
+        xy = np.concatenate([q.reshape(-1, 2) for q in polys + polys0])
+        ax.update_datalim([xy.min(axis=0), xy.max(axis=0)])
         if fe_points is not None:
             g = fe_points + s * modes_on_surface.fe_displacement_m[i]
             ax.plot(
