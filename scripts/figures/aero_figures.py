@@ -327,9 +327,11 @@ def plot_band_map(
     n_pan = max(1, len(panels))
     width = max(len(c) for _, c, _ in panels) if panels else 1
     height = max(len(r) for r, _, _ in panels) if panels else 1
-    # at least 5.8 in wide: the suptitle's lines fit above a map of few modes
+    # the margins below, 0.9 in a mode and 1.9 in at least a panel (its title), at least 5.8
+    # in wide in all (the suptitle's lines)
+    panel_w = max(0.9 * width, 1.9)
     fig = Figure(
-        figsize=(max(5.8, 1.6 + 1.05 * width * n_pan + 0.9 * (n_pan - 1)), 1.9 + 0.75 * height),
+        figsize=(max(5.8, 2.5 + panel_w * n_pan + 0.95 * (n_pan - 1)), 1.9 + 0.75 * height),
     )
     axes = np.atleast_1d(fig.subplots(1, n_pan, squeeze=False)[0])
     # suptitle (2 lines), panel titles; mode names as tick labels; the colorbar at the right

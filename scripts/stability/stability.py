@@ -361,10 +361,12 @@ def plot_eigenvectors(path, table: pd.DataFrame, poles: list[Pole], title: str) 
     ph = table[[c for c in table.columns if c.endswith("_phase_deg")]].to_numpy()
     ph = np.where(np.abs(ph) < 0.5, 0.0, ph)  # no "-0" for the reference components
     n_m, n_p = mag.shape
-    fig = Figure(figsize=(1.0 + 0.9 * n_p, 1.2 + 0.45 * n_m))
+    # 0.78 in a pole (2.2 in at least: the title), 0.45 in a mode (1.5 in at least: the
+    # colorbar's label), and the margins below
+    fig = Figure(figsize=(2.15 + max(0.78 * n_p, 2.2), 1.11 + max(0.45 * n_m, 1.5)))
     ax = fig.subplots()
     # mode names left, two-line pole labels and the x label below, the colorbar's label right
-    box = place_axes(fig, ax, left=0.95, right=1.2, bottom=0.66, top=0.28)
+    box = place_axes(fig, ax, left=0.95, right=1.2, bottom=0.66, top=0.45)
     im = ax.imshow(mag, cmap="Blues", vmin=0.0, vmax=1.0, aspect="auto")
     for i in range(n_m):
         for j in range(n_p):
@@ -385,15 +387,9 @@ def plot_eigenvectors(path, table: pd.DataFrame, poles: list[Pole], title: str) 
     ax.set_yticklabels(list(table["mode"]), fontsize=7)
     ax.set_xlabel("aeroelastic pole (frequency Im(s) / 2 pi)")
     ax.set_ylabel("structural mode")
-    colorbar_beside(
-        fig,
-        im,
-        box,
-        pad=0.12,
-        width=0.2,
-        label="|u| / max |u|  [-]  (text: |u|, phase [deg] rel. to max)",
-    )
-    ax.set_title(title, fontsize=8)
+    colorbar_beside(fig, im, box, pad=0.12, width=0.2, label="|u| / max |u|  [-]")
+    # over the whole figure (the colorbar's top label stays clear of a few poles' title)
+    fig.suptitle(f"{title}\n(text: |u| / max |u|, phase [deg] relative to the largest)", fontsize=8)
     save_png(fig, path)
 
 

@@ -182,3 +182,51 @@ def test_sensitivity_and_margin_figures(tmp_path, identified, modes, saved):
     assert len(saved) == 7
     for fig in saved:
         assert_laid_out(fig)
+
+
+@pytest.mark.parametrize("n_modes", [2, 12])
+def test_aero_figures_of_few_and_many_modes(tmp_path, n_modes):
+    """The legends below the axes grow with the modes (four a row): the bottom margin with
+    them; the band maps' size with the blocks."""
+    from scripts.cfd.motion import gaussian_pulse
+    from scripts.common.artefacts import GAF, ModalForces
+    from scripts.figures.aero_figures import plot_band_map, plot_forces, plot_gaf_row, plot_pulse
+
+    ids = [f"m{7 + i:02d}_{'pitch' if i % 2 == 0 else 'yaw'}" for i in range(n_modes)]
+    planes = {m: m.split("_")[1] for m in ids}
+    flight = dict(VARIANT, mach=0.855, alpha_deg=1.0, reference_length_m=2.526)
+    omega = np.arange(0.0, 160.0, 1.0)
+    k = omega * 2.526 / 287.03
+    scale = np.arange(1, n_modes + 1)
+    E = (1.0 + 0.3j * k)[:, None, None] * (scale[:, None] * scale[None, :] * 1e-3)
+    gaf = GAF(np.array(ids), omega, E, 2.526, 287.03, flight, ("synthetic", "0"), 125.0)
+    t = 2.5e-4 * np.arange(801)
+    q = gaussian_pulse(t, 0.325, 0.05, 0.1)
+    f = np.stack([np.gradient(q, t) * 1e-3 * (i + 1) for i in range(n_modes)], axis=1)
+    run = ModalForces(ids[0], np.array(ids), t, q, f, ("synthetic", "0"), flight)
+    figs = [plot_pulse(tmp_path / "p.png", [run], gaf, 1e-3, 1.0)]
+    figs.append(plot_forces(tmp_path / "f.png", run, planes))
+    figs.append(plot_gaf_row(tmp_path / "r.png", gaf, ids[-1], planes))
+    figs += [
+        plot_band_map(tmp_path / f"{w}.png", gaf, planes, w)
+        for w in ("in_plane", "out_of_plane", "cross")
+    ]
+    for fig in figs:
+        assert_laid_out(fig)
+
+
+@pytest.mark.parametrize("n_modes", [2, 12])
+def test_the_eigenvector_figure_of_few_and_many_modes(tmp_path, n_modes, saved):
+    from scripts.stability.flutter import Pole
+    from scripts.stability.stability import eigenvector_table, plot_eigenvectors
+
+    rng = np.random.default_rng(3)
+    poles = [
+        Pole(complex(-0.01, 25.0 * (i + 1)), rng.standard_normal(n_modes) + 0j, i, 3, True)
+        for i in range(n_modes)
+    ]
+    ids = [f"m{101 + i}_{'pitch' if i % 2 == 0 else 'yaw'}" for i in range(n_modes)]
+    table = eigenvector_table(poles, ids)
+    plot_eigenvectors(tmp_path / "e.png", table, poles, "frequency_+5: aeroelastic eigenvectors")
+    (fig,) = saved
+    assert_laid_out(fig)
