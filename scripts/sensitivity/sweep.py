@@ -6,6 +6,11 @@ with the Mach number at fixed temperature), then every entry E_nm(i k) is interp
 grid parameter (cubic spline, or linear), so poles come out as continuous curves. Leave-one-out:
 every interior grid point is predicted from the others and its poles compared with those of its
 own GAF.
+
+Every value of the sweep is a system on weights of the grid GAFs, a speed and a density
+(:class:`SweepSystems`; ``scripts.stability.flutter.GridGAF``): the poles at every value, the
+leave-one-out, the Monte Carlo and the margin's sweeps are each one batched g-method over their
+systems.
 """
 
 import logging

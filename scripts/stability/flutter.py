@@ -154,15 +154,23 @@ class GridGAF:
         self.L = float(reference_length_m)
         self.G = E.shape[0]
 
+    #: bytes of the intervals' coefficients gathered at once (roots in chunks of that size)
+    GATHER_BYTES = 2**26
+
     def evaluate(self, W: np.ndarray, V: np.ndarray, omega: np.ndarray):
         """(E, dE/domega), each (R, n, n), of combination W[r] (G,) at speed V[r], omega[r]."""
         i, t = self._spline.interval(omega * self.L / V)
-        c = self._spline.c[i]  # (R, 4, G, n, n)
-        cw = np.einsum("rcgij,rg->rcij", c, W)
-        t = t[:, None, None]
-        c0, c1, c2, c3 = cw[:, 0], cw[:, 1], cw[:, 2], cw[:, 3]
-        E = ((c0 * t + c1) * t + c2) * t + c3
-        dE = ((3 * c0 * t + 2 * c1) * t + c2) * (self.L / V)[:, None, None]
+        n = self._spline.c.shape[-1]
+        E = np.empty((i.size, n, n), dtype=complex)
+        dE = np.empty_like(E)
+        step = max(1, self.GATHER_BYTES // self._spline.c[0].nbytes)
+        for a in range(0, i.size, step):
+            r = slice(a, a + step)
+            cw = np.einsum("rcgij,rg->rcij", self._spline.c[i[r]], W[r])  # (R, 4, n, n)
+            tt = t[r, None, None]
+            c0, c1, c2, c3 = cw[:, 0], cw[:, 1], cw[:, 2], cw[:, 3]
+            E[r] = ((c0 * tt + c1) * tt + c2) * tt + c3
+            dE[r] = ((3 * c0 * tt + 2 * c1) * tt + c2) * (self.L / V[r])[:, None, None]
         return E, dE
 
     def systems(self, W: np.ndarray, V: np.ndarray) -> SystemGAFs:
@@ -196,12 +204,6 @@ class SystemGAFs:
     def at(self, roots: np.ndarray, omega: np.ndarray):
         """(E, dE/domega) of each root (rows of the per-root view) at its omega."""
         return self.grid.evaluate(self.W[roots], self.V[roots], omega)
-
-    def __call__(self, omega: float) -> np.ndarray:
-        """E at omega of a one-system view (as TabulatedGAF's call)."""
-        if len(self) != 1:
-            raise ValueError("grid GAF: E(omega) of a single system only")
-        return self.grid.evaluate(self.W, self.V, np.array([float(omega)]))[0][0]
 
 
 def _mac(u: np.ndarray, v: np.ndarray) -> float:
@@ -355,13 +357,16 @@ def g_method(
     M: np.ndarray,
     K: np.ndarray,
     q_dyn_pa: float,
-    gaf: TabulatedGAF,
+    gaf: TabulatedGAF | SystemGAFs,
     tol: float = 1e-10,
     max_iter: int = 60,
     C: np.ndarray | None = None,
     start: list[Pole] | None = None,
 ) -> list[Pole]:
     """Iterative g-method, one root per structural mode, started at s = i omega_j.
+
+    ``gaf``: the tabulated GAF, or one system's :class:`SystemGAFs` in its per-root view
+    (``per_root(n)``: a sweep's interpolated GAF at its speed).
 
     ``C`` is an optional structural (viscous) damping matrix: F(s) = s^2 M + s C + K - q_D E(s).
     ``start``: poles of a neighbouring point of a sweep (one per structural mode, in order);
@@ -492,7 +497,9 @@ def g_method_many(
 def _g_iterate(M, K, C, q, gaf, omega, u_prev, sigma_prev, started, vec_s, tol, max_iter):
     """The g-method's iteration of every root at once: root r from (omega_r, sigma_r, u_r) on
     its system's K (one (n, n) for all, or row r of (R, n, n)) and dynamic pressure (a scalar or
-    row r of (R,)); ``vec_s`` row r is the root's structural mode (its ``start_mode``)."""
+    row r of (R,)), E and dE/domega from ``gaf.at(roots, omega)`` up to ``gaf.omega_max`` (one
+    GAF for all, or row r of a per-root view); ``vec_s`` row r is the root's structural mode
+    (its ``start_mode``)."""
     R = omega.size
     per_root_K = np.ndim(K) == 3
     per_root_q = np.ndim(q) == 1

@@ -124,6 +124,11 @@ def test_grid_gaf_is_the_tabulated_gaf_of_the_interpolated_table(identified):
             scale = np.abs(tab(w)).max()
             assert np.abs(E - tab(w)).max() <= 1e-12 * scale
             assert np.abs(dE - tab.d_domega(w)).max() <= 1e-12 * np.abs(tab.d_domega(w)).max()
+            # the roots in chunks of one (a large batch's memory bound): the same numbers
+            one = GridGAF(k, E_grid, L)
+            one.GATHER_BYTES = 1
+            E1, dE1 = one.systems(np.repeat(W, w.size, 0), np.full(w.size, V)).at(np.arange(4), w)
+            assert np.array_equal(E1, E) and np.array_equal(dE1, dE)
 
 
 def test_batched_sweep_equals_one_system_at_a_time(identified, modes):
