@@ -14,7 +14,6 @@ from matplotlib.figure import Figure
 from surrogate_chain import surrogate_runs
 
 import scripts.common.figure_file as figure_file
-from scripts.cfd.motion import gaussian_pulse_spectrum
 from scripts.stability.case_system import Variant, solve_system, system_for
 
 VARIANT = {"density_kg_m3": 0.842, "speed_m_s": 287.03}
@@ -72,17 +71,7 @@ def test_aero_figures(tmp_path, identified, modes, surface, psi, flight):
     planes = _planes(modes)
     ids = [str(m) for m in gaf.mode_ids]
     runs, _ = surrogate_runs(modes, surface, psi, flight, driving=[ids[0], ids[1]])
-    q0 = abs(gaussian_pulse_spectrum(0.0, 0.325, 0.05, 0.1))
-    figs = [
-        plot_pulse(
-            tmp_path / "pulse.png",
-            runs,
-            gaf,
-            1e-3,
-            1.0,
-            lambda w: np.abs(gaussian_pulse_spectrum(w, 0.325, 0.05, 0.1)) / q0,
-        )
-    ]
+    figs = [plot_pulse(tmp_path / "pulse.png", runs, gaf, 1e-3, 1.0)]
     figs += [plot_forces(tmp_path / f"f{i}.png", r, planes) for i, r in enumerate(runs)]
     figs += [plot_gaf_row(tmp_path / f"r{m}.png", gaf, m, planes) for m in ids[:2]]
     figs += [
