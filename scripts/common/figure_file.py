@@ -85,11 +85,26 @@ def legend_below(fig: Figure, **kwargs) -> float:
     """A figure legend centred at the bottom edge (``kwargs`` as ``Figure.legend``); returns its
     height plus :data:`LEGEND_GAP_IN` in inches, for the bottom margin (the legend's own texts
     laid out once to measure it)."""
+    leg = fig.legend(loc="lower center", bbox_to_anchor=(0.5, 0.0), **kwargs)
+    return leg.get_window_extent(_agg_renderer(fig)).height / fig.dpi + LEGEND_GAP_IN
+
+
+def _agg_renderer(fig: Figure):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
-    leg = fig.legend(loc="lower center", bbox_to_anchor=(0.5, 0.0), **kwargs)
     canvas = fig.canvas if isinstance(fig.canvas, FigureCanvasAgg) else FigureCanvasAgg(fig)
-    return leg.get_window_extent(canvas.get_renderer()).height / fig.dpi + LEGEND_GAP_IN
+    return canvas.get_renderer()
+
+
+def widest_in(fig: Figure, texts, fontsize: float) -> float:
+    """The width in inches of the widest of ``texts`` (plain text) at ``fontsize`` points: a
+    margin for tick labels that are names (mode ids), measured, not guessed."""
+    from matplotlib.font_manager import FontProperties
+
+    r = _agg_renderer(fig)
+    prop = FontProperties(size=fontsize)
+    widths = [r.get_text_width_height_descent(str(t), prop, ismath=False)[0] for t in texts]
+    return max(widths, default=0.0) / fig.dpi
 
 
 def colorbar_beside(

@@ -355,18 +355,21 @@ def plot_eigenvectors(path, table: pd.DataFrame, poles: list[Pole], title: str) 
     to the largest component (text), one column per pole, one row per structural mode."""
     from matplotlib.figure import Figure
 
-    from scripts.common.figure_file import colorbar_beside, place_axes, save_png
+    from scripts.common.figure_file import colorbar_beside, place_axes, save_png, widest_in
 
     mag = table[[c for c in table.columns if c.endswith("_magnitude")]].to_numpy()
     ph = table[[c for c in table.columns if c.endswith("_phase_deg")]].to_numpy()
     ph = np.where(np.abs(ph) < 0.5, 0.0, ph)  # no "-0" for the reference components
     n_m, n_p = mag.shape
     # 0.78 in a pole (2.2 in at least: the title), 0.45 in a mode (1.5 in at least: the
-    # colorbar's label), and the margins below
-    fig = Figure(figsize=(2.15 + max(0.78 * n_p, 2.2), 1.11 + max(0.45 * n_m, 1.5)))
+    # colorbar's label), and the margins
+    fig = Figure()
+    # mode names (measured) and the y label left, two-line pole labels and the x label below,
+    # the colorbar's label right
+    left = widest_in(fig, table["mode"], 7) + 0.42
+    fig.set_size_inches(left + 1.2 + max(0.78 * n_p, 2.2), 1.11 + max(0.45 * n_m, 1.5))
     ax = fig.subplots()
-    # mode names left, two-line pole labels and the x label below, the colorbar's label right
-    box = place_axes(fig, ax, left=0.95, right=1.2, bottom=0.66, top=0.45)
+    box = place_axes(fig, ax, left=left, right=1.2, bottom=0.66, top=0.45)
     im = ax.imshow(mag, cmap="Blues", vmin=0.0, vmax=1.0, aspect="auto")
     for i in range(n_m):
         for j in range(n_p):

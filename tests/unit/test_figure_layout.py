@@ -173,15 +173,16 @@ def test_sensitivity_and_margin_figures(tmp_path, identified, modes, saved):
         assert_laid_out(fig)
 
 
-@pytest.mark.parametrize("n_modes", [2, 12])
-def test_aero_figures_of_few_and_many_modes(tmp_path, n_modes):
+@pytest.mark.parametrize("n_modes, first", [(2, 7), (12, 7), (12, 101)])
+def test_aero_figures_of_few_and_many_modes(tmp_path, n_modes, first):
     """The legends below the axes grow with the modes (four a row): the bottom margin with
-    them; the band maps' size with the blocks."""
+    them; the band maps' size with the blocks, their margins with the mode ids (an FE
+    model's mode 101 and up)."""
     from scripts.cfd.motion import gaussian_pulse
     from scripts.common.artefacts import GAF, ModalForces
     from scripts.figures.aero_figures import plot_band_map, plot_forces, plot_gaf_row, plot_pulse
 
-    ids = [f"m{7 + i:02d}_{'pitch' if i % 2 == 0 else 'yaw'}" for i in range(n_modes)]
+    ids = [f"m{first + i:02d}_{'pitch' if i % 2 == 0 else 'yaw'}" for i in range(n_modes)]
     planes = {m: m.split("_")[1] for m in ids}
     flight = dict(VARIANT, mach=0.855, alpha_deg=1.0, reference_length_m=2.526)
     omega = np.arange(0.0, 160.0, 1.0)
@@ -204,8 +205,8 @@ def test_aero_figures_of_few_and_many_modes(tmp_path, n_modes):
         assert_laid_out(fig)
 
 
-@pytest.mark.parametrize("n_modes", [2, 12])
-def test_the_eigenvector_figure_of_few_and_many_modes(tmp_path, n_modes, saved):
+@pytest.mark.parametrize("n_modes, plane", [(2, "pitch"), (12, "pitch"), (12, "torsion")])
+def test_the_eigenvector_figure_of_few_and_many_modes(tmp_path, n_modes, plane, saved):
     from scripts.stability.flutter import Pole
     from scripts.stability.stability import eigenvector_table, plot_eigenvectors
 
@@ -214,7 +215,7 @@ def test_the_eigenvector_figure_of_few_and_many_modes(tmp_path, n_modes, saved):
         Pole(complex(-0.01, 25.0 * (i + 1)), rng.standard_normal(n_modes) + 0j, i, 3, True)
         for i in range(n_modes)
     ]
-    ids = [f"m{101 + i}_{'pitch' if i % 2 == 0 else 'yaw'}" for i in range(n_modes)]
+    ids = [f"m{101 + i}_{plane if i % 2 == 0 else 'yaw'}" for i in range(n_modes)]
     table = eigenvector_table(poles, ids)
     plot_eigenvectors(tmp_path / "e.png", table, poles, "frequency_+5: aeroelastic eigenvectors")
     (fig,) = saved
