@@ -64,7 +64,7 @@ def place_axes(
         grid[0, 0] = axes
     else:
         grid = np.asarray(axes, dtype=object)
-        grid = grid.reshape(grid.shape[0], -1) if grid.ndim >= 1 else grid.reshape(1, 1)
+        grid = grid.reshape(grid.shape[0], -1)
     nr, nc = grid.shape
     w, h = fig.get_size_inches()
     hg, wg = _gaps(hgap, nr), _gaps(wgap, nc)
@@ -76,8 +76,7 @@ def place_axes(
         y_top = h - top - i * ah - hg[: i + 1].sum()
         for j in range(nc):
             x = left + j * aw + wg[: j + 1].sum()
-            if grid[i, j] is not None:
-                grid[i, j].set_position([x / w, (y_top - ah) / h, aw / w, ah / h])
+            grid[i, j].set_position([x / w, (y_top - ah) / h, aw / w, ah / h])
     return left / w, bottom / h, 1.0 - right / w, 1.0 - top / h
 
 

@@ -103,13 +103,7 @@ def first_crossing(sweep: Sweep, solve: Solver, xtol: float = 1e-10) -> Crossing
         start = sweep.poles[j]
 
         def branch(x, b=b, start=start):
-            poles = solve(x, start)
-            s_prev = np.array([p.s for p in start])
-            u_prev = np.stack([p.eigenvector for p in start], axis=1)
-            s_new = np.array([p.s for p in poles])
-            u_new = np.stack([p.eigenvector for p in poles], axis=1)
-            perm = match_roots(s_prev, u_prev, s_new, u_new, float(np.max(np.abs(s_prev))))
-            return poles[perm[b]].s
+            return _on_branches(start, solve(x, start))[b].s
 
         x0, x1 = float(sweep.x[j]), float(sweep.x[j + 1])
         xf = brentq(lambda x, f=branch: f(x).real, x0, x1, xtol=xtol * max(abs(x1), 1.0))
