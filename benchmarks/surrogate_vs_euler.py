@@ -65,12 +65,21 @@ def beam_mode(beta_l: float, x: np.ndarray, length: float = BEAM_LENGTH_M):
     return w / 2.0, dw / 2.0  # w(0) = 2 is the largest |w|
 
 
-def reference_fields(points: np.ndarray) -> np.ndarray:
-    """Psi_n(x, y, z) = (-w_n'(x) z, 0, w_n(x)) for the README's two modes: (2, n_points, 3)."""
+SECTIONS = ("rigid", "sheared")
+
+
+def reference_fields(points: np.ndarray, sections: str = "rigid") -> np.ndarray:
+    """Psi_n(x, y, z) = (-w_n'(x) z, 0, w_n(x)) for the README's two modes: (2, n_points, 3).
+
+    ``sections="sheared"``: (0, 0, w_n(x)), the same axis motion without the sections' turn (no
+    axial displacement), to separate what the rigid sections' axial motion does in Eq. 10."""
+    if sections not in SECTIONS:
+        raise ValueError(f"sections: {sections!r} is not one of {SECTIONS}")
     f = np.zeros((len(BETA_L), points.shape[0], 3))
     for i, bl in enumerate(BETA_L):
         w, dw = beam_mode(bl, points[:, 0])
-        f[i, :, 0] = -dw * points[:, 2]
+        if sections == "rigid":
+            f[i, :, 0] = -dw * points[:, 2]
         f[i, :, 2] = w
     return f
 
@@ -313,7 +322,9 @@ def mach_trend(machs=(0.80, 0.855, 0.90), omegas=(0.0, 25.0, 62.0, 96.0, 125.0))
     return pd.DataFrame(rows)
 
 
-def su2_run(mach: float, work_dir: Path, setting_name: str = "demo") -> pd.DataFrame:
+def su2_run(
+    mach: float, work_dir: Path, setting_name: str = "demo", sections: str = "rigid"
+) -> pd.DataFrame:
     """A real SU2 forced run of the README's mode 2 (pitch plane, the README's pulse) at Mach
     ``mach`` (temperature and density of the reference, V = M c) on the ``setting_name``
     surface/volume setting of benchmarks/su2_convergence.py, projected with the workflow's
@@ -336,8 +347,8 @@ def su2_run(mach: float, work_dir: Path, setting_name: str = "demo") -> pd.DataF
     surf = build_surface_mesh(
         veh["geometry"], p["axial_spacing_m"], int(p["n_circumferential"]), int(p["nose_cells"])
     )
-    psi_nodes = reference_fields(surf.nodes_m)
-    psi_cent = reference_fields(surf.panel_geometry().centroid_m)
+    psi_nodes = reference_fields(surf.nodes_m, sections)
+    psi_cent = reference_fields(surf.panel_geometry().centroid_m, sections)
     c_ref = FLIGHT["speed_m_s"] / FLIGHT["mach"]
     flight = FlightCondition(**{**FLIGHT, "mach": mach, "speed_m_s": mach * c_ref})
     work_dir.mkdir(parents=True, exist_ok=True)
@@ -352,8 +363,9 @@ def su2_run(mach: float, work_dir: Path, setting_name: str = "demo") -> pd.DataF
     e = project_pressure_on_modes(surf, dcp, mot.q, psi_nodes[1], psi_cent)  # (n_t, 2)
     a1 = area_vector_polynomial(surf, psi_nodes[1])[1]
     k_geo = -np.einsum("p,pk,npk->n", steady.cp, a1, psi_cent)  # per unit q, / q_D
+    npz = work_dir / f"su2_M{mach:.3f}{'' if sections == 'rigid' else '_' + sections}.npz"
     np.savez_compressed(
-        work_dir / f"su2_M{mach:.3f}.npz",
+        npz,
         time_s=mot.time_s,
         q=mot.q,
         e=e,
@@ -361,8 +373,9 @@ def su2_run(mach: float, work_dir: Path, setting_name: str = "demo") -> pd.DataF
         steady_cp=steady.cp,
         centroid_m=surf.panel_geometry().centroid_m,
         k_geo=k_geo,
+        sections=sections,
     )
-    return su2_table(work_dir / f"su2_M{mach:.3f}.npz", mach, setting_name, wall)
+    return su2_table(npz, mach, setting_name, wall)
 
 
 def su2_table(npz: Path, mach: float, setting_name: str = "demo", wall=np.nan) -> pd.DataFrame:
@@ -372,12 +385,13 @@ def su2_table(npz: Path, mach: float, setting_name: str = "demo", wall=np.nan) -
     from benchmarks.su2_convergence import setting
 
     z = np.load(npz)
+    sections = str(z["sections"]) if "sections" in z.files else "rigid"
     p = setting(setting_name)
     veh = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
     surf = build_surface_mesh(
         veh["geometry"], p["axial_spacing_m"], int(p["n_circumferential"]), int(p["nose_cells"])
     )
-    psi_nodes = reference_fields(surf.nodes_m)
+    psi_nodes = reference_fields(surf.nodes_m, sections)
     c_ref = FLIGHT["speed_m_s"] / FLIGHT["mach"]
     flight = FlightCondition(**{**FLIGHT, "mach": mach, "speed_m_s": mach * c_ref})
     t, q, e, k_geo = z["time_s"], z["q"], z["e"], z["k_geo"]
@@ -405,6 +419,7 @@ def su2_table(npz: Path, mach: float, setting_name: str = "demo", wall=np.nan) -
                     "present_im": old[a, n, 1].imag,
                     "su2_wall_s": wall,
                     "su2_setting": setting_name,
+                    "sections": sections,
                     "tail_over_peak": float(np.abs(e[-1] - e[0]).max() / np.abs(e - e[0]).max()),
                 }
             )
@@ -518,13 +533,14 @@ def su2_regions(npz: Path, mach: float, setting_name: str = "demo", omegas=(0.0,
     z = np.load(npz)
     if "dcp" not in z.files:
         raise SystemExit(f"{npz}: no Cp history (dcp); rerun --su2-mach with this script")
+    sections = str(z["sections"]) if "sections" in z.files else "rigid"
     p = setting(setting_name)
     veh = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
     surf = build_surface_mesh(
         veh["geometry"], p["axial_spacing_m"], int(p["n_circumferential"]), int(p["nose_cells"])
     )
-    psi_nodes = reference_fields(surf.nodes_m)
-    cents = reference_fields(surf.panel_geometry().centroid_m)
+    psi_nodes = reference_fields(surf.nodes_m, sections)
+    cents = reference_fields(surf.panel_geometry().centroid_m, sections)
     c_ref = FLIGHT["speed_m_s"] / FLIGHT["mach"]
     flight = FlightCondition(**{**FLIGHT, "mach": mach, "speed_m_s": mach * c_ref})
     t, q = z["time_s"], z["q"]
@@ -573,6 +589,12 @@ def main(argv=None):
     ap.add_argument("--su2-regions", action="store_true", help="with --su2-npz: E along the body")
     ap.add_argument("--su2-setting", default="demo")
     ap.add_argument(
+        "--su2-sections",
+        choices=SECTIONS,
+        default="rigid",
+        help="with --su2-mach (a new run): the mode shapes' sections rigid (default) or sheared",
+    )
+    ap.add_argument(
         "--work-dir", type=Path, default=Path(tempfile.gettempdir()) / "surrogate_vs_euler_su2"
     )
     args = ap.parse_args(argv)
@@ -591,7 +613,12 @@ def main(argv=None):
                 df.to_csv(args.su2_csv, index=False)
             return
         if args.su2_mach is not None:
-            df = su2_run(args.su2_mach, args.work_dir / f"M{args.su2_mach:.3f}", args.su2_setting)
+            df = su2_run(
+                args.su2_mach,
+                args.work_dir / f"M{args.su2_mach:.3f}",
+                args.su2_setting,
+                args.su2_sections,
+            )
             print(df.to_string(**fmt))
             if args.su2_csv:
                 df.to_csv(args.su2_csv, index=False)

@@ -1,0 +1,54 @@
+"""The reference modes of benchmarks/surrogate_vs_euler.py (the ones the 3-D Euler runs of
+../shared/euler-reference used): free-free uniform-beam bending modes on rigid or sheared
+sections."""
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+_PATH = Path(__file__).resolve().parents[2] / "benchmarks" / "surrogate_vs_euler.py"
+_spec = importlib.util.spec_from_file_location("surrogate_vs_euler", _PATH)
+bench = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(bench)
+
+
+def test_beam_modes_are_free_free_and_normalised():
+    """w'' and w''' vanish at both free ends (finite differences of beam_mode's w'), max |w| = 1
+    with w(0) = +1, and beam_mode's w' is the derivative of its w."""
+    length = bench.BEAM_LENGTH_M
+    h = 1e-4
+    for bl in bench.BETA_L:
+        x = np.linspace(0.0, length, 3001)
+        w, dw = bench.beam_mode(bl, x)
+        assert w[0] == pytest.approx(1.0, abs=1e-12)
+        assert np.abs(w).max() == pytest.approx(1.0, abs=1e-9)
+        np.testing.assert_allclose(np.gradient(w, x)[1:-1], dw[1:-1], atol=2e-4)
+        b = bl / length
+        for end in (0.0, length):
+            xs = end + h * np.array([-2.0, -1.0, 0.0, 1.0, 2.0])
+            d1 = bench.beam_mode(bl, xs)[1]
+            d2 = (d1[3] - d1[1]) / (2 * h)  # w''
+            d3 = (d1[3] - 2 * d1[2] + d1[1]) / h**2  # w'''
+            # beta L is given to 6 digits (the README's); at x = L the hyperbolic terms (cosh
+            # beta L ~ 1.3e3) amplify that rounding: 1e-3 of the scale b^k is what it allows
+            assert abs(d2) < 1e-3 * b**2
+            assert abs(d3) < 1e-3 * b**3
+
+
+def test_rigid_and_sheared_sections():
+    """Rigid sections turn with the axis slope (axial displacement -w' z); sheared sections have
+    the same lateral field and no axial displacement; a bad value is refused by name."""
+    rng = np.random.default_rng(3)
+    pts = np.column_stack([rng.uniform(0, 30, 50), rng.uniform(-1.5, 1.5, (50, 2))])
+    rigid = bench.reference_fields(pts)
+    sheared = bench.reference_fields(pts, "sheared")
+    for i, bl in enumerate(bench.BETA_L):
+        w, dw = bench.beam_mode(bl, pts[:, 0])
+        np.testing.assert_array_equal(rigid[i, :, 2], w)
+        np.testing.assert_array_equal(sheared[i, :, 2], w)
+        np.testing.assert_array_equal(rigid[i, :, 0], -dw * pts[:, 2])
+    assert not sheared[:, :, 0].any() and not sheared[:, :, 1].any() and not rigid[:, :, 1].any()
+    with pytest.raises(ValueError, match="sections: 'twisted'"):
+        bench.reference_fields(pts, "twisted")
