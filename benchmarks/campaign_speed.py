@@ -92,6 +92,11 @@ def _snakemake(*args, cwd, snakefile=ROOT / "Snakefile", env=None) -> tuple[floa
     return wall, cpu, res.stdout + res.stderr
 
 
+def _median_run(runs: list[tuple[float, float, str]]) -> tuple[float, float, str]:
+    """The run of median wall time (the lower middle one of an even count)."""
+    return sorted(runs, key=lambda r: r[0])[(len(runs) - 1) // 2]
+
+
 def _steps(out: str) -> int:
     """Jobs a run executed (Snakemake's last ``i of n steps`` line), 0 for nothing to do."""
     found = re.findall(r"(\d+) of (\d+) steps", out)
@@ -136,8 +141,15 @@ def main(argv=None) -> None:
     ap.add_argument("--cores", type=int, default=2)
     ap.add_argument("--skip-cold", action="store_true", help="no cold run of the campaign")
     ap.add_argument("--keep", type=Path, help="move the default campaign's folder here at the end")
+    ap.add_argument(
+        "--repeats",
+        type=int,
+        default=5,
+        help="times the no-op rerun is measured, each after a start-up baseline (medians shown)",
+    )
     args = ap.parse_args(argv)
     rows: list[tuple[str, float, float, int, str]] = []
+    repeat_note = ""
     with tempfile.TemporaryDirectory(prefix="campaign_speed_") as tmp:
         tmp = Path(tmp)
         # baselines
@@ -154,7 +166,7 @@ def main(argv=None) -> None:
         run.mkdir()
         base = ["--directory", str(run)]
         dry = _snakemake("-n", *base, cwd=ROOT)
-        rows.append(("default campaign: dry run", *dry[:2], _planned(dry[2]), "< 2 s (no-op)"))
+        rows.append(("default campaign: dry run", *dry[:2], _planned(dry[2]), ""))
         per_rule = []
         if not args.skip_cold:
             hook = tmp / "hook"
@@ -172,9 +184,26 @@ def main(argv=None) -> None:
             per_rule = _per_rule(usage)
             what = f"default campaign: cold, {args.cores} cores"
             rows.append((what, *cold[:2], _steps(cold[2]), "< 30 s"))
-            noop = _snakemake(f"-c{args.cores}", *base, cwd=ROOT)
-            assert _steps(noop[2]) == 0, noop[2][-2000:]
-            rows.append(("default campaign: rerun, nothing to do", *noop[:2], 0, "< 2 s"))
+            # the no-op is at Snakemake's start-up plus a fraction of a second: measured
+            # several times, each right after a start-up baseline, so that both see the same
+            # load of the machine
+            noops, floors = [], [floor]
+            for _ in range(max(args.repeats, 1)):
+                floors.append(
+                    _snakemake("-n", cwd=tmp / "floor", snakefile=tmp / "floor/Snakefile")
+                )
+                noops.append(_snakemake(f"-c{args.cores}", *base, cwd=ROOT))
+                assert _steps(noops[-1][2]) == 0, noops[-1][2][-2000:]
+            noop = _median_run(noops)
+            what = f"default campaign: rerun, nothing to do (median of {len(noops)})"
+            rows.append((what, *noop[:2], 0, "< 2 s"))
+            floor = _median_run(floors)
+            rows[0] = (f"floor: Snakemake start-up, median of {len(floors)}", *floor[:2], 1, "")
+            repeat_note = (
+                f"rerun with nothing to do, each run: {', '.join(f'{r[0]:.2f}' for r in noops)} "
+                f"s; start-up baseline before each: "
+                f"{', '.join(f'{r[0]:.2f}' for r in floors[1:])} s (first: {floors[0][0]:.2f})"
+            )
             cases = pd.read_csv(ROOT / "config/flight_points.tsv", sep="\t", comment="#", dtype=str)
             cases.loc[cases["case"] == "density_+15", "density_kg_m3"] = "0.95"
             cases.to_csv(tmp / "density.tsv", sep="\t", index=False)
@@ -204,6 +233,8 @@ def main(argv=None) -> None:
             f"{what:52s} {wall:8.2f} {cpu:8.2f} {jobs:6d} {wall / f_wall:8.2f} "
             f"{wall / j_wall:9.2f}  {target}"
         )
+    if repeat_note:
+        lines += ["", repeat_note]
     if per_rule:
         total = sum(c for _, _, c in per_rule)
         cold_wall, cold_cpu = next((w, c) for what, w, c, _, _ in rows if ": cold," in what)
