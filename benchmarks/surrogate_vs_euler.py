@@ -176,6 +176,38 @@ def targets(df: pd.DataFrame) -> list[str]:
     return out
 
 
+SECTIONS_CSV = ROOT / "benchmarks" / "results" / "surrogate_vs_euler.sections.csv"
+
+
+def sections_targets(path: Path = SECTIONS_CSV) -> list[str]:
+    """The targets against the kept SU2 runs of mode 2 with rigid and with sheared sections
+    (``su2_table`` rows with a ``sections`` column; docs/surrogate.md, "Rigid against sheared
+    sections"): per setting and sections, the theories' worst error of E_22 over the band and
+    of E_12, and the frequencies where Re E_12 has not SU2's sign."""
+    if not path.is_file():
+        return [f"{path.name}: absent (kept SU2 runs with --su2-sections), not compared"]
+    d = pd.read_csv(path)
+    out = [f"against the kept SU2 runs ({path.name}; Eq. 10, M {d.mach.iloc[0]:g}):"]
+    for (setting, sections), g in d.groupby(["su2_setting", "sections"], sort=False):
+        su2 = g.su2_eq10_re + 1j * g.su2_eq10_im
+        parts = []
+        for theory, col in (("new", "new"), ("present", "present")):
+            th = g[f"{col}_re"] + 1j * g[f"{col}_im"]
+            err = np.abs(th - su2) / np.abs(su2)
+            e22 = err[(g.entry == "E_22") & (g.omega_rad_s > 0)].max()
+            e12 = err[(g.entry == "E_12") & (g.omega_rad_s > 0)]
+            e12_0 = err[(g.entry == "E_12") & (g.omega_rad_s == 0)].iloc[0]
+            o = g[g.entry == "E_12"]
+            wrong = o.omega_rad_s[np.sign(o[f"{col}_re"]) != np.sign(o.su2_eq10_re)]
+            parts.append(
+                f"{theory}: E_22 worst {100 * e22:.1f} %, E_12 {100 * e12.min():.0f}-"
+                f"{100 * e12.max():.0f} % ({100 * e12_0:.0f} % at 0), Re E_12 sign wrong at "
+                + (", ".join(f"{w:.0f}" for w in wrong) + " rad/s" if len(wrong) else "none")
+            )
+        out.append(f"  {setting}, {sections} sections: " + "; ".join(parts))
+    return out
+
+
 def diagnostics(surface: SurfaceMesh | None = None) -> list[str]:
     """Timings and side numbers quoted in docs/surrogate.md: the new theory's time route (one
     forced run of mode 2 with the workflow's pulse, identified by the FFT ratio) against its
@@ -648,7 +680,7 @@ def main(argv=None):
             "frequencies); errors are |E - E_Euler| / |E_Euler|"
         )
         print(df.to_string(**fmt))
-        for line in targets(df) + diagnostics():
+        for line in targets(df) + sections_targets() + diagnostics():
             print(line)
         if args.csv:
             df.to_csv(args.csv, index=False)
