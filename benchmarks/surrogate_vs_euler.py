@@ -65,21 +65,26 @@ def beam_mode(beta_l: float, x: np.ndarray, length: float = BEAM_LENGTH_M):
     return w / 2.0, dw / 2.0  # w(0) = 2 is the largest |w|
 
 
-SECTIONS = ("rigid", "sheared")
+SECTIONS = ("rigid", "sheared", "tilt", "slide")
 
 
 def reference_fields(points: np.ndarray, sections: str = "rigid") -> np.ndarray:
     """Psi_n(x, y, z) = (-w_n'(x) z, 0, w_n(x)) for the README's two modes: (2, n_points, 3).
 
-    ``sections="sheared"``: (0, 0, w_n(x)), the same axis motion without the sections' turn (no
-    axial displacement), to separate what the rigid sections' axial motion does in Eq. 10."""
+    To separate what the rigid sections' axial motion does in Eq. 10, ``sections`` may also be
+    ``"sheared"``: (0, 0, w_n(x)), the same axis motion without the sections' turn (no axial
+    displacement); ``"tilt"``: the axial part only at the base plane (the base face and its
+    edge ring, x = L: the base turns, the lateral surface is sheared); ``"slide"``: the axial
+    part everywhere but there (on the cylinder a tangential motion of the surface points). The
+    last two add up to the first."""
     if sections not in SECTIONS:
         raise ValueError(f"sections: {sections!r} is not one of {SECTIONS}")
     f = np.zeros((len(BETA_L), points.shape[0], 3))
+    at_base = points[:, 0] >= BEAM_LENGTH_M - 1e-6
+    axial = {"rigid": True, "sheared": False, "tilt": at_base, "slide": ~at_base}[sections]
     for i, bl in enumerate(BETA_L):
         w, dw = beam_mode(bl, points[:, 0])
-        if sections == "rigid":
-            f[i, :, 0] = -dw * points[:, 2]
+        f[i, :, 0] = np.where(axial, -dw * points[:, 2], 0.0)
         f[i, :, 2] = w
     return f
 

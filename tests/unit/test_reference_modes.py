@@ -39,7 +39,8 @@ def test_beam_modes_are_free_free_and_normalised():
 
 def test_rigid_and_sheared_sections():
     """Rigid sections turn with the axis slope (axial displacement -w' z); sheared sections have
-    the same lateral field and no axial displacement; a bad value is refused by name."""
+    the same lateral field and no axial displacement; tilt and slide split the axial part at the
+    base plane, their axial parts adding up to rigid's; a bad value is refused by name."""
     rng = np.random.default_rng(3)
     pts = np.column_stack([rng.uniform(0, 30, 50), rng.uniform(-1.5, 1.5, (50, 2))])
     rigid = bench.reference_fields(pts)
@@ -50,5 +51,15 @@ def test_rigid_and_sheared_sections():
         np.testing.assert_array_equal(sheared[i, :, 2], w)
         np.testing.assert_array_equal(rigid[i, :, 0], -dw * pts[:, 2])
     assert not sheared[:, :, 0].any() and not sheared[:, :, 1].any() and not rigid[:, :, 1].any()
+    # the axial part split at the base plane: the base turns (tilt) or everything else (slide)
+    pts[:5, 0] = bench.BEAM_LENGTH_M
+    rigid = bench.reference_fields(pts)
+    tilt = bench.reference_fields(pts, "tilt")
+    slide = bench.reference_fields(pts, "slide")
+    np.testing.assert_array_equal(tilt[:, :, 0] + slide[:, :, 0], rigid[:, :, 0])
+    np.testing.assert_array_equal(tilt[:, :, 2], rigid[:, :, 2])
+    np.testing.assert_array_equal(slide[:, :, 2], rigid[:, :, 2])
+    assert not tilt[:, 5:, 0].any() and tilt[:, :5, 0].all()
+    np.testing.assert_array_equal(slide[:, :5, 0], 0.0)
     with pytest.raises(ValueError, match="sections: 'twisted'"):
         bench.reference_fields(pts, "twisted")
