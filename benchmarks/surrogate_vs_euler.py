@@ -75,8 +75,8 @@ def reference_fields(points: np.ndarray, sections: str = "rigid") -> np.ndarray:
     ``"sheared"``: (0, 0, w_n(x)), the same axis motion without the sections' turn (no axial
     displacement); ``"tilt"``: the axial part only at the base plane (the base face and its
     edge ring, x = L: the base turns, the lateral surface is sheared); ``"slide"``: the axial
-    part everywhere but there (on the cylinder a tangential motion of the surface points). The
-    last two add up to the first."""
+    part everywhere but there (on the cylinder a tangential motion of the surface points); the
+    axial parts of those two add up to the rigid sections'."""
     if sections not in SECTIONS:
         raise ValueError(f"sections: {sections!r} is not one of {SECTIONS}")
     f = np.zeros((len(BETA_L), points.shape[0], 3))
@@ -185,10 +185,10 @@ SECTIONS_CSV = ROOT / "benchmarks" / "results" / "surrogate_vs_euler.sections.cs
 
 
 def sections_targets(path: Path = SECTIONS_CSV) -> list[str]:
-    """The targets against the kept SU2 runs of mode 2 with rigid and with sheared sections
-    (``su2_table`` rows with a ``sections`` column; docs/surrogate.md, "Rigid against sheared
-    sections"): per setting and sections, the theories' worst error of E_22 over the band and
-    of E_12, and the frequencies where Re E_12 has not SU2's sign."""
+    """The targets against the kept SU2 runs of mode 2 with each variant of its sections
+    (``su2_table`` rows with a ``sections`` column, :data:`SECTIONS`; docs/surrogate.md, "Rigid
+    against sheared sections"): per setting and sections, the theories' worst error of E_22
+    over the band and of E_12, and the frequencies where Re E_12 has not SU2's sign."""
     if not path.is_file():
         return [f"{path.name}: absent (kept SU2 runs with --su2-sections), not compared"]
     d = pd.read_csv(path)
@@ -629,7 +629,7 @@ def main(argv=None):
         "--su2-sections",
         choices=SECTIONS,
         default="rigid",
-        help="with --su2-mach (a new run): the mode shapes' sections rigid (default) or sheared",
+        help="with --su2-mach (a new run): the reference modes' sections (reference_fields)",
     )
     ap.add_argument(
         "--work-dir", type=Path, default=Path(tempfile.gettempdir()) / "surrogate_vs_euler_su2"
