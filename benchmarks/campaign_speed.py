@@ -7,8 +7,8 @@ many flight points; each beside baselines measured in the same run on the same m
 * ``one job``: a Snakefile with one rule whose script imports numpy and h5py and writes one
   HDF5 file (what each job of a workflow costs at least: a Python process and its imports).
 
-    .venv/bin/python benchmarks/campaign_speed.py [--points 200] [--cores 2] [--skip-cold]
-        [--keep DIR]
+    .venv/bin/python benchmarks/campaign_speed.py [--points 200] [--cores 2] [--repeats 5]
+        [--skip-cold] [--keep DIR]
 
 The cold run also gives the CPU time of each rule's jobs (summed over its jobs), recorded by a
 ``sitecustomize`` module put on the jobs' PYTHONPATH for this run only: where the time goes.
