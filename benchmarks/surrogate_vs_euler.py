@@ -359,6 +359,19 @@ def mach_trend(machs=(0.80, 0.855, 0.90), omegas=(0.0, 25.0, 62.0, 96.0, 125.0))
     return pd.DataFrame(rows)
 
 
+def setting_surface(p: dict) -> SurfaceMesh:
+    """The default body's surface mesh of a setting of benchmarks/su2_convergence.py."""
+    veh = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
+    return build_surface_mesh(
+        veh["geometry"], p["axial_spacing_m"], int(p["n_circumferential"]), int(p["nose_cells"])
+    )
+
+
+def kept_sections(z) -> str:
+    """The sections variant of a kept SU2 run (runs saved before the variants: rigid)."""
+    return str(z["sections"]) if "sections" in z.files else "rigid"
+
+
 def su2_run(
     mach: float, work_dir: Path, setting_name: str = "demo", sections: str = "rigid"
 ) -> pd.DataFrame:
@@ -380,10 +393,7 @@ def su2_run(
     from scripts.common.artefacts import SteadyCp, UnsteadyCp
 
     p = setting(setting_name)
-    veh = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
-    surf = build_surface_mesh(
-        veh["geometry"], p["axial_spacing_m"], int(p["n_circumferential"]), int(p["nose_cells"])
-    )
+    surf = setting_surface(p)
     psi_nodes = reference_fields(surf.nodes_m, sections)
     psi_cent = reference_fields(surf.panel_geometry().centroid_m, sections)
     c_ref = FLIGHT["speed_m_s"] / FLIGHT["mach"]
@@ -422,12 +432,9 @@ def su2_table(npz: Path, mach: float, setting_name: str = "demo", wall=np.nan) -
     from benchmarks.su2_convergence import setting
 
     z = np.load(npz)
-    sections = str(z["sections"]) if "sections" in z.files else "rigid"
+    sections = kept_sections(z)
     p = setting(setting_name)
-    veh = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
-    surf = build_surface_mesh(
-        veh["geometry"], p["axial_spacing_m"], int(p["n_circumferential"]), int(p["nose_cells"])
-    )
+    surf = setting_surface(p)
     psi_nodes = reference_fields(surf.nodes_m, sections)
     c_ref = FLIGHT["speed_m_s"] / FLIGHT["mach"]
     flight = FlightCondition(**{**FLIGHT, "mach": mach, "speed_m_s": mach * c_ref})
@@ -570,12 +577,9 @@ def su2_regions(npz: Path, mach: float, setting_name: str = "demo", omegas=(0.0,
     z = np.load(npz)
     if "dcp" not in z.files:
         raise SystemExit(f"{npz}: no Cp history (dcp); rerun --su2-mach with this script")
-    sections = str(z["sections"]) if "sections" in z.files else "rigid"
+    sections = kept_sections(z)
     p = setting(setting_name)
-    veh = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
-    surf = build_surface_mesh(
-        veh["geometry"], p["axial_spacing_m"], int(p["n_circumferential"]), int(p["nose_cells"])
-    )
+    surf = setting_surface(p)
     psi_nodes = reference_fields(surf.nodes_m, sections)
     cents = reference_fields(surf.panel_geometry().centroid_m, sections)
     c_ref = FLIGHT["speed_m_s"] / FLIGHT["mach"]

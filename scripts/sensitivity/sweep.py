@@ -60,11 +60,6 @@ def gaf_interpolant(grid: np.ndarray, E_grid: np.ndarray, kind: str):
     return at
 
 
-def interpolate_gaf(grid: np.ndarray, E_grid: np.ndarray, value: float, kind: str):
-    """E(i k) at a parameter value from the grid (entrywise, complex)."""
-    return gaf_interpolant(grid, E_grid, kind)(value)
-
-
 def grid_weights(grid: np.ndarray, values, kind: str) -> np.ndarray:
     """(b, G): the weights of the grid points in the GAF interpolated at each value
     (:func:`gaf_interpolant` of the identity: the interpolation is linear in the tables)."""

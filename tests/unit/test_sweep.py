@@ -6,7 +6,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from scripts.sensitivity.sweep import gafs_on_common_k, interpolate_gaf, sweep_poles
+from scripts.sensitivity.sweep import gaf_interpolant, gafs_on_common_k, sweep_poles
 
 
 def _grid(gaf, values, law):
@@ -19,7 +19,7 @@ def test_cubic_interpolation_is_exact_for_a_quadratic_dependence(identified, mod
     law = lambda p: 1.0 + 8.0 * (p - 0.85) ** 2  # noqa: E731
     gafs = _grid(gaf, grid, law)
     k, E = gafs_on_common_k(gafs)
-    mid = interpolate_gaf(grid, E, 0.865, "cubic")
+    mid = gaf_interpolant(grid, E, "cubic")(0.865)
     assert np.allclose(mid, E[2] / law(0.855) * law(0.865), rtol=1e-10, atol=1e-14)
     speeds = np.full(grid.size, gaf.speed_m_s)
     variant = {"density_kg_m3": 0.842}
@@ -45,7 +45,7 @@ def test_reduced_frequency_resampling_and_range_checks(identified):
     k, E = gafs_on_common_k([gaf, fast])
     assert np.allclose(E[0], E[1], rtol=1e-9, atol=1e-15)  # the same operator in k
     with pytest.raises(ValueError, match="outside the grid"):
-        interpolate_gaf(np.array([0.0, 1.0, 2.0]), E[[0, 0, 0]], 3.0, "cubic")
+        gaf_interpolant(np.array([0.0, 1.0, 2.0]), E[[0, 0, 0]], "cubic")(3.0)
 
 
 def test_margin_over_the_sweep_follows_the_operator(identified, modes):
@@ -149,7 +149,7 @@ def test_batched_sweep_equals_one_system_at_a_time(identified, modes):
     variant = {"density_kg_m3": 0.842}
 
     def one_system(value, V, rho=0.842, fac=None):
-        E = interpolate_gaf(grid, E_grid, value, "cubic")
+        E = gaf_interpolant(grid, E_grid, "cubic")(value)
         g = GAF(gaf.mode_ids, k * V / L, E, L, V, gaf.flight, gaf.adapter, 0.0)
         sys_ = system_for(g, modes, Variant.from_params({"density_kg_m3": rho, "speed_m_s": V}))
         if fac is not None:
