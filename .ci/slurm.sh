@@ -5,7 +5,11 @@
 #                             configuration at SLURM's standard path (so every SLURM command
 #                             finds it, inside jobs too), start munged, slurmctld and slurmd
 #                             where they are not running, wait until the node is idle
-#   bash .ci/slurm.sh stop    stop exactly the daemons that `start` started
+#   bash .ci/slurm.sh stop    stop exactly the daemons that `start` started, and remove the
+#                             configuration if `start` wrote it (a configuration left behind
+#                             with no controller makes every SLURM client command, and every
+#                             Snakemake start with the SLURM executor plugin installed, wait
+#                             about 10 s for a controller that is not there)
 #
 # No accounting storage (no slurmdbd, no database): sacct cannot answer, so the workflow asks
 # squeue for the state of its jobs (--slurm-status-command squeue), and MinJobAge keeps a finished
@@ -50,6 +54,7 @@ write_conf() {
   cpus=$(nproc)
   mem=$(($(awk '/MemTotal/ {print int($2 / 1024)}' /proc/meminfo) - 1024))
   mkdir -p /etc/slurm /var/spool/slurmctld /var/spool/slurmd /var/log/slurm
+  touch "$STATE/conf-written"
   cat >"$CONF" <<EOF
 $MARK
 ClusterName=lvae
@@ -126,6 +131,13 @@ stop() {
       echo "slurm.sh: stopped $name ($pid)"
     fi
   done
+  if [ -f "$STATE/conf-written" ]; then
+    if grep -qF "$MARK" "$CONF" 2>/dev/null; then
+      rm -f "$CONF"
+      echo "slurm.sh: removed $CONF (written by start)"
+    fi
+    rm -f "$STATE/conf-written"
+  fi
   rmdir "$STATE" 2>/dev/null || true
 }
 

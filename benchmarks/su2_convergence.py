@@ -72,6 +72,10 @@ SETTINGS: dict[str, tuple[dict, str]] = {
         {"axial_spacing_m": 0.192, "n_circumferential": 38, "nose_cells": 12},
         "surface 0.192 m x 38 (demo / 1.5625), growth 0.25",
     ),
+    "surf_r3": (
+        {"axial_spacing_m": 0.1536, "n_circumferential": 48, "nose_cells": 15},
+        "surface 0.1536 m x 48 (demo / 1.953), growth 0.25",
+    ),
     "surf_020_32": (
         {"axial_spacing_m": 0.2, "n_circumferential": 32},
         "surface 0.2 m x 32, growth 0.25",

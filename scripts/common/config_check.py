@@ -7,10 +7,12 @@ from __future__ import annotations
 
 import copy
 import functools
+import hashlib
+import json
+import os
 import re
 from pathlib import Path
 
-import jsonschema
 import yaml
 
 # libyaml's loader where PyYAML has it (ten times faster on the schemas, read at every parse)
@@ -138,18 +140,58 @@ def _parse_strings(schema: dict, node: dict) -> None:
                     _parse_strings(item_schema, item)
 
 
+def _plain(node) -> bool:
+    """Whether ``node`` is made of what YAML and JSON read (mappings with text keys, lists,
+    text, numbers, booleans, null) only: what JSON writes back as the same value."""
+    if isinstance(node, dict):
+        return all(isinstance(k, str) and _plain(v) for k, v in node.items())
+    if isinstance(node, list):
+        return all(_plain(v) for v in node)
+    return node is None or isinstance(node, (str, int, float, bool))
+
+
+def _memo_key(schema_path: str | Path, data: dict) -> str | None:
+    """A digest of the schema file's bytes and of ``data`` (canonical JSON), or None where
+    JSON could not tell ``data`` from another value (a tuple, a date, a key not text)."""
+    if not _plain(data):
+        return None
+    try:
+        text = json.dumps(data, sort_keys=True, allow_nan=True)
+    except (TypeError, ValueError):
+        return None
+    h = hashlib.sha256(Path(schema_path).read_bytes())
+    h.update(text.encode())
+    return h.hexdigest()[:32]
+
+
 def validate(
-    data: dict, schema_path: str | Path, what: str = "config", parse_strings: bool = False
+    data: dict,
+    schema_path: str | Path,
+    what: str = "config",
+    parse_strings: bool = False,
+    memo_dir: str | Path | None = None,
 ) -> dict:
     """Fill defaults and validate ``data`` in place; raise ValueError naming field and value.
 
     ``parse_strings``: read as YAML the strings where the schema wants another type (for the
     workflow's configuration, which nested ``--config`` values reach as strings; a file's
-    quoted string stays a string elsewhere)."""
+    quoted string stays a string elsewhere).
+
+    ``memo_dir``: where a passed validation is remembered (an empty file named by the digest of
+    the schema file and of the data with its defaults filled): the same data against the same
+    schema is then not validated again. jsonschema (about 50 ms to import) is imported only
+    when a validation runs; the workflow calls this at every start (a no-op rerun, a dry run,
+    each SLURM job). A failed validation is never remembered: its error shows every time."""
     schema = load_schema(schema_path)
     if parse_strings:
         _parse_strings(schema, data)
     fill_defaults(schema, data)
+    key = _memo_key(schema_path, data) if memo_dir is not None else None
+    memo = Path(memo_dir) / f"valid-{key}" if key else None
+    if memo is not None and memo.is_file():
+        return data
+    import jsonschema
+
     validator = jsonschema.Draft202012Validator(schema)
     errors = sorted(validator.iter_errors(data), key=lambda e: list(e.absolute_path))
     if errors:
@@ -164,6 +206,14 @@ def validate(
         raise ValueError(
             f"{field} = {e.instance!r}: {e.message}{hint}; fix it (see {Path(schema_path).name})"
         )
+    if memo is not None:
+        try:
+            memo.parent.mkdir(parents=True, exist_ok=True)
+            tmp = memo.with_name(f"{memo.name}.{os.getpid()}.tmp")
+            tmp.touch()
+            os.replace(tmp, memo)
+        except OSError:
+            pass  # a read-only working directory: validate again next time
     return data
 
 

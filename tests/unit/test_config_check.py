@@ -137,3 +137,45 @@ def test_the_mesh_study_su2_volume_mesh_of_a_user_file_is_refused():
 
     with pytest.raises(ValueError, match=r"^config.mesh_study with cfd.options.su2.mesh_file"):
         mesh_study_plan(STUDY, MESH, IDS, POINTS, "reference", "su2", {"mesh_file": "v.su2"})
+
+
+def test_a_passed_validation_is_remembered_and_a_failed_one_never(tmp_path, monkeypatch):
+    import jsonschema
+
+    memo = tmp_path / "memo"
+    first = validate({"selection": {"n_modes": 4}}, SCHEMA, memo_dir=memo)
+    assert len(list(memo.glob("valid-*"))) == 1
+    # the same data again: remembered, so no validator is built (one that would fail)
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("validated again")
+
+    monkeypatch.setattr(jsonschema, "Draft202012Validator", refuse)
+    again = validate({"selection": {"n_modes": 4}}, SCHEMA, memo_dir=memo)
+    assert again == first  # the defaults filled as in a validation
+    # other data is validated
+    with pytest.raises(AssertionError, match="validated again"):
+        validate({"selection": {"n_modes": 5}}, SCHEMA, memo_dir=memo)
+    monkeypatch.undo()
+    # a failure leaves no memo and fails every time
+    for _ in range(2):
+        with pytest.raises(ValueError, match=r"^config\.selection\.n_modes = 'four'"):
+            validate({"selection": {"n_modes": "four"}}, SCHEMA, memo_dir=memo)
+    assert len(list(memo.glob("valid-*"))) == 1
+    # the same data against a changed schema file is validated again
+    schema = tmp_path / "config.schema.yaml"
+    n_modes = "n_modes: {type: integer, minimum: "
+    schema.write_text(SCHEMA.read_text().replace(n_modes + "1,", n_modes + "10,"))
+    assert schema.read_text() != SCHEMA.read_text()
+    with pytest.raises(ValueError, match=r"^config\."):
+        validate({"selection": {"n_modes": 4}}, schema, memo_dir=memo)
+
+
+def test_data_json_cannot_tell_apart_is_not_remembered(tmp_path):
+    memo = tmp_path / "memo"
+    # a tuple writes as a list in JSON, but is no array to the schema
+    with pytest.raises(ValueError, match=r"^config\.selection\.include"):
+        validate({"selection": {"include": ("m07_pitch",)}}, SCHEMA, memo_dir=memo)
+    validate({"selection": {"include": ["m07_pitch"]}}, SCHEMA, memo_dir=memo)
+    with pytest.raises(ValueError, match=r"^config\.selection\.include"):
+        validate({"selection": {"include": ("m07_pitch",)}}, SCHEMA, memo_dir=memo)

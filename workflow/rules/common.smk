@@ -78,12 +78,15 @@ def _read_cases(path):
         )
 
 
+# a validation that passed is remembered in .snakemake/lvae/ (scripts/common/config_check.py)
+_VALID_MEMO = Path(".snakemake/lvae")
 _checked(
     _validate,
     config,
     Path(workflow.basedir) / "workflow/schemas/config.schema.yaml",
     "config",
     True,  # nested --config values arrive as strings
+    _VALID_MEMO,
 )
 VEHICLE = _read_vehicle(_input_file("vehicle", "a vehicle YAML (see config/vehicles/)"))
 _checked(
@@ -91,6 +94,8 @@ _checked(
     VEHICLE,
     Path(workflow.basedir) / "workflow/schemas/vehicle.schema.yaml",
     "vehicle",
+    False,
+    _VALID_MEMO,
 )
 VEHICLE = _canonical(VEHICLE)
 for _key in list(config):
@@ -107,6 +112,8 @@ for _i, _row in enumerate(CASES.to_dict("records")):
         _row,
         Path(workflow.basedir) / "workflow/schemas/cases.schema.yaml",
         f"cases[{_i}]",
+        False,
+        _VALID_MEMO,
     )
     _row.setdefault("gaf_speed_m_s", _row["speed_m_s"])
     _rows.append(_row)
