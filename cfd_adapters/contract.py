@@ -233,6 +233,9 @@ class SteadySolution:
     cp: np.ndarray  # (n_panels,)
     history: dict[str, np.ndarray] = field(default_factory=dict)  # convergence history
     converged: bool = True
+    # other per-panel fields of the solution, kept in steady.h5 under fields/ (su2:
+    # wall_total_pressure_ratio, the isentropic total pressure over the free stream's)
+    fields: dict[str, np.ndarray] = field(default_factory=dict)
 
 
 @dataclass

@@ -63,12 +63,14 @@ from cfd_adapters.su2_config import (
     write_cfg,
 )
 from cfd_adapters.su2_io import (
+    TOTAL_PRESSURE_GAIN_FLAG,
     SU2Error,
     SurfaceSolution,
     WallMap,
     history_for_h5,
     read_su2_csv,
     steady_divergence,
+    wall_total_pressure_ratio,
 )
 from cfd_adapters.su2_mesh import VolumeMeshOptions, build_volume_mesh, read_su2, write_su2
 from cfd_adapters.su2_worker import (
@@ -478,7 +480,7 @@ class SU2Adapter(CFDAdapter):
                         run_steady_solver(import_pysu2(), run / "steady.cfg", 0)
                 else:
                     self._launch("steady", run, run / "steady.cfg")
-                sol = self._read_steady(run, surface)
+                sol = self._read_steady(run, surface, flight)
                 res = sol.history["rms_Rho"]
                 log.info(
                     "steady SU2: %d iterations, residual %.2f -> %.2f (criterion %g), %.1f s",
@@ -499,7 +501,9 @@ class SU2Adapter(CFDAdapter):
             return nc.solution
         return sol
 
-    def _read_steady(self, run: Path, surface: SurfaceMesh) -> SteadySolution:
+    def _read_steady(
+        self, run: Path, surface: SurfaceMesh, flight: FlightCondition
+    ) -> SteadySolution:
         hist_path, surf_path = run / "history_steady.csv", run / "surface_steady.csv"
         for p in (hist_path, surf_path, run / "restart_flow.dat"):
             if not p.is_file():
@@ -518,9 +522,47 @@ class SU2Adapter(CFDAdapter):
         cp_vert = surf.column("Pressure_Coefficient")
         if not np.all(np.isfinite(cp_vert)):
             raise SU2Error("steady SU2 run diverged: non-finite Pressure_Coefficient on the wall")
-        cp = WallMap(surface, surf.xyz).panels(cp_vert)
+        wall = WallMap(surface, surf.xyz)
+        cp = wall.panels(cp_vert)
         converged = bool(res[-1] <= self.options["steady"]["residual_minval"])
-        return SteadySolution(cp=cp, history=history_for_h5(history), converged=converged)
+        fields = {}
+        if "Mach" in surf.columns:
+            fields["wall_total_pressure_ratio"] = wall.panels(
+                self._check_total_pressure(surf, cp_vert, flight)
+            )
+        return SteadySolution(
+            cp=cp, history=history_for_h5(history), converged=converged, fields=fields
+        )
+
+    def _check_total_pressure(self, surf, cp_vert, flight: FlightCondition) -> np.ndarray:
+        """The wall's isentropic total pressure over the free stream's at the vertices, with a
+        warning where it gains more than TOTAL_PRESSURE_GAIN_FLAG: an Euler solution can only
+        lose total pressure, so a gain is the mesh's or the scheme's (on this body at a sharp
+        base edge, docs/su2.md), and the pressure there is not the flow's."""
+        fs = self._freestream(flight)
+        ratio = wall_total_pressure_ratio(cp_vert, surf.column("Mach"), fs.mach, fs.gamma)
+        i = int(np.argmax(ratio))
+        x = surf.xyz[i, 0]
+        log.info(
+            "steady SU2: wall total pressure %.3f to %.3f of the free stream's",
+            ratio.min(),
+            ratio[i],
+        )
+        if ratio[i] > 1.0 + TOTAL_PRESSURE_GAIN_FLAG:
+            gained = surf.xyz[ratio > 1.0 + TOTAL_PRESSURE_GAIN_FLAG, 0]
+            log.warning(
+                "steady SU2: wall total pressure up to %.3f of the free stream's at x = %.3f m "
+                "(%d wall points above %.2f, x %.3f to %.3f m): an Euler solution only loses "
+                "total pressure, so the Cp there is the numerics', not the flow's; refine the "
+                "mesh there (fields/wall_total_pressure_ratio in steady.h5; docs/su2.md)",
+                ratio[i],
+                x,
+                gained.size,
+                1.0 + TOTAL_PRESSURE_GAIN_FLAG,
+                gained.min(),
+                gained.max(),
+            )
+        return ratio
 
     # ------------------------------------------------------------------ unsteady
     def unsteady(

@@ -118,6 +118,27 @@ def unsteady_divergence(
     return None
 
 
+#: a wall total pressure this much above the free stream's is flagged (an Euler solution can
+#: only lose total pressure, through shocks or numerical dissipation; a gain is the numerics').
+#: SU2 8.1's 2-D Euler airfoil of tests/data/su2-reference gains up to 4.6 % at its sharp
+#: trailing edge; the default body's sharp base edge 45-69 % (docs/su2.md)
+TOTAL_PRESSURE_GAIN_FLAG = 0.10
+
+
+def wall_total_pressure_ratio(
+    cp: np.ndarray, mach_wall: np.ndarray, mach_inf: float, gamma: float
+) -> np.ndarray:
+    """p0 / p0_inf at wall points: the isentropic total pressure of the local pressure
+    (p / p_inf = 1 + gamma M_inf^2 Cp / 2) and Mach number, over the free stream's."""
+    e = gamma / (gamma - 1.0)
+    p_ratio = 1.0 + 0.5 * gamma * mach_inf**2 * np.asarray(cp, dtype=float)
+    half = 0.5 * (gamma - 1.0)
+    return (
+        p_ratio
+        * ((1.0 + half * np.asarray(mach_wall, dtype=float) ** 2) / (1.0 + half * mach_inf**2)) ** e
+    )
+
+
 @dataclass(frozen=True)
 class SurfaceSolution:
     """Values of an SU2 surface CSV: global point ids, coordinates and the columns."""

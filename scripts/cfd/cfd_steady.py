@@ -39,7 +39,10 @@ def main(snakemake) -> None:
         sol.cp.max(),
         surface.n_panels,
     )
-    SteadyCp(sol.cp, flight.as_dict(), (adapter.name, adapter.version), sol.history).to_h5(
+    steady = SteadyCp(
+        sol.cp, flight.as_dict(), (adapter.name, adapter.version), sol.history, sol.fields
+    )
+    steady.to_h5(
         snakemake.output[0], params={"flight": p.flight, "adapter_options": p.adapter_options}
     )
 

@@ -32,11 +32,15 @@ class SteadyCp:
     flight: dict
     adapter: tuple[str, str]
     history: dict[str, np.ndarray] = field(default_factory=dict)
+    # other per-panel fields of the steady solution (SteadySolution.fields), dimensionless
+    fields: dict[str, np.ndarray] = field(default_factory=dict)
 
     def to_h5(self, path, params: dict) -> None:
         ds = {"cp": (self.cp, "1")}
         for k, v in self.history.items():
             ds[f"history/{k}"] = (v, "1")
+        for k, v in self.fields.items():
+            ds[f"fields/{k}"] = (v, "1")
         write_h5(
             path,
             ds,
@@ -50,7 +54,9 @@ class SteadyCp:
     def from_h5(cls, path) -> SteadyCp:
         d, a = read_h5(path)
         hist = {k.split("/", 1)[1]: v for k, v in d.items() if k.startswith("history/")}
-        return cls(d["cp"], json.loads(a["flight"]), (a["adapter"], a["adapter_version"]), hist)
+        fields = {k.split("/", 1)[1]: v for k, v in d.items() if k.startswith("fields/")}
+        adapter = (a["adapter"], a["adapter_version"])
+        return cls(d["cp"], json.loads(a["flight"]), adapter, hist, fields)
 
 
 @dataclass

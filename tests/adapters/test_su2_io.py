@@ -7,6 +7,7 @@ import pytest
 import yaml
 
 from cfd_adapters.su2_io import (
+    TOTAL_PRESSURE_GAIN_FLAG,
     SU2Error,
     SurfaceSolution,
     WallMap,
@@ -15,6 +16,7 @@ from cfd_adapters.su2_io import (
     read_su2_csv,
     steady_divergence,
     unsteady_divergence,
+    wall_total_pressure_ratio,
 )
 from scripts.mesh.surface_mesh import build_surface_mesh
 
@@ -156,3 +158,29 @@ def test_wall_map_user_mesh_and_gap(surface):
     np.testing.assert_allclose(ones, 1.0)
     with pytest.raises(SU2Error, match="does not match the surface mesh"):
         WallMap(surface, surface.nodes_m * 1.5)
+
+
+def test_wall_total_pressure_ratio_is_one_in_isentropic_flow():
+    m_inf, gamma = 0.855, 1.4
+    mach = np.linspace(0.0, 1.6, 33)
+    # the isentropic pressure of each local Mach number, as a pressure coefficient
+    p_ratio = ((1 + 0.2 * m_inf**2) / (1 + 0.2 * mach**2)) ** 3.5
+    cp = (p_ratio - 1) / (0.5 * gamma * m_inf**2)
+    np.testing.assert_allclose(wall_total_pressure_ratio(cp, mach, m_inf, gamma), 1, atol=1e-13)
+    # the stagnation point: Cp0 = ((1 + 0.2 M^2)^3.5 - 1) / (0.7 M^2) at rest
+    cp0 = ((1 + 0.2 * m_inf**2) ** 3.5 - 1) / (0.7 * m_inf**2)
+    assert wall_total_pressure_ratio(cp0, 0.0, m_inf, gamma) == pytest.approx(1, abs=1e-14)
+    # twice the static pressure at the same Mach number: twice the total pressure
+    p2 = 2 * p_ratio
+    cp2 = (p2 - 1) / (0.5 * gamma * m_inf**2)
+    np.testing.assert_allclose(wall_total_pressure_ratio(cp2, mach, m_inf, gamma), 2, rtol=1e-13)
+
+
+def test_wall_total_pressure_of_a_real_su2_euler_solution():
+    # SU2 8.1's steady Euler airfoil at M 0.5: isentropic but for the stagnation point and the
+    # trailing edge, and below the adapter's flag everywhere
+    s = SurfaceSolution.read(REF / "surface_steady.csv")
+    r = wall_total_pressure_ratio(s.column("Pressure_Coefficient"), s.column("Mach"), 0.5, 1.4)
+    assert np.median(r) == pytest.approx(1, abs=1e-3)
+    assert np.mean(np.abs(r - 1) < 5e-3) > 0.9
+    assert 0.9 < r.min() and r.max() < 1 + TOTAL_PRESSURE_GAIN_FLAG

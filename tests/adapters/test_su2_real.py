@@ -85,6 +85,16 @@ def test_real_su2_steady_and_forced_steps(tmp_path, surface, capfd, caplog):
     flight = FlightCondition(**FLIGHT)
     steady = adapter.steady(surface, flight)
     assert steady.converged and np.all(np.isfinite(steady.cp))
+    # the wall's total pressure over the free stream's, per panel, and the flag of a gain: on
+    # this coarse mesh SU2 gains about a third at the ring next to the sharp base edge (x = 30
+    # m), a numerical artefact the adapter names in one line
+    ratio = steady.fields["wall_total_pressure_ratio"]
+    assert ratio.shape == (surface.n_panels,) and np.all(np.isfinite(ratio))
+    assert 0.3 < ratio.min() and np.median(ratio) == pytest.approx(1, abs=0.1)
+    flagged = [r.message for r in caplog.records if "wall total pressure up to" in r.message]
+    assert len(flagged) == 1 and "Cp there is the numerics'" in flagged[0]
+    x = float(flagged[0].split(" at x = ")[1].split(" m")[0])
+    assert 27 <= x < 30, flagged[0]
     sol = adapter.unsteady(surface, flight, _motion(surface, 6), steady)
     assert sol.converged and sol.cp.shape == (6, surface.n_panels)
     assert np.all(np.isfinite(sol.cp))

@@ -10,7 +10,7 @@ import h5py
 import numpy as np
 import pytest
 
-from scripts.common.artefacts import UnsteadyCp
+from scripts.common.artefacts import SteadyCp, UnsteadyCp
 from scripts.common.h5io import (
     CHUNK_VALUES,
     DEFAULT_FILTER,
@@ -137,3 +137,21 @@ def test_chunks_follow_the_array(tmp_path):
     with pytest.raises(ValueError, match="HDF5 filter 'zstd': use one of"):
         write_h5(tmp_path / "x.h5", {"x": (np.ones(5000), "1")}, step="test", compress="zstd")
     assert not (tmp_path / "x.h5").exists()
+
+
+def test_the_steady_solution_keeps_its_other_panel_fields(tmp_path):
+    cp = np.linspace(-0.5, 1.0, 7)
+    ratio = np.linspace(0.6, 1.3, 7)
+    flight = {"mach": 0.855, "alpha_deg": 1.0}
+    hist = {"rms_Rho": np.array([-1.0, -8.0])}
+    path = tmp_path / "steady.h5"
+    SteadyCp(cp, flight, ("su2", "1"), hist, {"wall_total_pressure_ratio": ratio}).to_h5(
+        path, params={}
+    )
+    back = SteadyCp.from_h5(path)
+    np.testing.assert_array_equal(back.fields["wall_total_pressure_ratio"], ratio)
+    np.testing.assert_array_equal(back.cp, cp)
+    np.testing.assert_array_equal(back.history["rms_Rho"], hist["rms_Rho"])
+    # an adapter with no other fields (the surrogate) writes none
+    SteadyCp(cp, flight, ("surrogate", "1"), {}).to_h5(path, params={})
+    assert SteadyCp.from_h5(path).fields == {}
