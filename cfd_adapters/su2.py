@@ -63,13 +63,13 @@ from cfd_adapters.su2_config import (
     write_cfg,
 )
 from cfd_adapters.su2_io import (
-    TOTAL_PRESSURE_GAIN_FLAG,
     SU2Error,
     SurfaceSolution,
     WallMap,
     history_for_h5,
     read_su2_csv,
     steady_divergence,
+    total_pressure_report,
     wall_total_pressure_ratio,
 )
 from cfd_adapters.su2_mesh import VolumeMeshOptions, build_volume_mesh, read_su2, write_su2
@@ -526,43 +526,15 @@ class SU2Adapter(CFDAdapter):
         cp = wall.panels(cp_vert)
         converged = bool(res[-1] <= self.options["steady"]["residual_minval"])
         fields = {}
-        if "Mach" in surf.columns:
-            fields["wall_total_pressure_ratio"] = wall.panels(
-                self._check_total_pressure(surf, cp_vert, flight)
-            )
+        if "Mach" in surf.columns:  # docs/su2.md, "The wall's total pressure"
+            fs = self._freestream(flight)
+            ratio = wall_total_pressure_ratio(cp_vert, surf.column("Mach"), fs.mach, fs.gamma)
+            for level, line in total_pressure_report(ratio, surf.xyz[:, 0]):
+                log.log(level, "steady SU2: %s", line)
+            fields["wall_total_pressure_ratio"] = wall.panels(ratio)
         return SteadySolution(
             cp=cp, history=history_for_h5(history), converged=converged, fields=fields
         )
-
-    def _check_total_pressure(self, surf, cp_vert, flight: FlightCondition) -> np.ndarray:
-        """The wall's isentropic total pressure over the free stream's at the vertices, with a
-        warning where it gains more than TOTAL_PRESSURE_GAIN_FLAG: an Euler solution can only
-        lose total pressure, so a gain is the mesh's or the scheme's (on this body at a sharp
-        base edge, docs/su2.md), and the pressure there is not the flow's."""
-        fs = self._freestream(flight)
-        ratio = wall_total_pressure_ratio(cp_vert, surf.column("Mach"), fs.mach, fs.gamma)
-        i = int(np.argmax(ratio))
-        x = surf.xyz[i, 0]
-        log.info(
-            "steady SU2: wall total pressure %.3f to %.3f of the free stream's",
-            ratio.min(),
-            ratio[i],
-        )
-        if ratio[i] > 1.0 + TOTAL_PRESSURE_GAIN_FLAG:
-            gained = surf.xyz[ratio > 1.0 + TOTAL_PRESSURE_GAIN_FLAG, 0]
-            log.warning(
-                "steady SU2: wall total pressure up to %.3f of the free stream's at x = %.3f m "
-                "(%d wall points above %.2f, x %.3f to %.3f m): an Euler solution only loses "
-                "total pressure, so the Cp there is the numerics', not the flow's; refine the "
-                "mesh there (fields/wall_total_pressure_ratio in steady.h5; docs/su2.md)",
-                ratio[i],
-                x,
-                gained.size,
-                1.0 + TOTAL_PRESSURE_GAIN_FLAG,
-                gained.min(),
-                gained.max(),
-            )
-        return ratio
 
     # ------------------------------------------------------------------ unsteady
     def unsteady(

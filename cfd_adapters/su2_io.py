@@ -139,6 +139,36 @@ def wall_total_pressure_ratio(
     )
 
 
+def total_pressure_report(ratio: np.ndarray, x_m: np.ndarray) -> list[tuple[int, str]]:
+    """Log lines (level, text) on the wall's total pressure ratio at the points at ``x_m``: its
+    range, and a warning where it gains more than TOTAL_PRESSURE_GAIN_FLAG (an Euler solution
+    only loses total pressure, so the Cp there is the mesh's or the scheme's; on the default
+    body the ring next to the sharp base edge, docs/su2.md)."""
+    import logging
+
+    i = int(np.argmax(ratio))
+    lines = [
+        (
+            logging.INFO,
+            f"wall total pressure {ratio.min():.3f} to {ratio[i]:.3f} of the free stream's",
+        )
+    ]
+    limit = 1.0 + TOTAL_PRESSURE_GAIN_FLAG
+    if ratio[i] > limit:
+        gained = x_m[ratio > limit]
+        lines.append(
+            (
+                logging.WARNING,
+                f"wall total pressure up to {ratio[i]:.3f} of the free stream's at x = "
+                f"{x_m[i]:.3f} m ({gained.size} wall points above {limit:.2f}, x "
+                f"{gained.min():.3f} to {gained.max():.3f} m): an Euler solution only loses "
+                "total pressure, so the Cp there is the numerics', not the flow's; refine the "
+                "mesh there (fields/wall_total_pressure_ratio in steady.h5; docs/su2.md)",
+            )
+        )
+    return lines
+
+
 @dataclass(frozen=True)
 class SurfaceSolution:
     """Values of an SU2 surface CSV: global point ids, coordinates and the columns."""

@@ -15,6 +15,7 @@ from cfd_adapters.su2_io import (
     history_for_h5,
     read_su2_csv,
     steady_divergence,
+    total_pressure_report,
     unsteady_divergence,
     wall_total_pressure_ratio,
 )
@@ -184,3 +185,19 @@ def test_wall_total_pressure_of_a_real_su2_euler_solution():
     assert np.median(r) == pytest.approx(1, abs=1e-3)
     assert np.mean(np.abs(r - 1) < 5e-3) > 0.9
     assert 0.9 < r.min() and r.max() < 1 + TOTAL_PRESSURE_GAIN_FLAG
+
+
+def test_a_total_pressure_gain_is_flagged_in_one_line_naming_where():
+    import logging
+
+    x = np.linspace(0.0, 30.0, 31)
+    ratio = np.ones_like(x)
+    ratio[0] = 0.5  # a loss (the nose tip): not flagged
+    ratio[-3:] = [1.05, 1.2, 1.4]  # a gain at the base edge
+    (info, warning) = total_pressure_report(ratio, x)
+    assert info == (logging.INFO, "wall total pressure 0.500 to 1.400 of the free stream's")
+    assert warning[0] == logging.WARNING and "\n" not in warning[1]
+    assert "up to 1.400 of the free stream's at x = 30.000 m" in warning[1]
+    assert "(2 wall points above 1.10, x 29.000 to 30.000 m)" in warning[1]
+    ratio[-3:] = 1.0 + TOTAL_PRESSURE_GAIN_FLAG
+    assert [level for level, _ in total_pressure_report(ratio, x)] == [logging.INFO]
