@@ -145,7 +145,8 @@ def main(argv=None) -> None:
         "--repeats",
         type=int,
         default=5,
-        help="times the no-op rerun is measured, each after a start-up baseline (medians shown)",
+        help="times the no-op rerun (each after a start-up baseline) and the density change "
+        "are measured (medians shown)",
     )
     args = ap.parse_args(argv)
     rows: list[tuple[str, float, float, int, str]] = []
@@ -204,14 +205,30 @@ def main(argv=None) -> None:
                 f"s; start-up baseline before each: "
                 f"{', '.join(f'{r[0]:.2f}' for r in floors[1:])} s (first: {floors[0][0]:.2f})"
             )
+            # one case's density changed, as often (each time to another value than the run
+            # before, so that each reruns that case's steps): a single run of a few seconds
+            # moves with the machine's load as much as the no-op does
             cases = pd.read_csv(ROOT / "config/flight_points.tsv", sep="\t", comment="#", dtype=str)
-            cases.loc[cases["case"] == "density_+15", "density_kg_m3"] = "0.95"
-            cases.to_csv(tmp / "density.tsv", sep="\t", index=False)
-            dens = _snakemake(
-                f"-c{args.cores}", *base, "--config", f"cases={tmp / 'density.tsv'}", cwd=ROOT
-            )
-            what = "default campaign: one case's density changed"
+            changes = []
+            for i in range(max(args.repeats, 1)):
+                cases.loc[cases["case"] == "density_+15", "density_kg_m3"] = ("0.95", "0.96")[i % 2]
+                cases.to_csv(tmp / "density.tsv", sep="\t", index=False)
+                changes.append(
+                    _snakemake(
+                        f"-c{args.cores}",
+                        *base,
+                        "--config",
+                        f"cases={tmp / 'density.tsv'}",
+                        cwd=ROOT,
+                    )
+                )
+                assert _steps(changes[-1][2]) > 0, changes[-1][2][-2000:]
+            dens = _median_run(changes)
+            what = f"default campaign: one case's density changed (median of {len(changes)})"
             rows.append((what, *dens[:2], _steps(dens[2]), "< 5 s"))
+            repeat_note += "\none case's density changed, each run: " + ", ".join(
+                f"{r[0]:.2f} s ({_steps(r[2])} steps)" for r in changes
+            )
         many = tmp / "many"
         many.mkdir()
         _many_points(args.points, many / "cases.tsv")
@@ -225,12 +242,12 @@ def main(argv=None) -> None:
             shutil.move(run, args.keep)
     f_wall, j_wall = rows[0][1], rows[1][1]
     lines = [
-        f"{'what':52s} {'wall s':>8s} {'CPU s':>8s} {'jobs':>6s} {'/ floor':>8s} "
+        f"{'what':60s} {'wall s':>8s} {'CPU s':>8s} {'jobs':>6s} {'/ floor':>8s} "
         f"{'/ one job':>9s}  target (issue 11)"
     ]
     for what, wall, cpu, jobs, target in rows:
         lines.append(
-            f"{what:52s} {wall:8.2f} {cpu:8.2f} {jobs:6d} {wall / f_wall:8.2f} "
+            f"{what:60s} {wall:8.2f} {cpu:8.2f} {jobs:6d} {wall / f_wall:8.2f} "
             f"{wall / j_wall:9.2f}  {target}"
         )
     if repeat_note:
