@@ -76,6 +76,17 @@ SETTINGS: dict[str, tuple[dict, str]] = {
         {"axial_spacing_m": 0.1536, "n_circumferential": 48, "nose_cells": 15},
         "surface 0.1536 m x 48 (demo / 1.953), growth 0.25",
     ),
+    # surf_r1 with the base edge rounded (a quarter circle of 0.3 m in 8 cones, the flat base
+    # 1.2 m in radius): is SU2's pressure spike at the sharp edge the edge's? (surrogate_vs_euler)
+    "surf_r1_round": (
+        {
+            "axial_spacing_m": 0.24,
+            "n_circumferential": 30,
+            "nose_cells": 10,
+            "base_edge_radius_m": 0.3,
+        },
+        "surface 0.24 m x 30, base edge rounded (r 0.3 m), growth 0.25",
+    ),
     "surf_020_32": (
         {"axial_spacing_m": 0.2, "n_circumferential": 32},
         "surface 0.2 m x 32, growth 0.25",

@@ -359,11 +359,39 @@ def mach_trend(machs=(0.80, 0.855, 0.90), omegas=(0.0, 25.0, 62.0, 96.0, 125.0))
     return pd.DataFrame(rows)
 
 
+def rounded_base_edge(geometry: dict, radius_m: float, arcs: int = 8) -> dict:
+    """``geometry`` with the edge between its last (cylindrical) segment and the flat base
+    rounded to a quarter circle of ``radius_m``, as ``arcs`` cones through points of the arc
+    (the base plane stays where it was, its radius less by ``radius_m``)."""
+    segs = [dict(s) for s in geometry["segments"]]
+    last = segs[-1]
+    if last["kind"] != "cylinder":
+        raise ValueError("rounded_base_edge: the body must end in a cylinder")
+    radius = next(s["radius_end_m"] for s in reversed(segs) if "radius_end_m" in s)
+    x_end = float(last["x_end_m"])
+    last["x_end_m"] = x_end - radius_m
+    theta = np.linspace(0.0, 0.5 * np.pi, arcs + 1)[1:]
+    for t in theta:
+        segs.append(
+            {
+                "kind": "cone",
+                "x_end_m": x_end - radius_m + radius_m * np.sin(t),
+                "radius_end_m": radius - radius_m + radius_m * np.cos(t),
+            }
+        )
+    segs[-1]["x_end_m"] = x_end  # exactly the base plane
+    return {**geometry, "segments": segs}
+
+
 def setting_surface(p: dict) -> SurfaceMesh:
-    """The default body's surface mesh of a setting of benchmarks/su2_convergence.py."""
+    """The default body's surface mesh of a setting of benchmarks/su2_convergence.py (its
+    base edge rounded where the setting gives ``base_edge_radius_m``)."""
     veh = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
+    geometry = veh["geometry"]
+    if p.get("base_edge_radius_m"):
+        geometry = rounded_base_edge(geometry, float(p["base_edge_radius_m"]))
     return build_surface_mesh(
-        veh["geometry"], p["axial_spacing_m"], int(p["n_circumferential"]), int(p["nose_cells"])
+        geometry, p["axial_spacing_m"], int(p["n_circumferential"]), int(p["nose_cells"])
     )
 
 

@@ -63,3 +63,21 @@ def test_rigid_and_sheared_sections():
     np.testing.assert_array_equal(slide[:, :5, 0], 0.0)
     with pytest.raises(ValueError, match="sections: 'twisted'"):
         bench.reference_fields(pts, "twisted")
+
+
+def test_the_rounded_base_edge_is_a_quarter_circle_ending_at_the_base_plane():
+    import yaml
+
+    from scripts.mesh.surface_mesh import body_radius, parse_geometry
+
+    root = Path(__file__).resolve().parents[2]
+    geometry = yaml.safe_load((root / "config/vehicles/vega_like.yaml").read_text())["geometry"]
+    rounded = bench.rounded_base_edge(geometry, 0.3)
+    segs = parse_geometry(rounded)
+    assert segs[-1].x1 == 30.0 and segs[-1].r1 == pytest.approx(1.2, abs=1e-12)
+    # the cones' ends on the circle of radius 0.3 about (29.7, 1.2); the cylinder up to 29.7
+    ends = np.array([[s.x1, s.r1] for s in segs if s.x0 >= 29.7 - 1e-12])
+    np.testing.assert_allclose(np.hypot(ends[:, 0] - 29.7, ends[:, 1] - 1.2), 0.3, atol=1e-12)
+    assert body_radius(segs, np.array([29.0, 29.7]))[0] == 1.5
+    with pytest.raises(ValueError, match="must end in a cylinder"):
+        bench.rounded_base_edge({"segments": [{"kind": "ogive", "x_end_m": 6.0}]}, 0.3)
