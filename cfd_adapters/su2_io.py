@@ -11,6 +11,7 @@ other way, surface nodes -> wall vertices.
 
 from __future__ import annotations
 
+import logging
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -144,8 +145,6 @@ def total_pressure_report(ratio: np.ndarray, x_m: np.ndarray) -> list[tuple[int,
     range, and a warning where it gains more than TOTAL_PRESSURE_GAIN_FLAG (an Euler solution
     only loses total pressure, so the Cp there is the mesh's or the scheme's; on the default
     body the ring next to the sharp base edge, docs/su2.md)."""
-    import logging
-
     i = int(np.argmax(ratio))
     lines = [
         (

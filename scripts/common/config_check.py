@@ -150,6 +150,12 @@ def _plain(node) -> bool:
     return node is None or isinstance(node, (str, int, float, bool))
 
 
+@functools.lru_cache(maxsize=8)
+def _schema_digest(path: str, mtime_ns: int, size: int) -> bytes:
+    """sha256 of a schema file's bytes, read once per process (as ``_schema_of``)."""
+    return hashlib.sha256(Path(path).read_bytes()).digest()
+
+
 def _memo_key(schema_path: str | Path, data: dict) -> str | None:
     """A digest of the schema file's bytes and of ``data`` (canonical JSON), or None where
     JSON could not tell ``data`` from another value (a tuple, a date, a key not text)."""
@@ -159,7 +165,8 @@ def _memo_key(schema_path: str | Path, data: dict) -> str | None:
         text = json.dumps(data, sort_keys=True, allow_nan=True)
     except (TypeError, ValueError):
         return None
-    h = hashlib.sha256(Path(schema_path).read_bytes())
+    st = Path(schema_path).stat()
+    h = hashlib.sha256(_schema_digest(str(schema_path), st.st_mtime_ns, st.st_size))
     h.update(text.encode())
     return h.hexdigest()[:32]
 
