@@ -76,6 +76,10 @@ SETTINGS: dict[str, tuple[dict, str]] = {
         {"axial_spacing_m": 0.1536, "n_circumferential": 48, "nose_cells": 15},
         "surface 0.1536 m x 48 (demo / 1.953), growth 0.25",
     ),
+    "surf_r4": (
+        {"axial_spacing_m": 0.12288, "n_circumferential": 60, "nose_cells": 19},
+        "surface 0.12288 m x 60 (demo / 2.441), growth 0.25",
+    ),
     # surf_r1 with the base edge rounded (a quarter circle of 0.3 m in 8 cones, the flat base
     # 1.2 m in radius): is SU2's pressure spike at the sharp edge the edge's? (surrogate_vs_euler)
     "surf_r1_round": (
