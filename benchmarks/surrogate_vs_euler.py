@@ -19,6 +19,8 @@ relative to |E_Euler|.
     # a kept run again, and where along the body its E_12, E_22 come from:
     .venv/bin/python benchmarks/surrogate_vs_euler.py --su2-mach 0.80 \
         --su2-npz DIR/M0.800/su2_M0.800.npz [--su2-regions] [--su2-csv out.csv]
+    # (with --su2-regions, --su2-csv merges the run's rows into the file, replacing the rows of
+    # the same su2_setting and sections: benchmarks/results/surrogate_vs_euler.regions.sections.csv)
 """
 
 from __future__ import annotations
@@ -591,7 +593,30 @@ def vehicle_poles(theory: str, cases=None) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-REGIONS = ((0.0, 6.0), (6.0, 7.0), (7.0, 9.5), (9.5, 15.0), (15.0, 26.0), (26.0, 30.0))
+#: axial regions (m); the last one holds the base face. The last 4 m are split at 29 m: SU2's
+#: damping deficit at the sharp base edge sits in the last metre (docs/surrogate.md)
+REGIONS = (
+    (0.0, 6.0),
+    (6.0, 7.0),
+    (7.0, 9.5),
+    (9.5, 15.0),
+    (15.0, 26.0),
+    (26.0, 29.0),
+    (29.0, 30.0),
+)
+
+
+def merge_rows(new: pd.DataFrame, path: Path, keys: list[str]) -> pd.DataFrame:
+    """The rows of the CSV at ``path`` (if any) with those of the same ``keys`` values as
+    ``new``'s replaced by ``new``: one table for many runs, each run's rows written once."""
+    if not path.exists():
+        return new
+    old = pd.read_csv(path)
+    if not set(keys) <= set(old.columns):
+        raise SystemExit(f"{path}: no columns {keys}; write these rows to a new file")
+    runs = set(map(tuple, new[keys].drop_duplicates().to_numpy()))
+    keep = [tuple(k) not in runs for k in old[keys].to_numpy()]
+    return pd.concat([old[keep], new], ignore_index=True)
 
 
 def su2_regions(npz: Path, mach: float, setting_name: str = "demo", omegas=(0.0, 50.0, 125.0)):
@@ -632,6 +657,8 @@ def su2_regions(npz: Path, mach: float, setting_name: str = "demo", omegas=(0.0,
                     v = complex(c[a, m].sum())
                     rows.append(
                         {
+                            "su2_setting": setting_name,
+                            "sections": sections,
                             "source": src,
                             "entry": name,
                             "x_from_m": lo,
@@ -673,7 +700,9 @@ def main(argv=None):
             df = su2_regions(args.su2_npz, args.su2_mach, args.su2_setting)
             print(df.to_string(**fmt))
             if args.su2_csv:
-                df.to_csv(args.su2_csv, index=False)
+                merge_rows(df, args.su2_csv, ["su2_setting", "sections"]).to_csv(
+                    args.su2_csv, index=False
+                )
             return
         if args.su2_mach is not None and args.su2_npz is not None:
             df = su2_table(args.su2_npz, args.su2_mach, args.su2_setting)

@@ -81,3 +81,25 @@ def test_the_rounded_base_edge_is_a_quarter_circle_ending_at_the_base_plane():
     assert body_radius(segs, np.array([29.0, 29.7]))[0] == 1.5
     with pytest.raises(ValueError, match="must end in a cylinder"):
         bench.rounded_base_edge({"segments": [{"kind": "ogive", "x_end_m": 6.0}]}, 0.3)
+
+
+def test_merge_rows_replaces_the_same_run_only(tmp_path):
+    import pandas as pd
+
+    path = tmp_path / "regions.csv"
+    keys = ["su2_setting", "sections"]
+    old = pd.DataFrame(
+        {"su2_setting": ["a", "a", "b"], "sections": ["rigid", "sheared", "rigid"], "re": [1, 2, 3]}
+    )
+    assert bench.merge_rows(old, path, keys) is old  # no file yet
+    old.to_csv(path, index=False)
+    new = pd.DataFrame({"su2_setting": ["a"], "sections": ["rigid"], "re": [9]})
+    got = bench.merge_rows(new, path, keys)
+    assert sorted(zip(got.su2_setting, got.sections, got.re, strict=True)) == [
+        ("a", "rigid", 9),
+        ("a", "sheared", 2),
+        ("b", "rigid", 3),
+    ]
+    pd.DataFrame({"re": [1]}).to_csv(path, index=False)
+    with pytest.raises(SystemExit, match="no columns"):
+        bench.merge_rows(new, path, keys)
