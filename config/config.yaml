@@ -55,6 +55,9 @@ gaf:
   frequency_resolution_rad_s: 1.0
   min_pulse_floor: 1.0e-3
   max_decay: 1.0e-2
+  # true: the projection adds the steady pressure on the deforming panels (F . Psi, as the
+  # Euler reference GAFs of docs/surrogate.md); false: the paper's Eq. 10, perturbation only
+  steady_pressure_term: false
   # motion.excitation simultaneous only: none cuts the record into the modes' windows as it is;
   # free_decay first removes each mode's response tail from the later windows (docs/excitation.md)
   simultaneous_tail: none

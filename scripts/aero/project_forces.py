@@ -13,6 +13,12 @@ The area vector of a panel is a quadratic polynomial of q (quads: half the cross
 diagonals; triangles: of two edges), a(q) = a0 + a1 q + a2 q^2, recovered exactly from q = 0, +1,
 -1; so the whole history is three matrix products, no loop over time steps. Stored per unit
 dynamic pressure (e_n / q_D).
+
+With ``gaf.steady_pressure_term: true`` the steady pressure acting on the deforming panels is
+added, -sum_k Cp_steady,k (a_k(q) - a_k(0)) . Psi_n(xi_k): the first-order geometric term of the
+linearised generalised force, which the paper's Eq. 10 leaves out (its Cp is the perturbation
+only) and the F . Psi definition of the Euler reference GAFs (docs/surrogate.md) includes.
+Default false (the paper's).
 """
 
 import logging
@@ -83,6 +89,31 @@ def project_pressure_on_modes(
     return -(dcp @ g[0] + q[:, None] * (dcp @ g[1]) + (q**2)[:, None] * (dcp @ g[2]))
 
 
+def steady_on_deforming_panels(
+    surface: SurfaceMesh,
+    cp_steady: np.ndarray,
+    q: np.ndarray,
+    driving_fields_m: np.ndarray,
+    psi_centroids_m: np.ndarray,
+) -> np.ndarray:
+    """e_n(t) / q_D of the steady pressure on the panels as the motion deforms them, the rest
+    state's own load taken off: -sum_k Cp_steady,k (a_k(q(t)) - a_k(0)) . Psi_n(xi_k).
+
+    q : (n_steps,) with driving_fields_m (n_nodes, 3) for one driving mode, or (n_steps,
+    n_inputs) with (n_inputs, n_nodes, 3) for several at once (the same area-vector polynomial
+    as the dCp projection, so both terms see one deformed surface). Returns (n_steps, n_modes).
+    """
+    if q.ndim == 1:
+        _, a1, a2 = area_vector_polynomial(surface, driving_fields_m)
+        g1, g2 = (cp_steady @ np.einsum("pk,npk->pn", a, psi_centroids_m) for a in (a1, a2))
+        return -(q[:, None] * g1[None, :] + (q**2)[:, None] * g2[None, :])
+    a0 = panel_area_vectors(surface.nodes_m, surface.blocks)
+    rest = -(cp_steady @ np.einsum("pk,npk->pn", a0, psi_centroids_m))
+    steady = np.broadcast_to(cp_steady, (q.shape[0], cp_steady.size))
+    full = project_simultaneous(surface, steady, q, driving_fields_m, psi_centroids_m)
+    return full - rest[None, :]
+
+
 def project_simultaneous(
     surface: SurfaceMesh,
     dcp: np.ndarray,
@@ -128,11 +159,16 @@ def project_simultaneous(
 
 
 def mirror_pair_forces(
-    surface: SurfaceMesh, run: UnsteadyCp, mode_id: str, modes: ModesOnSurface
+    surface: SurfaceMesh,
+    run: UnsteadyCp,
+    mode_id: str,
+    modes: ModesOnSurface,
+    cp_steady: np.ndarray | None = None,
 ) -> ModalForces:
     """The forces of ``mode_id`` from the run of its mirror pair (``run``: dCp), as the
     per-mode run of that mode would give them: its parity's part of dCp (even for pitch, odd
-    for yaw) projected with its own deformed normals and areas."""
+    for yaw) projected with its own deformed normals and areas (and, with ``cp_steady``, the
+    steady pressure on the panels its own motion deforms)."""
     pair = run.driving_modes
     if mode_id not in pair:
         raise ValueError(f"mode {mode_id} is not in the mirror pair {run.mode_id}")
@@ -141,33 +177,44 @@ def mirror_pair_forces(
     q = run.q[:, k]
     m = modes.index(mode_id)
     f = project_pressure_on_modes(surface, part, q, modes.psi_nodes_m[m], modes.psi_centroids_m)
+    if cp_steady is not None:
+        f = f + steady_on_deforming_panels(
+            surface, cp_steady, q, modes.psi_nodes_m[m], modes.psi_centroids_m
+        )
     return ModalForces(mode_id, modes.mode_ids, run.time_s, q, f, run.adapter, run.flight)
 
 
 def write_forces(
-    run: UnsteadyCp, mode_id: str | None, surface: SurfaceMesh, modes: ModesOnSurface, out: str
+    run: UnsteadyCp,
+    mode_id: str | None,
+    surface: SurfaceMesh,
+    modes: ModesOnSurface,
+    out: str,
+    cp_steady: np.ndarray | None = None,
 ) -> None:
     """Project a forced run (its steady part removed) on every mode and write the forces of
     ``mode_id`` (the driving mode of a per-mode run, one mode of a mirror pair's run; None: the
-    one run of all modes) to ``out``."""
+    one run of all modes) to ``out``; with ``cp_steady`` (gaf.steady_pressure_term) the steady
+    pressure on the deforming panels is added."""
+    params = {"steady_pressure_term": cp_steady is not None}
     if run.mirror_pair:
-        forces = mirror_pair_forces(surface, run, mode_id, modes)
+        forces = mirror_pair_forces(surface, run, mode_id, modes, cp_steady)
         log.info(
             "mode %s from the mirror pair %s: max |e_n / q_D| = %s m^3",
             forces.driving_mode,
             run.mode_id,
             np.abs(forces.force_m3).max(axis=0),
         )
-        forces.to_h5(out, params={"mirror_pair": run.mode_id})
+        forces.to_h5(out, params={"mirror_pair": run.mode_id, **params})
         return
     if run.window_steps is None:
-        m = modes.index(run.mode_id)
-        f = project_pressure_on_modes(
-            surface, run.cp, run.q, modes.psi_nodes_m[m], modes.psi_centroids_m
-        )
+        fields = modes.psi_nodes_m[modes.index(run.mode_id)]
+        f = project_pressure_on_modes(surface, run.cp, run.q, fields, modes.psi_centroids_m)
     else:  # all modes in one run
         fields = modes.psi_nodes_m[[modes.index(m) for m in run.driving_modes]]
         f = project_simultaneous(surface, run.cp, run.q, fields, modes.psi_centroids_m)
+    if cp_steady is not None:
+        f = f + steady_on_deforming_panels(surface, cp_steady, run.q, fields, modes.psi_centroids_m)
     log.info("mode %s: max |e_n / q_D| = %s m^3", run.mode_id, np.abs(f).max(axis=0))
     ModalForces(
         run.mode_id,
@@ -178,7 +225,7 @@ def write_forces(
         run.adapter,
         run.flight,
         run.window_steps,
-    ).to_h5(out, params={})
+    ).to_h5(out, params=params)
 
 
 def main(snakemake) -> None:
@@ -189,6 +236,7 @@ def main(snakemake) -> None:
     modes = ModesOnSurface.from_h5(snakemake.input.modes)
     steady = SteadyCp.from_h5(snakemake.input.steady)
     p = snakemake.params
+    cp_steady = steady.cp if p.get("steady_pressure_term", False) else None
     if "run_of_output" in p.keys():  # cfd.batch: point, the forced runs of the point
         cps, outputs = list(snakemake.input.cp), list(snakemake.output)
         targets = list(zip(p.run_of_output, p.mode_ids, outputs, strict=True))
@@ -204,7 +252,7 @@ def main(snakemake) -> None:
             np.abs(run.cp[0]).max(),
         )
         for _, mode_id, out in (t for t in targets if t[0] == i):
-            write_forces(run, mode_id, surface, modes, out)
+            write_forces(run, mode_id, surface, modes, out, cp_steady)
 
 
 if "snakemake" in globals():

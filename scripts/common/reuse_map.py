@@ -69,6 +69,8 @@ REUSE_MAP: dict[str, frozenset[str]] = {
     "motion": FORCED_RUNS_ON,
     "cfd (flight values, adapter and its options)": frozenset({"cfd_steady"}) | FORCED_RUNS_ON,
     "gaf": GAF_ON,
+    # the steady pressure on the deforming panels: the projections again, not the CFD
+    "gaf.steady_pressure_term": frozenset({"project_forces"}) | GAF_ON,
     # the reference length scales k only: the GAF is identified again, the CFD stays
     "reference_length_m": GAF_ON,
     "gaf.uncertainty": GAF_ON,

@@ -7,7 +7,11 @@ import pytest
 
 from cfd_adapters.contract import panel_centroids
 from scripts.aero.identify_gaf import fft_ratio
-from scripts.aero.project_forces import area_vector_polynomial, project_pressure_on_modes
+from scripts.aero.project_forces import (
+    area_vector_polynomial,
+    project_pressure_on_modes,
+    steady_on_deforming_panels,
+)
 from scripts.cfd.motion import MotionLaw, gaussian_pulse, gaussian_pulse_spectrum, kappa_for_ratio
 
 
@@ -52,6 +56,39 @@ def test_area_vectors_are_exactly_quadratic_in_q(surface, psi):
     for q in (0.3, -1.7, 2.5):
         direct = panel_area_vectors(surface.nodes_m + q * field, surface.blocks)
         assert np.allclose(a0 + q * a1 + q**2 * a2, direct, rtol=0, atol=1e-12)
+
+
+def test_steady_pressure_on_deforming_panels_against_the_deformed_surface(surface, psi):
+    """gaf.steady_pressure_term: the term equals -sum Cp0 (a(q) - a(0)) . Psi computed on the
+    surface moved to each q (one mode, and two at once); a uniform Cp0 does no work on a
+    translation, since every deformed surface stays closed; Cp0 = 0 adds nothing."""
+    from cfd_adapters.contract import panel_area_vectors
+
+    geo = surface.panel_geometry()
+    cp0 = 0.3 - 0.8 * np.cos(geo.centroid_m[:, 0]) + 0.2 * geo.centroid_m[:, 2]
+    fields = np.stack([psi[0][0], psi[0][1]]) * 40.0  # large: the quadratic part matters
+    cents = np.stack([panel_centroids(f, surface.blocks) for f in fields])
+    a0 = panel_area_vectors(surface.nodes_m, surface.blocks)
+
+    def direct(x):
+        da = panel_area_vectors(x, surface.blocks) - a0
+        return -np.einsum("p,pk,npk->n", cp0, da, cents)
+
+    q = np.array([0.0, 0.4, -1.1, 2.0])
+    one = steady_on_deforming_panels(surface, cp0, q, fields[0], cents)
+    want = np.stack([direct(surface.nodes_m + qi * fields[0]) for qi in q])
+    assert np.abs(want).max() > 1e-2  # the term is not nothing on this body
+    assert np.allclose(one, want, rtol=0, atol=1e-12 * np.abs(want).max())
+    q2 = np.stack([q, q[::-1] * 0.5], axis=1)
+    two = steady_on_deforming_panels(surface, cp0, q2, fields, cents)
+    want2 = np.stack([direct(surface.nodes_m + a * fields[0] + b * fields[1]) for a, b in q2])
+    assert np.allclose(two, want2, rtol=0, atol=1e-12 * np.abs(want2).max())
+    # uniform steady pressure, translation modes: zero for any deformation
+    f = _rigid_fields(surface)[:2]
+    tcents = np.stack([panel_centroids(fi, surface.blocks) for fi in f])
+    uni = steady_on_deforming_panels(surface, np.full(cp0.size, 0.7), q, fields[0], tcents)
+    assert np.abs(uni).max() < 1e-12 * geo.area_m2.sum()
+    assert not steady_on_deforming_panels(surface, 0 * cp0, q, fields[0], cents).any()
 
 
 def test_pulse_spectrum_and_kappa_rule():

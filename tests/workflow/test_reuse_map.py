@@ -182,6 +182,11 @@ def _keys_reversed(v):
             REUSE_MAP["cfd (flight values, adapter and its options)"],
         ),
         ({"gaf": {"max_decay": 0.02}}, None, REUSE_MAP["gaf"]),
+        (
+            {"gaf": {"steady_pressure_term": True}},
+            None,
+            REUSE_MAP["gaf.steady_pressure_term"],
+        ),
         ({"reference_length_m": 3.0}, None, REUSE_MAP["reference_length_m"]),  # no CFD
         ({"gaf": {"uncertainty": {"noise_coverage": 2.0}}}, None, REUSE_MAP["gaf.uncertainty"]),
         ({"flutter": {"tolerance": 1e-11}}, None, REUSE_MAP["flutter.tolerance"]),
@@ -233,6 +238,7 @@ def _keys_reversed(v):
         "mapping_rbf_points_default",
         "cfd_density",
         "gaf",
+        "gaf_steady_pressure_term",
         "reference_length",
         "gaf_uncertainty",
         "flutter",

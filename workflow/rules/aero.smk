@@ -21,6 +21,7 @@ rule project_forces:
         "../envs/lvae.yaml"
     params:
         mode_id=lambda wildcards: wildcards.mode,
+        steady_pressure_term=config["gaf"]["steady_pressure_term"],
         code=CODE["forces"],
     script:
         "../../scripts/aero/project_forces.py"
@@ -40,6 +41,7 @@ use rule project_forces as project_forces_simultaneous with:
         "results/logs/aero/{point}/simultaneous_forces.log",
     params:
         mode_id=None,
+        steady_pressure_term=config["gaf"]["steady_pressure_term"],
         code=CODE["forces"],
 
 
@@ -65,6 +67,7 @@ if BATCH_POINT:
         params:
             mode_ids=MODE_IDS,
             run_of_output=RUN_OF_MODE,
+            steady_pressure_term=config["gaf"]["steady_pressure_term"],
             code=CODE["forces"],
         script:
             "../../scripts/aero/project_forces.py"

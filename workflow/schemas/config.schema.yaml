@@ -101,6 +101,10 @@ properties:
       frequency_resolution_rad_s: {type: number, exclusiveMinimum: 0, default: 1.0, description: omega step after zero padding}
       min_pulse_floor: {type: number, exclusiveMinimum: 0, default: 1.0e-3, description: smallest admissible |Q|/max|Q| in the band}
       max_decay: {type: number, exclusiveMinimum: 0, default: 1.0e-2, description: largest admissible |e(t_end)|/max|e|}
+      steady_pressure_term:
+        type: boolean
+        default: false
+        description: "add the steady pressure acting on the deforming panels to the projection, -sum_k Cp_steady,k (a_k(q) - a_k(0)) . Psi_n (the linearised generalised force's first-order geometric term, the F . Psi definition of the Euler reference GAFs, docs/surrogate.md); false: the paper's Eq. 10, the perturbation pressure only"
       simultaneous_tail:
         type: string
         enum: [none, free_decay]
