@@ -70,6 +70,7 @@ def project_pressure_on_modes(
     q: np.ndarray,
     driving_field_m: np.ndarray,
     psi_centroids_m: np.ndarray,
+    cp_steady: np.ndarray | None = None,
 ) -> np.ndarray:
     """e_n(t) / q_D for every projection mode n (Eq. 10 with deformed normals and areas).
 
@@ -79,6 +80,8 @@ def project_pressure_on_modes(
     q : (n_steps,) modal coordinate of the driving mode.
     driving_field_m : (n_nodes, 3) surface-node shape of the driving mode.
     psi_centroids_m : (n_modes, n_panels, 3) every projection mode at the panel centroids.
+    cp_steady : (n_panels,) steady Cp, to add the steady pressure on the deforming panels,
+        -sum_k Cp_steady,k (a_k(q) - a_k(0)) . Psi_n (gaf.steady_pressure_term); None: not.
 
     Returns
     -------
@@ -86,32 +89,10 @@ def project_pressure_on_modes(
     """
     a0, a1, a2 = area_vector_polynomial(surface, driving_field_m)
     g = [np.einsum("pk,npk->pn", a, psi_centroids_m) for a in (a0, a1, a2)]
-    return -(dcp @ g[0] + q[:, None] * (dcp @ g[1]) + (q**2)[:, None] * (dcp @ g[2]))
-
-
-def steady_on_deforming_panels(
-    surface: SurfaceMesh,
-    cp_steady: np.ndarray,
-    q: np.ndarray,
-    driving_fields_m: np.ndarray,
-    psi_centroids_m: np.ndarray,
-) -> np.ndarray:
-    """e_n(t) / q_D of the steady pressure on the panels as the motion deforms them, the rest
-    state's own load taken off: -sum_k Cp_steady,k (a_k(q(t)) - a_k(0)) . Psi_n(xi_k).
-
-    q : (n_steps,) with driving_fields_m (n_nodes, 3) for one driving mode, or (n_steps,
-    n_inputs) with (n_inputs, n_nodes, 3) for several at once (the same area-vector polynomial
-    as the dCp projection, so both terms see one deformed surface). Returns (n_steps, n_modes).
-    """
-    if q.ndim == 1:
-        _, a1, a2 = area_vector_polynomial(surface, driving_fields_m)
-        g1, g2 = (cp_steady @ np.einsum("pk,npk->pn", a, psi_centroids_m) for a in (a1, a2))
-        return -(q[:, None] * g1[None, :] + (q**2)[:, None] * g2[None, :])
-    a0 = panel_area_vectors(surface.nodes_m, surface.blocks)
-    rest = -(cp_steady @ np.einsum("pk,npk->pn", a0, psi_centroids_m))
-    steady = np.broadcast_to(cp_steady, (q.shape[0], cp_steady.size))
-    full = project_simultaneous(surface, steady, q, driving_fields_m, psi_centroids_m)
-    return full - rest[None, :]
+    e = -(dcp @ g[0] + q[:, None] * (dcp @ g[1]) + (q**2)[:, None] * (dcp @ g[2]))
+    if cp_steady is not None:
+        e -= q[:, None] * (cp_steady @ g[1])[None, :] + (q**2)[:, None] * (cp_steady @ g[2])
+    return e
 
 
 def project_simultaneous(
@@ -120,6 +101,7 @@ def project_simultaneous(
     q: np.ndarray,
     driving_fields_m: np.ndarray,
     psi_centroids_m: np.ndarray,
+    cp_steady: np.ndarray | None = None,
 ) -> np.ndarray:
     """Eq. 10 for a run of several inputs at once, x = x0 + sum_m Psi_m q_m(t).
 
@@ -131,7 +113,8 @@ def project_simultaneous(
     Parameters
     ----------
     dcp : (n_steps, n_panels); q : (n_steps, n_inputs); driving_fields_m : (n_inputs, n_nodes,
-    3); psi_centroids_m : (n_modes, n_panels, 3).
+    3); psi_centroids_m : (n_modes, n_panels, 3); cp_steady : as
+    :func:`project_pressure_on_modes` (every term of the area vectors but the rest state's).
 
     Returns
     -------
@@ -155,7 +138,11 @@ def project_simultaneous(
             coef.append(q[:, m] * q[:, k])
     g = np.einsum("jpk,npk->pjn", np.stack(terms), psi_centroids_m)  # (n_panels, n_terms, n)
     proj = (dcp @ g.reshape(g.shape[0], -1)).reshape(dcp.shape[0], len(terms), -1)
-    return -np.einsum("tj,tjn->tn", np.stack(coef, axis=1), proj)
+    coef = np.stack(coef, axis=1)
+    e = -np.einsum("tj,tjn->tn", coef, proj)
+    if cp_steady is not None:
+        e -= coef[:, 1:] @ (cp_steady @ g.reshape(g.shape[0], -1)).reshape(len(terms), -1)[1:]
+    return e
 
 
 def mirror_pair_forces(
@@ -176,11 +163,9 @@ def mirror_pair_forces(
     part = MirrorMap(surface).part(run.cp, PARITY[mode_id.rsplit("_", 1)[-1]])
     q = run.q[:, k]
     m = modes.index(mode_id)
-    f = project_pressure_on_modes(surface, part, q, modes.psi_nodes_m[m], modes.psi_centroids_m)
-    if cp_steady is not None:
-        f = f + steady_on_deforming_panels(
-            surface, cp_steady, q, modes.psi_nodes_m[m], modes.psi_centroids_m
-        )
+    f = project_pressure_on_modes(
+        surface, part, q, modes.psi_nodes_m[m], modes.psi_centroids_m, cp_steady
+    )
     return ModalForces(mode_id, modes.mode_ids, run.time_s, q, f, run.adapter, run.flight)
 
 
@@ -209,12 +194,12 @@ def write_forces(
         return
     if run.window_steps is None:
         fields = modes.psi_nodes_m[modes.index(run.mode_id)]
-        f = project_pressure_on_modes(surface, run.cp, run.q, fields, modes.psi_centroids_m)
+        f = project_pressure_on_modes(
+            surface, run.cp, run.q, fields, modes.psi_centroids_m, cp_steady
+        )
     else:  # all modes in one run
         fields = modes.psi_nodes_m[[modes.index(m) for m in run.driving_modes]]
-        f = project_simultaneous(surface, run.cp, run.q, fields, modes.psi_centroids_m)
-    if cp_steady is not None:
-        f = f + steady_on_deforming_panels(surface, cp_steady, run.q, fields, modes.psi_centroids_m)
+        f = project_simultaneous(surface, run.cp, run.q, fields, modes.psi_centroids_m, cp_steady)
     log.info("mode %s: max |e_n / q_D| = %s m^3", run.mode_id, np.abs(f).max(axis=0))
     ModalForces(
         run.mode_id,

@@ -10,7 +10,7 @@ from scripts.aero.identify_gaf import fft_ratio
 from scripts.aero.project_forces import (
     area_vector_polynomial,
     project_pressure_on_modes,
-    steady_on_deforming_panels,
+    project_simultaneous,
 )
 from scripts.cfd.motion import MotionLaw, gaussian_pulse, gaussian_pulse_spectrum, kappa_for_ratio
 
@@ -75,20 +75,26 @@ def test_steady_pressure_on_deforming_panels_against_the_deformed_surface(surfac
         return -np.einsum("p,pk,npk->n", cp0, da, cents)
 
     q = np.array([0.0, 0.4, -1.1, 2.0])
-    one = steady_on_deforming_panels(surface, cp0, q, fields[0], cents)
+    nothing = np.zeros((q.size, cp0.size))  # no unsteady pressure: the steady term alone
+    one = project_pressure_on_modes(surface, nothing, q, fields[0], cents, cp0)
     want = np.stack([direct(surface.nodes_m + qi * fields[0]) for qi in q])
     assert np.abs(want).max() > 1e-2  # the term is not nothing on this body
     assert np.allclose(one, want, rtol=0, atol=1e-12 * np.abs(want).max())
     q2 = np.stack([q, q[::-1] * 0.5], axis=1)
-    two = steady_on_deforming_panels(surface, cp0, q2, fields, cents)
+    two = project_simultaneous(surface, nothing, q2, fields, cents, cp0)
     want2 = np.stack([direct(surface.nodes_m + a * fields[0] + b * fields[1]) for a, b in q2])
     assert np.allclose(two, want2, rtol=0, atol=1e-12 * np.abs(want2).max())
     # uniform steady pressure, translation modes: zero for any deformation
     f = _rigid_fields(surface)[:2]
     tcents = np.stack([panel_centroids(fi, surface.blocks) for fi in f])
-    uni = steady_on_deforming_panels(surface, np.full(cp0.size, 0.7), q, fields[0], tcents)
+    uni = project_pressure_on_modes(surface, nothing, q, fields[0], tcents, np.full(cp0.size, 0.7))
     assert np.abs(uni).max() < 1e-12 * geo.area_m2.sum()
-    assert not steady_on_deforming_panels(surface, 0 * cp0, q, fields[0], cents).any()
+    assert not project_pressure_on_modes(surface, nothing, q, fields[0], cents, 0 * cp0).any()
+    # and it adds to the dCp projection, which without cp_steady is unchanged
+    dcp = np.outer(q, cp0)
+    both = project_pressure_on_modes(surface, dcp, q, fields[0], cents, cp0)
+    alone = project_pressure_on_modes(surface, dcp, q, fields[0], cents)
+    assert np.allclose(both - alone, one, rtol=0, atol=1e-12 * np.abs(want).max())
 
 
 def test_pulse_spectrum_and_kappa_rule():
