@@ -3,7 +3,8 @@
 # One job per case draws the case's figures too, its poles against the reference's among them
 # (the form of the paper's Figs. 15-18): a change of one case reruns that one job. The reference
 # case's job is stability_reference; every other case's, stability, also reads the reference's
-# poles.
+# poles. The reference case's job goes first (priority 2, as the CFD chain's): seven jobs wait for
+# it, and the figures and sweeps, which wait for nothing, then fill the cores around them.
 
 # (a campaign of the reference case alone: a pattern that matches nothing, "(?!)"; an empty one
 # would be no constraint)
@@ -52,6 +53,7 @@ rule stability_reference:
         "results/logs/stability/{case}.log",
     wildcard_constraints:
         case=re.escape(REFERENCE_CASE),
+    priority: 2
     conda:
         "../envs/lvae.yaml"
     params:
