@@ -9,7 +9,6 @@ spacing at a time; then, on the default mesh, per pole of every case of config/f
 Run: .venv/bin/python benchmarks/mesh_convergence.py
 
     .venv/bin/python benchmarks/mesh_convergence.py --theory compressible_potential [--record-s 0.4]
-        [--base-wake free_boundary]
 
 measures the other theory of the surrogate the same way on three meshes; its E is not a
 polynomial in s, so the reference poles are the g-method's on its exact frequency response
@@ -96,9 +95,6 @@ def main():
         theory = sys.argv[sys.argv.index("--theory") + 1]
     if "--record-s" in sys.argv:
         record = float(sys.argv[sys.argv.index("--record-s") + 1])
-    opts = {"theory": theory}
-    if "--base-wake" in sys.argv:
-        opts["base_wake"] = sys.argv[sys.argv.index("--base-wake") + 1]
     veh = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
     modes = select_modes(free_free_modes(build_beam_model(veh["structure"])), n_modes=8)
     fl = FlightCondition(0.855, 1.0, 287.03, 0.842, 2.526)
@@ -109,11 +105,9 @@ def main():
         per_case(veh, modes)
         return
     meshes = [(0.3, 16), DEFAULT, (0.075, 32)]
-    rows = {m: errors(veh, modes, fl, *m, opts, motion) for m in meshes}
-    wake = f", base_wake {opts['base_wake']}" if "base_wake" in opts else ""
+    rows = {m: errors(veh, modes, fl, *m, {"theory": theory}, motion) for m in meshes}
     print(
-        f"theory {theory}{wake}, record {motion['record_s']} s: the workflow's chain against its "
-        "exact "
+        f"theory {theory}, record {motion['record_s']} s: the workflow's chain against its exact "
         "frequency response (zeta exact: of the g-method on it)"
     )
     print_rows(rows)

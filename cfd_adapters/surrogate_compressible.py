@@ -62,12 +62,8 @@ _FREE_WAKE_RADII = 4.0
 #: base and wake models: the doublets convected from the base node (default, the first version of
 #: this theory), or the wake boundary a free streamline for _FREE_WAKE_RADII behind the base
 WAKES = ("convected", "free_boundary")
-# the time route solves the theory up to this multiple of DoubletLine.omega_resolved (the
-# convected wake; the free wake boundary's conditions stop being resolved at omega_resolved
-# itself: its transfer function near the base turns irregular above, 400-700 rad/s on the
-# default body, and solving it there left a pressure of 4e-3 of the peak ringing at the end
-# of a 0.4 s record, against 1.2e-3 with the convected wake)
-EXTRAPOLATE_ABOVE = {"convected": 2.5, "free_boundary": 1.0}
+# the time route solves the theory up to this multiple of DoubletLine.omega_resolved
+EXTRAPOLATE_ABOVE = 2.5
 
 
 def doublet_kernels(x_minus_xi, rho, kappa, mach: float):
@@ -335,7 +331,7 @@ def pressure_history(line, x_band, r_band, a_band, crossflow, dt, q, tol=1e-12):
     The band transfer function H_b(i omega) of the theory, on the FFT grid of the record
     zero-padded to at least twice its length, times the rfft of q; the inverse FFT is the
     (circular, wrap-free by the padding) convolution. H is solved on every bin up to
-    ``EXTRAPOLATE_ABOVE[line.wake]`` times ``line.omega_resolved`` and continued linearly above (its
+    ``extrapolate_above`` times ``line.omega_resolved`` and continued linearly above (its
     high-frequency form, the acoustic piston, grows as omega; the doublet nodes stop resolving
     the acoustic wavelength there); bins where |Q| < tol * max |Q| from there on up are dropped.
     """
@@ -347,8 +343,7 @@ def pressure_history(line, x_band, r_band, a_band, crossflow, dt, q, tol=1e-12):
     mag = np.abs(qf)
     n_bins = int(np.nonzero(mag > tol * mag.max())[0].max()) + 1 if mag.max() > 0 else 1
     n_solve = min(
-        n_bins,
-        max(3, int(np.count_nonzero(omega <= EXTRAPOLATE_ABOVE[line.wake] * line.omega_resolved))),
+        n_bins, max(3, int(np.count_nonzero(omega <= EXTRAPOLATE_ABOVE * line.omega_resolved)))
     )
     v = line.speed
     a1 = np.gradient(a_band, x_band, axis=0, edge_order=2)

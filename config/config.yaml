@@ -28,8 +28,7 @@ cfd:
     surrogate:
       # theory of the lateral loads (docs/surrogate.md): slender_body (the default) or
       # compressible_potential (acoustic doublet line, Mach-dependent; not yet within the
-      # issue-15 targets against Euler, so not the default), whose base_wake is convected (the
-      # default) or free_boundary (the wake boundary behind the base at zero pressure)
+      # issue-15 targets against Euler, so not the default)
       crossflow_eta: 0.65
       crossflow_cdc: 0.35
 motion:
