@@ -124,9 +124,6 @@ def compare(surface: SurfaceMesh | None = None) -> pd.DataFrame:
     e_new = SurrogateAdapter(**opts, theory=NEW).frequency_response(surface, flight, fields, 1j * w)
     t_new = time.perf_counter() - t0
     e_old = SurrogateAdapter(**opts, theory=OLD).frequency_response(surface, flight, fields, 1j * w)
-    e_free = SurrogateAdapter(**opts, theory=NEW, base_wake="free_boundary").frequency_response(
-        surface, flight, fields, 1j * w
-    )
     rows = []
     for name, (i, j), col in (
         ("E_22", (1, 1), "E22"),
@@ -136,7 +133,6 @@ def compare(surface: SurfaceMesh | None = None) -> pd.DataFrame:
         for a, om in enumerate(w):
             eu = complex(ref[f"{col}_re_m"][a], ref[f"{col}_im_m"][a]) if col else np.nan
             n, o = complex(e_new[a, i, j]), complex(e_old[a, i, j])
-            fw = complex(e_free[a, i, j])
             rows.append(
                 {
                     "entry": name,
@@ -146,13 +142,10 @@ def compare(surface: SurfaceMesh | None = None) -> pd.DataFrame:
                     "new_im": n.imag,
                     "present_re": o.real,
                     "present_im": o.imag,
-                    "free_wake_re": fw.real,
-                    "free_wake_im": fw.imag,
                     "euler_re": np.real(eu),
                     "euler_im": np.imag(eu) if col else np.nan,
                     "new_err": abs(n - eu) / abs(eu) if col else np.nan,
                     "present_err": abs(o - eu) / abs(eu) if col else np.nan,
-                    "free_wake_err": abs(fw - eu) / abs(eu) if col else np.nan,
                     "new_re_sign_ok": bool(np.sign(n.real) == np.sign(np.real(eu)))
                     if col
                     else None,
@@ -172,9 +165,8 @@ def targets(df: pd.DataFrame) -> list[str]:
     ok = "met" if d.new_err.max() <= 0.10 else "NOT met"
     out.append(
         f"E_22 within 10 % of |E_Euler| over 0 < k <= 1.1: {ok}"
-        f" (worst {100 * worst.new_err:.1f} % at {worst.omega_rad_s:.0f} rad/s; with the "
-        f"free wake boundary (base_wake: free_boundary) {100 * d.free_wake_err.max():.1f} %; "
-        f"present theory worst {100 * d.present_err.max():.1f} %)"
+        f" (worst {100 * worst.new_err:.1f} % at {worst.omega_rad_s:.0f} rad/s; present theory "
+        f"worst {100 * d.present_err.max():.1f} %)"
     )
     o = df[(df.entry == "E_12")]
     sign_re = o.new_re_sign_ok.all()
@@ -194,26 +186,6 @@ def targets(df: pd.DataFrame) -> list[str]:
 SECTIONS_CSV = ROOT / "benchmarks" / "results" / "surrogate_vs_euler.sections.csv"
 
 
-def _theory_now(rows: pd.DataFrame, setting_name: str, sections: str, base_wake: str) -> np.ndarray:
-    """The new theory's E with ``base_wake`` for the rows (entry E_12 / E_22, mach, omega) of a
-    kept SU2 run, on that run's surface and sections."""
-    from benchmarks.su2_convergence import setting
-
-    surf = setting_surface(setting(setting_name))
-    psi = reference_fields(surf.nodes_m, sections)
-    out = np.empty(len(rows), dtype=complex)
-    for mach, g in rows.groupby("mach"):
-        flight = FlightCondition(**{**FLIGHT, "mach": mach, "speed_m_s": g.speed_m_s.iloc[0]})
-        w = np.unique(g.omega_rad_s.to_numpy(float))
-        e = SurrogateAdapter(
-            **surrogate_options(), theory=NEW, base_wake=base_wake
-        ).frequency_response(surf, flight, psi, 1j * w)
-        for k, (_, r) in enumerate(g.iterrows()):
-            n = {"E_12": 0, "E_22": 1}[r.entry]
-            out[rows.index.get_loc(g.index[k])] = e[np.searchsorted(w, r.omega_rad_s), n, 1]
-    return out
-
-
 def sections_targets(path: Path = SECTIONS_CSV) -> list[str]:
     """The targets against the kept SU2 runs of mode 2 with each variant of its sections
     (``su2_table`` rows with a ``sections`` column, :data:`SECTIONS`; docs/surrogate.md, "Rigid
@@ -222,17 +194,11 @@ def sections_targets(path: Path = SECTIONS_CSV) -> list[str]:
     if not path.is_file():
         return [f"{path.name}: absent (kept SU2 runs with --su2-sections), not compared"]
     d = pd.read_csv(path)
-    out = [
-        f"against the kept SU2 runs ({path.name}; Eq. 10, M {d.mach.iloc[0]:g}; new: the file's "
-        "theory column, computed with the run; free wake: base_wake free_boundary, on each "
-        "run's surface):"
-    ]
+    out = [f"against the kept SU2 runs ({path.name}; Eq. 10, M {d.mach.iloc[0]:g}):"]
     for (setting, sections), g in d.groupby(["su2_setting", "sections"], sort=False):
         su2 = g.su2_eq10_re + 1j * g.su2_eq10_im
-        free = _theory_now(g, setting, sections, "free_boundary")
-        g = g.assign(free_wake_re=free.real, free_wake_im=free.imag)
         parts = []
-        for theory, col in (("new", "new"), ("free wake", "free_wake"), ("present", "present")):
+        for theory, col in (("new", "new"), ("present", "present")):
             th = g[f"{col}_re"] + 1j * g[f"{col}_im"]
             err = np.abs(th - su2) / np.abs(su2)
             e22 = err[(g.entry == "E_22") & (g.omega_rad_s > 0)].max()
@@ -326,9 +292,10 @@ def numerics() -> list[str]:
     ref, line = run()
     out = [f"omega_resolved {line.omega_resolved:.0f} rad/s, {line.x_coll.size} doublet nodes"]
     for om in (0.0, 125.0, 400.0, 800.0, 1000.0, 1700.0):
-        kr = line.system(1j * om)
+        kr = line._coll.matrices(1j * om)["phi_r"]
         out.append(
-            f"  condition number of the system matrix at {om:.0f} rad/s: {np.linalg.cond(kr):.1e}"
+            f"  condition number of the collocation matrix at {om:.0f} rad/s: "
+            f"{np.linalg.cond(kr):.1e}"
         )
     for label, kw in (
         ("node spacing 0.35 beta R", dict(spacing=0.35)),

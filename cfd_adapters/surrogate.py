@@ -352,10 +352,8 @@ class SurrogateAdapter(CFDAdapter):
     drag coefficient of the circular section, default 0.35: supercritical at the paper's flight
     point, crossflow Reynolds number about 7e5 on 3 m) and ``theory`` of the lateral loads:
     ``slender_body`` (default, this module's docstring) or ``compressible_potential`` (a line
-    of acoustic doublets: cfd_adapters/surrogate_compressible.py and docs/surrogate.md), whose
-    ``base_wake`` is ``convected`` (default: the doublets convected from the base node) or
-    ``free_boundary`` (the wake boundary behind the base a free streamline, its pressure held
-    at zero). Steady Cp is the same in both theories.
+    of acoustic doublets with a convected wake: cfd_adapters/surrogate_compressible.py and
+    docs/surrogate.md). Steady Cp is the same in both.
     """
 
     name = "surrogate"
@@ -370,13 +368,12 @@ class SurrogateAdapter(CFDAdapter):
         crossflow_eta: float = 0.65,
         crossflow_cdc: float = 0.35,
         theory: str = "slender_body",
-        base_wake: str | None = None,
         **options,
     ):
         if options:
             raise ValueError(
-                f"cfd.options.surrogate: unknown keys {sorted(options)}; known: base_wake, "
-                "crossflow_cdc, crossflow_eta, theory"
+                f"cfd.options.surrogate: unknown keys {sorted(options)}; known: crossflow_cdc, "
+                "crossflow_eta, theory"
             )
         for key, v in (("crossflow_eta", crossflow_eta), ("crossflow_cdc", crossflow_cdc)):
             if not (isinstance(v, (int, float)) and v >= 0):
@@ -389,23 +386,9 @@ class SurrogateAdapter(CFDAdapter):
         self.eta = float(crossflow_eta)
         self.cdc = float(crossflow_cdc)
         self.theory = theory
-        if base_wake is not None and theory == "slender_body":
-            raise ValueError(
-                f"cfd.options.surrogate.base_wake = {base_wake!r}: a model of theory "
-                f"{_compressible.THEORY} only; remove it, or set theory: {_compressible.THEORY}"
-            )
-        if base_wake is not None and base_wake not in _compressible.WAKES:
-            raise ValueError(
-                f"cfd.options.surrogate.base_wake = {base_wake!r}: use one of "
-                f"{', '.join(_compressible.WAKES)}"
-            )
-        self.base_wake = base_wake or _compressible.WAKES[0]
         if theory != "slender_body":
             self.options["theory"] = theory
             self.version = f"{type(self).version}+{theory}"
-        if self.base_wake != _compressible.WAKES[0]:
-            self.options["base_wake"] = self.base_wake
-            self.version += f"+{self.base_wake}_wake"
 
     @classmethod
     def resources(cls, kind: str, **options) -> dict:
@@ -600,7 +583,7 @@ class SurrogateAdapter(CFDAdapter):
 
     def _doublet_line(self, surface: SurfaceMesh, flight: FlightCondition):
         xr, rr = surface_rings(surface)
-        return _compressible.DoubletLine(xr, rr, flight.mach, flight.speed_m_s, wake=self.base_wake)
+        return _compressible.DoubletLine(xr, rr, flight.mach, flight.speed_m_s)
 
     def _unsteady_compressible(self, surface, flight, motion, steady) -> UnsteadySolution:
         """Time route of the compressible theory: band displacement of the moving panels, band
@@ -635,9 +618,7 @@ class SurrogateAdapter(CFDAdapter):
         """
         if self.theory != "slender_body":
             xr, rr, groups = surface_rings(surface, return_nodes=True)
-            line = _compressible.DoubletLine(
-                xr, rr, flight.mach, flight.speed_m_s, wake=self.base_wake
-            )
+            line = _compressible.DoubletLine(xr, rr, flight.mach, flight.speed_m_s)
             return _compressible.frequency_response(
                 line, (xr, rr, groups), fields_m, s, surface.nodes_m, self._crossflow(flight)
             )

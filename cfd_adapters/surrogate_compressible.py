@@ -57,11 +57,6 @@ THEORY = "compressible_potential"
 
 _WAKE_NEAR = 4.0  # base radii of uniformly spaced wake elements
 _WAKE_FAR = 300.0  # base radii of wake kept (the kernel falls as 1 / u^3)
-#: base radii behind the base where the wake boundary is free (its pressure held at zero)
-_FREE_WAKE_RADII = 4.0
-#: base and wake models: the doublets convected from the base node (default, the first version of
-#: this theory), or the wake boundary a free streamline for _FREE_WAKE_RADII behind the base
-WAKES = ("convected", "free_boundary")
 # the time route solves the theory up to this multiple of DoubletLine.omega_resolved
 EXTRAPOLATE_ABOVE = 2.5
 
@@ -144,11 +139,7 @@ class DoubletLine:
         node_spacing: float = 0.5,
         n_gauss: int = 6,
         min_spacing_m: float | None = None,
-        wake: str = "convected",
     ):
-        if wake not in WAKES:
-            raise ValueError(f"cfd.options.surrogate.base_wake = {wake!r}: use one of {WAKES}")
-        self.wake = wake
         self.x_ring = np.asarray(x_ring, dtype=float)
         self.r_ring = np.asarray(r_ring, dtype=float)
         self.mach = float(mach)
@@ -185,54 +176,24 @@ class DoubletLine:
         w_body[np.arange(xq.size), el] = wq * (1.0 - tq)
         w_body[np.arange(xq.size), el + 1] += wq * tq
         rb = self.r_ring[-1]
-        # free wake boundary: doublet nodes at u_j = j h behind the base (h the base's node
-        # spacing), each with the condition P = 0 at (L + u_j, R_base); convected beyond
-        n_free = (
-            int(np.ceil(_FREE_WAKE_RADII / (node_spacing * beta))) if wake != "convected" else 0
-        )
-        u_free = np.linspace(0.0, _FREE_WAKE_RADII * rb, n_free + 1) if n_free else np.zeros(1)
-        self.u_free = u_free[1:]
-        n_all = n_un + n_free
-        w_body = np.hstack([w_body, np.zeros((w_body.shape[0], n_free))])
-        hf = np.diff(u_free)
-        fq = (u_free[:-1, None] + hf[:, None] * t[None, :]).ravel()
-        fw = (0.5 * hf[:, None] * gw[None, :]).ravel()
-        ef = np.repeat(np.arange(hf.size), n_gauss) + n_un  # its first node: the base node
-        tf = np.tile(t, hf.size)
-        w_free = np.zeros((fq.size, n_all + 1))
-        w_free[np.arange(fq.size), ef] = fw * (1.0 - tf)
-        w_free[np.arange(fq.size), ef + 1] += fw * tf
-        u0 = u_free[-1]
         u = np.concatenate(
             [
-                np.linspace(u0, u0 + _WAKE_NEAR * rb, 41),
-                np.geomspace(u0 + _WAKE_NEAR * rb, _WAKE_FAR * rb, 81)[1:],
+                np.linspace(0.0, _WAKE_NEAR * rb, 41),
+                np.geomspace(_WAKE_NEAR * rb, _WAKE_FAR * rb, 81)[1:],
             ]
         )
         hu = np.diff(u)
         uq = (u[:-1, None] + hu[:, None] * t[None, :]).ravel()
         uw = (0.5 * hu[:, None] * gw[None, :]).ravel()
-        w_wake = np.zeros((uq.size, n_all + 1))
-        # mu(L + u) = mu(L + u0) exp(-s (u - u0) / V): hangs on the last node
-        w_wake[:, -1] = uw
-        self.xi_q = np.concatenate([xq, xs[-1] + fq, xs[-1] + uq])
-        self.convect_q = np.concatenate([np.zeros(xq.size + fq.size), (uq - u0) / self.speed])
-        self.weights_q = np.vstack([w_body, w_free, w_wake])[:, 1:]
+        w_wake = np.zeros((uq.size, n_un + 1))
+        w_wake[:, -1] = uw  # mu(L + u) = mu(L) exp(-s u / V): hangs on the base node
+        self.xi_q = np.concatenate([xq, xs[-1] + uq])
+        self.convect_q = np.concatenate([np.zeros(xq.size), uq / self.speed])
+        self.weights_q = np.vstack([w_body, w_wake])[:, 1:]
         self._coll = _Influence(self, self.x_coll, self.r_coll, ("phi_r",))
-        self._free = _Influence(self, xs[-1] + self.u_free, np.full(n_free, rb), ("phi", "phi_x"))
 
     def radius(self, x):
         return np.interp(x, self.x_ring, self.r_ring)
-
-    def system(self, s: complex, e_coll=None) -> np.ndarray:
-        """The square matrix of the doublet unknowns at s: the body condition Phi_r = D a at the
-        collocation points, then (free wake boundary) V^2 P / 2 = -(s Phi + V Phi_x) = 0 at the
-        wake boundary points (L + u_j, R_base)."""
-        kr = self._coll.matrices(s, e_coll)["phi_r"]
-        if not self.u_free.size:
-            return kr
-        kf = self._free.matrices(s)
-        return np.vstack([kr, s * kf["phi"] + self.speed * kf["phi_x"]])
 
     def evaluator(self, x_eval, r_eval) -> _Influence:
         """Precomputed influence on the points where the pressure is wanted."""
@@ -244,10 +205,8 @@ class DoubletLine:
         (n_points,) + dh_coll.shape[1:]. dh_coll: (n_coll, ...) complex. ``phases``: the pair
         exp(-s delay) of the collocation and evaluation points, if known."""
         e_c, e_e = (None, None) if phases is None else phases
-        rhs = dh_coll.reshape(self.x_coll.size, -1)
-        if self.u_free.size:
-            rhs = np.vstack([rhs, np.zeros((self.u_free.size, rhs.shape[1]), dtype=complex)])
-        mu = np.linalg.solve(self.system(s, e_c), rhs)
+        kr = self._coll.matrices(s, e_c)["phi_r"]
+        mu = np.linalg.solve(kr, dh_coll.reshape(self.x_coll.size, -1))
         k = ev.matrices(s, e_e)
         p = -(2.0 / self.speed**2) * (s * (k["phi"] @ mu) + self.speed * (k["phi_x"] @ mu))
         return p.reshape((k["phi"].shape[0],) + dh_coll.shape[1:])

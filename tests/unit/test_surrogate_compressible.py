@@ -148,17 +148,15 @@ def coarse():
     return build_surface_mesh(geometry, 0.3, 16, 8)
 
 
-@pytest.mark.parametrize("wake, causal", [("convected", 5e-3), ("free_boundary", 1e-2)])
-def test_time_route_matches_frequency_response(coarse, flight, wake, causal):
+def test_time_route_matches_frequency_response(coarse, flight):
     """The time-stepped run (band means of the moving panels, FFT convolution) projected with
     the workflow's Eq. 10 and identified by the FFT ratio equals frequency_response (ring
     spline, Gauss quadrature) within 1 % of |E| over the band; the run starts from rest and is
-    linear. The free wake boundary's pressure before the pulse is larger (5.7e-3 of its peak
-    against 2.8e-3, measured): above the resolved band its wake conditions are unresolved."""
+    linear."""
     mesh: SurfaceMesh = coarse
     f = _beam_fields(mesh.nodes_m)
     fc = _beam_fields(mesh.panel_geometry().centroid_m)
-    ad = SurrogateAdapter(theory=THEORY, base_wake=wake)
+    ad = SurrogateAdapter(theory=THEORY)
     steady = ad.steady(mesh, flight)
     dt = 2.5e-4
     t = dt * np.arange(800)
@@ -168,7 +166,7 @@ def test_time_route_matches_frequency_response(coarse, flight, wake, causal):
     d1, d2 = one.cp - steady.cp, two.cp - steady.cp
     scale = np.abs(d1).max()
     assert np.abs(d2 - 2 * d1).max() < 1e-8 * scale
-    assert np.abs(d1[0]).max() < causal * scale  # the discretised theory is causal to this
+    assert np.abs(d1[0]).max() < 5e-3 * scale  # the discretised theory is causal to this
     e = project_pressure_on_modes(mesh, d1, q, f[0], fc)[:, 0]
     n_pad = 1 << 15
     w = 2 * np.pi * np.fft.rfftfreq(n_pad, dt)
@@ -196,78 +194,3 @@ def test_theory_option_is_validated_and_slender_body_stays_the_default(surface, 
     assert np.array_equal(a, b)
     assert SurrogateAdapter().version == "1.2"
     assert SurrogateAdapter(theory=THEORY).version != "1.2"  # artefacts tell them apart
-
-
-def test_free_wake_boundary_holds_zero_pressure_behind_the_base(coarse, flight):
-    """base_wake free_boundary: the solved doublets satisfy the body condition Phi_r = D a at
-    the collocation points and P = 0 at the wake boundary points (L + u_j, R_base): the
-    pressure the convected wake leaves there is gone (a check of the assembled system)."""
-    from cfd_adapters.surrogate import surface_rings
-
-    xr, rr = surface_rings(coarse)
-    v = flight.speed_m_s
-    out = {}
-    for wake in C.WAKES:
-        line = C.DoubletLine(xr, rr, flight.mach, v, wake=wake)
-        b = 7.8532 / 30.0
-        a = np.cos(b * line.x_coll)
-        s = 50j
-        dh = s * a - v * b * np.sin(b * line.x_coll)
-        # the free wake's nodes (the convected wake: points at the same spacing)
-        x_w = xr[-1] + (line.u_free if line.u_free.size else np.array([0.4, 0.8, 1.6]))
-        p_w = line.pressure(s, dh, line.evaluator(x_w, np.full(x_w.size, rr[-1])))
-        p_b = line.pressure(s, dh, line.evaluator(line.x_coll, line.r_coll))
-        rhs = np.concatenate([dh, np.zeros(line.u_free.size)])
-        mu = np.linalg.solve(line.system(s), rhs)
-        kr = C._Influence(line, line.x_coll, line.r_coll, ("phi_r",)).matrices(s)["phi_r"]
-        assert np.abs(kr @ mu - dh).max() < 1e-9 * np.abs(dh).max()
-        out[wake] = np.abs(p_w).max() / np.abs(p_b).max()
-    assert out["free_boundary"] < 1e-9, out
-    assert out["convected"] > 1e-2, out  # so there was something to remove
-
-
-def test_free_wake_boundary_tends_to_the_open_base_as_the_body_thins():
-    """The two wake models differ by an end effect of the base, O(R / L): halving the body's
-    thickness halves their difference (entry by entry, on the natural scale), and in the
-    slender limit both are slender-body theory's open base (measured: 0.44, 0.87, 1.7 % of the
-    scale at a twentieth, a tenth and a fifth of the default radius, M 0.01)."""
-    flight = FlightCondition(0.01, 0.0, 3.4, 1.2, 2.526)
-    w = np.array([0.0, 0.05]) * flight.speed_m_s / 30.0
-    d = {}
-    for scale in (0.05, 0.1, 0.2):
-        mesh = build_surface_mesh(_slender_geometry(scale), 0.15, 16, 12)
-        f = _lateral_fields(mesh)[1:]
-        e = {
-            wake: SurrogateAdapter(
-                crossflow_cdc=0.0, theory=THEORY, base_wake=wake
-            ).frequency_response(mesh, flight, f, 1j * w)
-            for wake in C.WAKES
-        }
-        nat = np.sqrt(np.abs(np.diagonal(e["convected"], axis1=1, axis2=2)).max(axis=0))
-        d[scale] = (np.abs(e["convected"] - e["free_boundary"]) / np.outer(nat, nat)).max()
-    assert d[0.05] < 0.01, d
-    assert 1.7 < d[0.1] / d[0.05] < 2.3 and 1.7 < d[0.2] / d[0.1] < 2.3, d
-
-
-def test_base_wake_option_is_validated(surface, flight, psi):
-    for kwargs, words in (
-        (dict(theory=THEORY, base_wake="kutta"), ("base_wake = 'kutta'", "free_boundary")),
-        (dict(base_wake="free_boundary"), ("base_wake = 'free_boundary'", THEORY)),
-    ):
-        with pytest.raises(ValueError) as err:
-            SurrogateAdapter(**kwargs)
-        msg = str(err.value)
-        assert all(w in msg for w in words) and "\n" not in msg, msg
-    conv = SurrogateAdapter(theory=THEORY, base_wake="convected")
-    assert conv.version == SurrogateAdapter(theory=THEORY).version == "1.2+" + THEORY
-    free = SurrogateAdapter(theory=THEORY, base_wake="free_boundary")
-    assert free.version != conv.version and free.options["base_wake"] == "free_boundary"
-    f = psi[0][1:2]
-    assert np.array_equal(
-        conv.frequency_response(surface, flight, f, [50j]),
-        SurrogateAdapter(theory=THEORY).frequency_response(surface, flight, f, [50j]),
-    )
-    assert not np.allclose(
-        free.frequency_response(surface, flight, f, [50j]),
-        conv.frequency_response(surface, flight, f, [50j]),
-    )

@@ -129,14 +129,9 @@ CASES = [
         "cfd.options.surrogate.crossflow_eta = -1: must be a number >= 0",
     ),
     (
-        "surrogate_base_wake_unknown",
-        config("cfd={options: {surrogate: {theory: compressible_potential, base_wake: kutta}}}"),
-        "cfd.options.surrogate.base_wake = 'kutta': use one of convected, free_boundary",
-    ),
-    (
         "surrogate_option_misspelt",
         config("cfd={options: {surrogate: {crossflow_etta: 0.5}}}"),
-        "cfd.options.surrogate: unknown keys ['crossflow_etta']; known: base_wake, crossflow_cdc",
+        "cfd.options.surrogate: unknown keys ['crossflow_etta']; known: crossflow_cdc",
     ),
     (
         "su2_option_misspelt",
