@@ -91,6 +91,20 @@ SETTINGS: dict[str, tuple[dict, str]] = {
         },
         "surface 0.24 m x 30, base edge rounded (r 0.3 m), growth 0.25",
     ),
+    # surf_r1 with the flat base in concentric rings at the axial spacing instead of one fan of
+    # 1.5 m triangles (the wall the volume mesh grows from): is the base edge resolved?
+    "surf_r1_base": (
+        {
+            "axial_spacing_m": 0.24,
+            "n_circumferential": 30,
+            "nose_cells": 10,
+            "base_spacing_m": 0.24,
+            # surf_r1's mean surface edge, so that only the base's cells change
+            "wall_size_m": 0.30068,
+        },
+        "surface 0.24 m x 30, base in rings at 0.24 m, wall size 0.30068 m (surf_r1's), "
+        "growth 0.25",
+    ),
     "surf_020_32": (
         {"axial_spacing_m": 0.2, "n_circumferential": 32},
         "surface 0.2 m x 32, growth 0.25",
@@ -170,7 +184,11 @@ def first_mode_on_surface(veh: dict, modes, p: dict):
     from scripts.mesh.surface_mesh import build_surface_mesh
 
     surf = build_surface_mesh(
-        veh["geometry"], p["axial_spacing_m"], int(p["n_circumferential"]), int(p["nose_cells"])
+        veh["geometry"],
+        p["axial_spacing_m"],
+        int(p["n_circumferential"]),
+        int(p["nose_cells"]),
+        p.get("base_spacing_m"),
     )
     shape = modes.shapes[:1]
     psi_nodes = expand_rigid_sections(modes.beam_x_m, shape, surf.nodes_m)[0]

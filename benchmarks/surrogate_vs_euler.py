@@ -387,13 +387,18 @@ def rounded_base_edge(geometry: dict, radius_m: float, arcs: int = 8) -> dict:
 
 def setting_surface(p: dict) -> SurfaceMesh:
     """The default body's surface mesh of a setting of benchmarks/su2_convergence.py (its
-    base edge rounded where the setting gives ``base_edge_radius_m``)."""
+    base edge rounded where the setting gives ``base_edge_radius_m``, its base in rings where it
+    gives ``base_spacing_m``)."""
     veh = yaml.safe_load((ROOT / "config/vehicles/vega_like.yaml").read_text())
     geometry = veh["geometry"]
     if p.get("base_edge_radius_m"):
         geometry = rounded_base_edge(geometry, float(p["base_edge_radius_m"]))
     return build_surface_mesh(
-        geometry, p["axial_spacing_m"], int(p["n_circumferential"]), int(p["nose_cells"])
+        geometry,
+        p["axial_spacing_m"],
+        int(p["n_circumferential"]),
+        int(p["nose_cells"]),
+        p.get("base_spacing_m"),
     )
 
 

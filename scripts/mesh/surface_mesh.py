@@ -97,10 +97,17 @@ def axial_stations(segments: list[Segment], spacing_m: float, nose_cells: int) -
 
 
 def build_surface_mesh(
-    geometry: dict, axial_spacing_m: float, n_circumferential: int, nose_cells: int = 8
+    geometry: dict,
+    axial_spacing_m: float,
+    n_circumferential: int,
+    nose_cells: int = 8,
+    base_spacing_m: float | None = None,
 ) -> SurfaceMesh:
     """Structured surface mesh of the vehicle: quads on the lateral surface, triangles at the
-    nose tip and on the base."""
+    nose tip and on the base. The base is one fan of triangles from its centre to the edge ring,
+    or, with ``base_spacing_m``, concentric rings at about that radial spacing (quads between
+    them, the fan only inside the innermost), so that a volume mesh grown from the wall resolves
+    the base edge from both sides."""
     if not (isinstance(axial_spacing_m, (int, float)) and axial_spacing_m > 0):
         raise ValueError(f"mesh.axial_spacing_m = {axial_spacing_m!r}: must be > 0")
     if not (isinstance(n_circumferential, int) and n_circumferential >= 8):
@@ -133,18 +140,45 @@ def build_surface_mesh(
         [ring_id[:-1, k], ring_id[:-1, k1], ring_id[1:, k1], ring_id[1:, k]], axis=-1
     ).reshape(-1, 4)
     nose = np.stack([np.zeros(nc, dtype=int), ring_id[0, k1], ring_id[0, k]], axis=-1)
+    edge = ring_id[-1]
+    base_quads = np.zeros((0, 4), dtype=int)
+    if base_spacing_m is not None:
+        if not (isinstance(base_spacing_m, (int, float)) and base_spacing_m > 0):
+            raise ValueError(f"mesh.base_spacing_m = {base_spacing_m!r}: must be > 0")
+        n_rings = max(1, math.ceil(rr[-1] / base_spacing_m - 1e-9))
+        radii = rr[-1] * (1.0 - np.arange(1, n_rings) / n_rings)  # inner rings, outer first
+        inner = np.stack(
+            [
+                np.full(radii.size * nc, xr[-1]),
+                (radii[:, None] * np.cos(phi)[None, :]).ravel(),
+                (radii[:, None] * np.sin(phi)[None, :]).ravel(),
+            ],
+            axis=1,
+        )
+        ids = nodes.shape[0] - 1 + np.arange(radii.size * nc).reshape(radii.size, nc)
+        nodes = np.vstack([nodes[:-1], inner, nodes[-1:]])
+        rings_b = np.vstack([edge[None, :], ids])  # edge ring, then inward
+        # (inner k, outer k, outer k+1, inner k+1): +x, as the fan's triangles
+        base_quads = np.stack(
+            [rings_b[1:, k], rings_b[:-1, k], rings_b[:-1, k1], rings_b[1:, k1]], axis=-1
+        ).reshape(-1, 4)
+        edge = rings_b[-1]
     ib = nodes.shape[0] - 1
-    base = np.stack([np.full(nc, ib), ring_id[-1, k], ring_id[-1, k1]], axis=-1)
+    base = np.stack([np.full(nc, ib), edge[k], edge[k1]], axis=-1)
     tris = np.vstack([nose, base])
-    mesh = SurfaceMesh(nodes, (("quad", quads), ("triangle", tris)), "wall")
+    mesh = SurfaceMesh(
+        nodes, (("quad", np.vstack([quads, base_quads])), ("triangle", tris)), "wall"
+    )
     geom = mesh.panel_geometry()
     outward = (geom.area_vector_m2[:, 1] * geom.centroid_m[:, 1]) + (
         geom.area_vector_m2[:, 2] * geom.centroid_m[:, 2]
     )
-    n_base = nc
-    lateral_ok = outward[: mesh.n_panels - n_base] > 0
-    base_ok = geom.normal[mesh.n_panels - n_base :, 0] > 1.0 - 1e-12
-    if not (lateral_ok.all() and base_ok.all()) or np.any(geom.area_m2 <= 0):
+    lateral = np.ones(mesh.n_panels, dtype=bool)
+    lateral[quads.shape[0] : quads.shape[0] + base_quads.shape[0]] = False
+    lateral[mesh.n_panels - nc :] = False
+    lateral_ok = (outward[lateral] > 0).all()
+    base_ok = (geom.normal[~lateral, 0] > 1.0 - 1e-12).all()
+    if not (lateral_ok and base_ok) or np.any(geom.area_m2 <= 0):
         raise RuntimeError("surface mesh: inward or degenerate panel (a bug in the generator)")
     return mesh
 
