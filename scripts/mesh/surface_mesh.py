@@ -212,7 +212,11 @@ def main(snakemake) -> None:
     setup_logging(snakemake)
     p = snakemake.params
     mesh = build_surface_mesh(
-        p.geometry, p.mesh["axial_spacing_m"], p.mesh["n_circumferential"], p.mesh["nose_cells"]
+        p.geometry,
+        p.mesh["axial_spacing_m"],
+        p.mesh["n_circumferential"],
+        p.mesh["nose_cells"],
+        p.mesh.get("base_spacing_m"),
     )
     geom = mesh.panel_geometry()
     log.info(

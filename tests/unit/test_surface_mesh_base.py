@@ -56,3 +56,28 @@ def test_bad_base_spacing_is_one_line():
     with pytest.raises(ValueError) as err:
         build_surface_mesh(GEOMETRY, 0.3, 16, 8, base_spacing_m=-1.0)
     assert str(err.value) == "mesh.base_spacing_m = -1.0: must be > 0"
+
+
+def test_the_surface_mesh_step_takes_mesh_base_spacing(tmp_path):
+    """config mesh.base_spacing_m reaches the step (scripts/mesh/surface_mesh.py) through its
+    params: the written surface has the ringed base."""
+    from types import SimpleNamespace
+
+    from cfd_adapters.contract import SurfaceMesh
+    from scripts.mesh import surface_mesh
+
+    counts = {}
+    for spacing in (None, 0.5):
+        mesh = {"axial_spacing_m": 1.0, "n_circumferential": 8, "nose_cells": 2}
+        if spacing:
+            mesh["base_spacing_m"] = spacing
+        out = tmp_path / f"surface_{spacing}.vtu"
+        job = SimpleNamespace(
+            params=SimpleNamespace(geometry=GEOMETRY, mesh=mesh),
+            output=[str(out)],
+            log=[str(tmp_path / "log.txt")],
+        )
+        surface_mesh.main(job)
+        g = SurfaceMesh.read(out).panel_geometry()
+        counts[spacing] = int((g.normal[:, 0] > 0.999).sum())
+    assert counts == {None: 8, 0.5: 24}

@@ -124,6 +124,11 @@ CASES = [
         "cfd.adapter = 'nosuchmodule:Solver': cannot import it (ModuleNotFoundError",
     ),
     (
+        "base_spacing_not_positive",
+        config("mesh={base_spacing_m: 0}"),
+        "config.mesh.base_spacing_m = 0",
+    ),
+    (
         "surrogate_option_out_of_range",
         config("cfd={options: {surrogate: {crossflow_eta: -1}}}"),
         "cfd.options.surrogate.crossflow_eta = -1: must be a number >= 0",
