@@ -105,6 +105,18 @@ SETTINGS: dict[str, tuple[dict, str]] = {
         "surface 0.24 m x 30, base in rings at 0.24 m, wall size 0.30068 m (surf_r1's), "
         "growth 0.25",
     ),
+    # its steady SU2 solve stalls (rms[Rho] -3.3 to -3.4 from iteration 200 to 1000; docs/su2.md)
+    "surf_r2_base": (
+        {
+            "axial_spacing_m": 0.192,
+            "n_circumferential": 38,
+            "nose_cells": 12,
+            "base_spacing_m": 0.192,
+            "wall_size_m": 0.23814,  # surf_r2's mean surface edge
+        },
+        "surface 0.192 m x 38, base in rings at 0.192 m, wall size 0.23814 m (surf_r2's), "
+        "growth 0.25",
+    ),
     "surf_020_32": (
         {"axial_spacing_m": 0.2, "n_circumferential": 32},
         "surface 0.2 m x 32, growth 0.25",
