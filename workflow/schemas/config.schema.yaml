@@ -24,7 +24,7 @@ properties:
       axial_spacing_m: {type: number, exclusiveMinimum: 0, default: 0.15, description: axial panel size}
       n_circumferential: {type: integer, minimum: 8, default: 32, description: panels around a ring}
       nose_cells: {type: integer, minimum: 1, default: 12, description: minimum intervals on the nose (graded)}
-      base_spacing_m: {type: number, exclusiveMinimum: 0, description: "the flat base in concentric rings at about this radial spacing (metres), for a volume mesh that resolves the base edge from both sides (SU2: docs/su2.md); absent: one fan of triangles from the centre"}
+      base_spacing_m: {type: number, exclusiveMinimum: 0, description: "the flat base in concentric rings at about this radial spacing, m (docs/su2.md); absent: one fan of triangles"}
   selection:
     type: object
     additionalProperties: false
