@@ -145,16 +145,19 @@ def _faces(tets):
     return np.sort(f, axis=1)
 
 
-def test_mirrored_volume_mesh_is_symmetric(small_surface, vehicle_geometry):
+@pytest.mark.parametrize("base_spacing", [None, 0.5])
+def test_mirrored_volume_mesh_is_symmetric(small_surface, vehicle_geometry, base_spacing):
     """volume_mesh.mirror: the half domain meshed and mirrored (cfd_adapters/su2_mirror_mesh.py):
     every node's mirror image is a node (to round-off: the surface's own coordinates), every
     tetrahedron's is a tetrahedron, no cell inverted, the markers are exactly the boundary
-    faces, the wall's nodes are the surface's, first and in order. A surface with no nodes on
-    y = 0 (points around not a multiple of 4) is refused in one line."""
+    faces, the wall's nodes are the surface's, first and in order; with the base in one fan or
+    in rings (mesh.base_spacing_m). A surface with no nodes on y = 0 (points around not a
+    multiple of 4) is refused in one line."""
     pytest.importorskip("gmsh")
     from scipy.spatial import cKDTree
 
-    surface = build_surface_mesh(vehicle_geometry, 1.0, 12, 4)  # 12 around: nodes on y = 0
+    # 12 around: nodes on y = 0
+    surface = build_surface_mesh(vehicle_geometry, 1.0, 12, 4, base_spacing_m=base_spacing)
     m = build_volume_mesh(surface, VolumeMeshOptions(4.0, 0.5, mirror=True))
     n0 = surface.n_nodes
     np.testing.assert_array_equal(m.points[:n0], surface.nodes_m)
