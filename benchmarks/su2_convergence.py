@@ -99,11 +99,10 @@ SETTINGS: dict[str, tuple[dict, str]] = {
             "n_circumferential": 30,
             "nose_cells": 10,
             "base_spacing_m": 0.24,
-            # surf_r1's mean surface edge, so that only the base's cells change
-            "wall_size_m": 0.30068,
+            # surf_r1's wall size (its mean surface edge), so that only the base's cells change
+            "wall_size_of": "surf_r1",
         },
-        "surface 0.24 m x 30, base in rings at 0.24 m, wall size 0.30068 m (surf_r1's), "
-        "growth 0.25",
+        "surface 0.24 m x 30, base in rings at 0.24 m, surf_r1's wall size, growth 0.25",
     ),
     # its steady SU2 solve stalls (rms[Rho] -3.3 to -3.4 from iteration 200 to 1000; docs/su2.md)
     "surf_r2_base": (
@@ -112,10 +111,9 @@ SETTINGS: dict[str, tuple[dict, str]] = {
             "n_circumferential": 38,
             "nose_cells": 12,
             "base_spacing_m": 0.192,
-            "wall_size_m": 0.23814,  # surf_r2's mean surface edge
+            "wall_size_of": "surf_r2",
         },
-        "surface 0.192 m x 38, base in rings at 0.192 m, wall size 0.23814 m (surf_r2's), "
-        "growth 0.25",
+        "surface 0.192 m x 38, base in rings at 0.192 m, surf_r2's wall size, growth 0.25",
     ),
     "surf_020_32": (
         {"axial_spacing_m": 0.2, "n_circumferential": 32},
@@ -176,6 +174,11 @@ def setting(name: str, extra: list[str] | None = None) -> dict:
         if key not in BASE:
             raise SystemExit(f"--set {kv!r}: unknown key; known: {sorted(BASE)}")
         p[key] = type(BASE[key])(float(val)) if isinstance(BASE[key], int) else float(val)
+    if p.get("wall_size_of"):  # another setting's wall size: its surface's mean edge
+        from benchmarks.surrogate_vs_euler import setting_surface
+        from cfd_adapters.su2_mesh import mean_edge_length
+
+        p["wall_size_m"] = mean_edge_length(setting_surface(setting(p.pop("wall_size_of"))))
     return p
 
 
@@ -189,19 +192,13 @@ def first_mode():
     return veh, modes
 
 
-def first_mode_on_surface(veh: dict, modes, p: dict):
+def first_mode_on_surface(modes, p: dict):
     """The surface mesh of setting ``p`` and the first mode on it (rigid sections): nodes and
     panel centroids."""
+    from benchmarks.surrogate_vs_euler import setting_surface
     from scripts.mesh.rigid_sections import expand_rigid_sections
-    from scripts.mesh.surface_mesh import build_surface_mesh
 
-    surf = build_surface_mesh(
-        veh["geometry"],
-        p["axial_spacing_m"],
-        int(p["n_circumferential"]),
-        int(p["nose_cells"]),
-        p.get("base_spacing_m"),
-    )
+    surf = setting_surface(p)  # the base edge rounded, or the base in rings, where p says so
     shape = modes.shapes[:1]
     psi_nodes = expand_rigid_sections(modes.beam_x_m, shape, surf.nodes_m)[0]
     psi_cent = expand_rigid_sections(modes.beam_x_m, shape, surf.panel_geometry().centroid_m)
@@ -242,10 +239,10 @@ def run_setting(name: str, p: dict, work_dir: Path) -> dict:
     from scripts.cfd.motion import MotionLaw
     from scripts.common.artefacts import SteadyCp, UnsteadyCp
 
-    veh, modes = first_mode()
+    _, modes = first_mode()
     mid = str(modes.mode_id[0])
     w1 = float(modes.omega_rad_s[0])
-    surf, psi_nodes, psi_cent = first_mode_on_surface(veh, modes, p)
+    surf, psi_nodes, psi_cent = first_mode_on_surface(modes, p)
     flight = FlightCondition(**FLIGHT)
     opts = adapter_options(p, work_dir)
 
@@ -443,8 +440,8 @@ def surrogate_fields(name: str) -> dict:
     from scripts.cfd.motion import MotionLaw
 
     p = setting(name)
-    veh, modes = first_mode()
-    surf, psi_nodes, psi_cent = first_mode_on_surface(veh, modes, p)
+    _, modes = first_mode()
+    surf, psi_nodes, psi_cent = first_mode_on_surface(modes, p)
     flight = FlightCondition(**FLIGHT)
     _, steady = run_steady(surf, flight, "surrogate", {})
     law = MotionLaw.from_params(
