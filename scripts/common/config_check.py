@@ -9,11 +9,12 @@ import copy
 import functools
 import hashlib
 import json
-import os
 import re
 from pathlib import Path
 
 import yaml
+
+from scripts.common.memo import read_memo, write_memo
 
 # libyaml's loader where PyYAML has it (ten times faster on the schemas, read at every parse)
 _LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
@@ -185,8 +186,9 @@ def validate(
     quoted string stays a string elsewhere).
 
     ``memo_dir``: where a passed validation is remembered (an empty file named by the digest of
-    the schema file and of the data with its defaults filled): the same data against the same
-    schema is then not validated again. jsonschema (about 50 ms to import) is imported only
+    the schema file and of the data with its defaults filled; scripts/common/memo.py, which
+    keeps the most recently used): the same data against the same schema is then not validated
+    again. jsonschema (about 50 ms to import) is imported only
     when a validation runs; the workflow calls this at every start (a no-op rerun, a dry run,
     each SLURM job). A failed validation is never remembered: its error shows every time."""
     schema = load_schema(schema_path)
@@ -195,7 +197,7 @@ def validate(
     fill_defaults(schema, data)
     key = _memo_key(schema_path, data) if memo_dir is not None else None
     memo = Path(memo_dir) / f"valid-{key}" if key else None
-    if memo is not None and memo.is_file():
+    if memo is not None and read_memo(memo) is not None:
         return data
     import jsonschema
 
@@ -214,13 +216,7 @@ def validate(
             f"{field} = {e.instance!r}: {e.message}{hint}; fix it (see {Path(schema_path).name})"
         )
     if memo is not None:
-        try:
-            memo.parent.mkdir(parents=True, exist_ok=True)
-            tmp = memo.with_name(f"{memo.name}.{os.getpid()}.tmp")
-            tmp.touch()
-            os.replace(tmp, memo)
-        except OSError:
-            pass  # a read-only working directory: validate again next time
+        write_memo(memo)  # a read-only working directory: validate again next time
     return data
 
 

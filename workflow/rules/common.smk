@@ -2,7 +2,6 @@
 from pathlib import Path
 from types import SimpleNamespace
 import inspect
-import os
 import re
 import sys
 
@@ -15,6 +14,7 @@ from scripts.common.code_hash import code_hash, file_hash
 from scripts.common.run_end import cancel_scheduler_timers
 from scripts.common.config_check import mesh_study_plan
 from scripts.common.config_check import validate as _validate
+from scripts.common.memo import read_memo, write_memo
 from scripts.mesh.mirror import mirror_pairs, pair_name
 from scripts.mesh.mode_mapping import Mapping
 from scripts.cfd.motion import EXCITATION_KEYS, Excitation, MotionLaw, law_params
@@ -172,10 +172,10 @@ _checked(parse_geometry, VEHICLE["geometry"])
 
 
 def _mode_ids(structure, selection):
-    """selected_mode_ids, remembered in .snakemake/lvae/ for a beam model: the key is the
-    structure and selection (canonical JSON), the code that computes them (the import closure
-    of scripts/structure/structure.py) and the numpy and scipy versions, so a change of any
-    solves again. The solve is 0.3 s of every `snakemake` call (a no-op, a dry run, each SLURM
+    """selected_mode_ids, remembered in .snakemake/lvae/ (scripts/common/memo.py) for a beam
+    model: the key is the structure and selection (canonical JSON), the code that computes them
+    (the import closure of scripts/structure/structure.py) and the numpy and scipy versions, so
+    a change of any solves again. The solve is 0.3 s of every `snakemake` call (a no-op, a dry run, each SLURM
     job); an imported FE file is read each time (milliseconds). A bad input is never
     remembered: its error shows on every call."""
     import hashlib
@@ -193,18 +193,12 @@ def _mode_ids(structure, selection):
     ).hexdigest()[:24]
     path = Path(".snakemake/lvae") / f"mode_ids-{key}.json"
     try:
-        return [str(i) for i in json.loads(path.read_text())]
-    except (OSError, ValueError, TypeError):
+        return [str(i) for i in json.loads(read_memo(path))]
+    except (TypeError, ValueError):  # none remembered (None), or not a list of ids
         pass
     with threadpool_limits(limits=1, user_api="blas"):
         ids = selected_mode_ids(structure, selection)
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_suffix(f".{os.getpid()}.tmp")
-        tmp.write_text(json.dumps(ids))
-        os.replace(tmp, path)
-    except OSError:
-        pass  # a read-only working directory: solve again next time
+    write_memo(path, json.dumps(ids))  # a read-only working directory: solve again next time
     return ids
 
 
