@@ -14,7 +14,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import SU2_MPI_BIN
 from test_su2_real import (
     COARSE,
     FLIGHT,
@@ -29,6 +28,10 @@ from test_su2_real import (
 
 from cfd_adapters.contract import FlightCondition
 from cfd_adapters.su2 import SU2Adapter
+
+# found by tests/conftest.py, which exports it (importing that conftest by name would find
+# tests/workflow/conftest.py instead where those tests are collected first)
+SU2_MPI_BIN = Path(os.environ["SU2_MPI_RUN"]) if os.environ.get("SU2_MPI_RUN") else None
 
 pytestmark = [
     pytest.mark.skipif(SU2_MPI_BIN is None, reason="no MPI build of SU2 (../shared/su2-mpi)"),

@@ -3,10 +3,12 @@ used, and never fail a run."""
 
 import os
 import time
+from pathlib import Path
 
 from scripts.common.config_check import validate
 from scripts.common.memo import prune, read_memo, write_memo
-from tests.unit.test_config_check import SCHEMA
+
+SCHEMA = Path(__file__).resolve().parents[2] / "workflow/schemas/config.schema.yaml"
 
 
 def _age(path, seconds_ago: float) -> None:
