@@ -6,6 +6,9 @@
 # (docs/su2.md): steady 78 s, 1.5 s per step, 22-30 min per mode, 54 min in all with --cores 1.
 # Its damping is NOT converged with the mesh: it reports the first bending pair unstable
 # (docs/su2.md, "Is the damping converged?").
+# The flat base is one fan of triangles (no mesh.base_spacing_m): with it in rings at 0.3 m the
+# steady solve took 2.4 times as long and the first pair's poles stayed unstable (docs/su2.md,
+# "Volume mesh").
 mesh:
   axial_spacing_m: 0.3
   n_circumferential: 24
