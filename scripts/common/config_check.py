@@ -187,10 +187,11 @@ def validate(
 
     ``memo_dir``: where a passed validation is remembered (an empty file named by the digest of
     the schema file and of the data with its defaults filled; scripts/common/memo.py, which
-    keeps the most recently used): the same data against the same schema is then not validated
-    again. jsonschema (about 50 ms to import) is imported only
-    when a validation runs; the workflow calls this at every start (a no-op rerun, a dry run,
-    each SLURM job). A failed validation is never remembered: its error shows every time."""
+    removes what went unused for a month): the same data against the same schema is then not
+    validated again. jsonschema (about 50 ms to import) is imported only when a validation
+    runs; the workflow calls this at every start (a no-op rerun, a dry run, each SLURM job),
+    once for the config, the vehicle and each row of the campaign table. A failed validation
+    is never remembered: its error shows every time."""
     schema = load_schema(schema_path)
     if parse_strings:
         _parse_strings(schema, data)
