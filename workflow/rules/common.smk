@@ -175,9 +175,9 @@ def _mode_ids(structure, selection):
     """selected_mode_ids, remembered in .snakemake/lvae/ (scripts/common/memo.py) for a beam
     model: the key is the structure and selection (canonical JSON), the code that computes them
     (the import closure of scripts/structure/structure.py) and the numpy and scipy versions, so
-    a change of any solves again. The solve is 0.3 s of every `snakemake` call (a no-op, a dry run, each SLURM
-    job); an imported FE file is read each time (milliseconds). A bad input is never
-    remembered: its error shows on every call."""
+    a change of any solves again. The solve is 0.3 s of every `snakemake` call (a no-op, a dry
+    run, each SLURM job); an imported FE file is read each time (milliseconds). A bad input is
+    never remembered: its error shows on every call."""
     import hashlib
     import json
 
