@@ -4,7 +4,11 @@
 executor: slurm
 jobs: 100
 latency-wait: 60
-rerun-triggers: [mtime, params, input, code]
+# no code trigger: every rule's code param is the hash of the code its step runs (imports
+# followed, workflow/rules/common.smk CODE), which Snakemake's trigger (the text of the rule's
+# script:/run: line) would only duplicate, and a rule moved between script: and run:
+# (scripts/common/in_process.py) would rerun the campaign's CFD
+rerun-triggers: [mtime, params, input]
 # a job that was killed (scancel -s KILL, a lost node) is redone, never reused
 rerun-incomplete: true
 default-resources:

@@ -51,7 +51,10 @@ def test_one_package_per_rules_file_and_each_step_in_its_stage():
     for smk in RULES.glob("*.smk"):
         if smk.stem == "common":
             continue
-        scripts = re.findall(r'^\s+"\.\./\.\./(scripts/[^"]+)"', smk.read_text(), re.M)
+        text = smk.read_text()
+        scripts = re.findall(r'^\s+"\.\./\.\./(scripts/[^"]+)"', text, re.M)
+        # a step run in Snakemake's process (scripts/common/in_process.py) is named as a module
+        scripts += [f"{m.replace('.', '/')}.py" for m in re.findall(r'run_step\("([\w.]+)"', text)]
         assert (smk.stem in NO_STEPS) == (not scripts), smk.name
         for s in scripts:
             assert s.startswith(f"scripts/{smk.stem}/"), f"{smk.name} runs {s}"

@@ -17,14 +17,12 @@ rule project_forces:
         "results/logs/aero/{point}/mode_{mode}_forces.log",
     # scheduling only (README, Performance): every point's CFD and GAF first
     priority: 2
-    conda:
-        "../envs/lvae.yaml"
     params:
         mode_id=lambda wildcards: wildcards.mode,
         steady_pressure_term=config["gaf"]["steady_pressure_term"],
         code=CODE["forces"],
-    script:
-        "../../scripts/aero/project_forces.py"
+    run:
+        run_step("scripts.aero.project_forces", input, output, params, log)
 
 
 # the one forced run of all modes (motion.excitation: simultaneous), subtracted and projected
@@ -62,15 +60,13 @@ if BATCH_POINT:
             "results/logs/aero/{point}/forces.log",
         # scheduling only (README, Performance): every point's CFD and GAF first
         priority: 2
-        conda:
-            "../envs/lvae.yaml"
         params:
             mode_ids=MODE_IDS,
             run_of_output=RUN_OF_MODE,
             steady_pressure_term=config["gaf"]["steady_pressure_term"],
             code=CODE["forces"],
-        script:
-            "../../scripts/aero/project_forces.py"
+        run:
+            run_step("scripts.aero.project_forces", input, output, params, log)
 
     ruleorder: project_forces_of_point_second_amplitude > project_forces_second_amplitude
 
@@ -95,15 +91,13 @@ rule identify_gaf:
         "results/logs/aero/{point}/gaf.log",
     # scheduling only (README, Performance): every point's CFD and GAF first
     priority: 2
-    conda:
-        "../envs/lvae.yaml"
     params:
         gaf=config["gaf"],
         reference_length_m=config["reference_length_m"],
         speed_m_s=lambda wildcards: POINTS[wildcards.point]["speed_m_s"],
         code=CODE["gaf"],
-    script:
-        "../../scripts/aero/identify_gaf.py"
+    run:
+        run_step("scripts.aero.identify_gaf", input, output, params, log)
 
 
 rule all_gaf:
@@ -135,15 +129,13 @@ rule linearity_check:
         "results/aero/{point}/linearity.csv",
     log:
         "results/logs/aero/{point}/linearity.log",
-    conda:
-        "../envs/lvae.yaml"
     params:
         gaf=config["gaf"],
         reference_length_m=config["reference_length_m"],
         speed_m_s=lambda wildcards: POINTS[wildcards.point]["speed_m_s"],
         code=CODE["gaf"],
-    script:
-        "../../scripts/aero/linearity.py"
+    run:
+        run_step("scripts.aero.linearity", input, output, params, log)
 
 
 rule all_linearity:

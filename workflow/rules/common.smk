@@ -11,6 +11,7 @@ from threadpoolctl import threadpool_limits
 
 from cfd_adapters import adapter_class
 from scripts.common.code_hash import code_hash, file_hash
+from scripts.common.in_process import run_step
 from scripts.common.run_end import cancel_scheduler_timers
 from scripts.common.config_check import mesh_study_plan
 from scripts.common.config_check import validate as _validate
@@ -198,7 +199,8 @@ def _mode_ids(structure, selection):
         pass
     with threadpool_limits(limits=1, user_api="blas"):
         ids = selected_mode_ids(structure, selection)
-    write_memo(path, json.dumps(ids))  # a read-only working directory: solve again next time
+    # a read-only working directory: solve again next time
+    write_memo(path, json.dumps(ids))
     return ids
 
 

@@ -7,14 +7,12 @@ rule surface_mesh:
         "results/mesh/surface.vtu",
     log:
         "results/logs/mesh/surface_mesh.log",
-    conda:
-        "../envs/lvae.yaml"
     params:
         geometry=VEHICLE["geometry"],
         mesh=config["mesh"],
         code=CODE["mesh"],
-    script:
-        "../../scripts/mesh/surface_mesh.py"
+    run:
+        run_step("scripts.mesh.surface_mesh", input, output, params, log)
 
 
 rule modes_on_surface:

@@ -11,14 +11,12 @@ rule sensitivity_summary:
         ranking="results/sensitivity/ranking.csv",
     log:
         "results/logs/sensitivity/summary.log",
-    conda:
-        "../envs/lvae.yaml"
     params:
         cases=list(CASE_ROWS),
         reference=REFERENCE_CASE,
         code=CODE["sensitivity"],
-    script:
-        "../../scripts/sensitivity/sensitivity_summary.py"
+    run:
+        run_step("scripts.sensitivity.sensitivity_summary", input, output, params, log)
 
 
 rule pole_sensitivity:

@@ -30,11 +30,9 @@ rule select_modes:
         "results/structure/modes.h5",
     log:
         "results/logs/structure/select_modes.log",
-    conda:
-        "../envs/lvae.yaml"
     params:
         selection=config["selection"],
         expected=MODE_IDS,
         code=CODE["structure"],
-    script:
-        "../../scripts/structure/select_modes.py"
+    run:
+        run_step("scripts.structure.select_modes", input, output, params, log)
