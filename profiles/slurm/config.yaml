@@ -17,34 +17,24 @@ default-resources:
 # The cores one SLURM job may take (always per job, never summed over the cluster): a group's
 # steps that could run side by side are stacked in series to fit. Raise it to your nodes'.
 cores: 2
-# Short steps travel with the step they follow, so that they do not each wait in the queue: one
-# SLURM job for the structure and the surface mesh, one per forced run with its post-processing
-# (steady subtraction, projection; a mirror pair's run with both its modes'; with cfd.batch:
-# point, all the point's runs with all their projections), one for the whole
-# analysis (GAF, poles, sensitivities).
+# Short steps do not wait in the queue. The shortest (the surface mesh, the mode selection, the
+# mode mapping, the projections, the GAF, the linearity check, the summary) are local rules: the
+# Snakemake that submits the jobs runs them (in its own threads, scripts/common/in_process.py;
+# the mapping as a process). The others travel with the step they follow: one SLURM job per
+# forced run (a mirror pair's run; with cfd.batch: point, all the point's runs), one for the
+# whole analysis (poles, sensitivities); the structure and the steady solve are a job each.
 groups:
-  fe_modes: structure_and_mesh
-  select_modes: structure_and_mesh
-  surface_mesh: structure_and_mesh
-  modes_on_surface: structure_and_mesh
   cfd_unsteady: forced_run
-  project_forces: forced_run
-  # cfd.batch: point (the surrogate): a point's forced runs with all their projections
+  # cfd.batch: point (the surrogate): a point's forced runs
   cfd_forced_runs_of_point: forced_run
-  project_forces_of_point: forced_run
   cfd_forced_runs_of_point_second_amplitude: forced_run
-  project_forces_of_point_second_amplitude: forced_run
   cfd_unsteady_second_amplitude: forced_run
-  project_forces_second_amplitude: forced_run
-  # motion.excitation: mirror_pairs: the pair's run with both modes' projections
+  # motion.excitation: mirror_pairs: the pair's run
   cfd_mirror_pair: forced_run
   cfd_mirror_pair_second_amplitude: forced_run
-  identify_gaf: analysis
   stability: analysis
   stability_reference: analysis
   rfa: analysis
   flutter_margin: analysis
   pole_sensitivity: analysis
   sweep: analysis
-  sensitivity_summary: analysis
-  linearity_check: analysis

@@ -10,9 +10,12 @@ and the sensitivity summary that start-up is most of the job. A rule whose body 
 
 calls the same step's ``main(snakemake)`` in a thread of Snakemake's local executor, where every
 import is done once (with ``force-use-threads``, profiles/default; without it Snakemake starts a
-process for a ``run:`` job, as for a script). The step's inputs, outputs, params and log reach it
-exactly as through ``script:``, so its code and its ``code`` param (the stage's code hash) are
-the same either way. Steps that run a user's code or an external solver (the CFD, the mode
+process for a ``run:`` job, as for a script). On a cluster (profiles/slurm) these rules are local
+rules, run the same way by the Snakemake that submits the jobs (which uses threads with a remote
+executor); in a SLURM group job Snakemake would start one more Snakemake process for each
+``run:`` job (measured: 2.0 s a job on the default campaign). The step's inputs, outputs, params
+and log reach it exactly as through ``script:``, so its code and its ``code`` param (the stage's
+code hash) are the same either way. Steps that run a user's code or an external solver (the CFD, the mode
 mapping) or draw figures (matplotlib's state is per process) stay ``script:`` jobs.
 
 Logging: in Snakemake's process the root logger and ``sys.excepthook`` are Snakemake's, and two

@@ -91,14 +91,17 @@ def test_the_campaign_through_slurm_gives_the_local_poles_bit_for_bit(runs):
 
 
 def test_short_steps_travel_in_groups(runs):
-    """Four SLURM jobs, not nine: structure and mesh, steady, the point's forced runs with
-    their post-processing (steady subtraction and projection; cfd.batch: auto puts the
-    surrogate's runs of a point in one step, their projections in another), the analysis."""
+    """Four SLURM jobs, not nine: structure, steady, the point's forced runs (cfd.batch: auto
+    puts the surrogate's runs of a point in one step), the analysis; the shortest steps (surface
+    mesh, mode selection, mode mapping, projection, GAF) are local rules of the submitting
+    Snakemake (scripts/common/in_process.py)."""
     _, _, out = runs
     submitted = re.findall(r"has been submitted with SLURM jobid (\d+)", out)
     assert len(submitted) == 4, out[-3000:]
     assert "9 of 9 steps (100%) done" in out
-    for group in ("structure_and_mesh", "forced_run", "analysis"):
+    for rule in ("surface_mesh", "select_modes", "modes_on_surface", "project_forces_of_point"):
+        assert re.search(rf"localrule {rule}:", out), rule
+    for group in ("forced_run", "analysis"):
         assert f"Group job {group}" in out
 
 

@@ -17,6 +17,8 @@ rule project_forces:
         "results/logs/aero/{point}/mode_{mode}_forces.log",
     # scheduling only (README, Performance): every point's CFD and GAF first
     priority: 2
+    # in the main Snakemake process on a cluster too (scripts/common/in_process.py)
+    localrule: True
     params:
         mode_id=lambda wildcards: wildcards.mode,
         steady_pressure_term=config["gaf"]["steady_pressure_term"],
@@ -60,6 +62,8 @@ if BATCH_POINT:
             "results/logs/aero/{point}/forces.log",
         # scheduling only (README, Performance): every point's CFD and GAF first
         priority: 2
+        # in the main Snakemake process on a cluster too (scripts/common/in_process.py)
+        localrule: True
         params:
             mode_ids=MODE_IDS,
             run_of_output=RUN_OF_MODE,
@@ -91,6 +95,8 @@ rule identify_gaf:
         "results/logs/aero/{point}/gaf.log",
     # scheduling only (README, Performance): every point's CFD and GAF first
     priority: 2
+    # in the main Snakemake process on a cluster too (scripts/common/in_process.py)
+    localrule: True
     params:
         gaf=config["gaf"],
         reference_length_m=config["reference_length_m"],
@@ -129,6 +135,8 @@ rule linearity_check:
         "results/aero/{point}/linearity.csv",
     log:
         "results/logs/aero/{point}/linearity.log",
+    # in the main Snakemake process on a cluster too (scripts/common/in_process.py)
+    localrule: True
     params:
         gaf=config["gaf"],
         reference_length_m=config["reference_length_m"],

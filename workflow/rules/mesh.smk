@@ -7,6 +7,8 @@ rule surface_mesh:
         "results/mesh/surface.vtu",
     log:
         "results/logs/mesh/surface_mesh.log",
+    # in the main Snakemake process on a cluster too (scripts/common/in_process.py)
+    localrule: True
     params:
         geometry=VEHICLE["geometry"],
         mesh=config["mesh"],
@@ -24,6 +26,9 @@ rule modes_on_surface:
         vtu="results/mesh/modes_on_surface.vtu",
     log:
         "results/logs/mesh/modes_on_surface.log",
+    # on a cluster, a short step of the submitting Snakemake (in its own process: the mapping
+    # may be a user's code), between the local mode selection and the forced runs
+    localrule: True
     conda:
         "../envs/lvae.yaml"
     params:

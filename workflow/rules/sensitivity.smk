@@ -11,6 +11,8 @@ rule sensitivity_summary:
         ranking="results/sensitivity/ranking.csv",
     log:
         "results/logs/sensitivity/summary.log",
+    # in the main Snakemake process on a cluster too (scripts/common/in_process.py)
+    localrule: True
     params:
         cases=list(CASE_ROWS),
         reference=REFERENCE_CASE,

@@ -30,6 +30,8 @@ rule select_modes:
         "results/structure/modes.h5",
     log:
         "results/logs/structure/select_modes.log",
+    # in the main Snakemake process on a cluster too (scripts/common/in_process.py)
+    localrule: True
     params:
         selection=config["selection"],
         expected=MODE_IDS,
