@@ -266,6 +266,19 @@ def main(argv=None) -> None:
         lines += [
             f"  {n:34s} {k:4d} jobs {c:8.1f} s {100 * c / total:5.1f} %" for n, k, c in per_rule
         ]
+        in_process = sorted(
+            {
+                m.rsplit(".", 1)[-1] + ".py"
+                for smk in (ROOT / "workflow/rules").glob("*.smk")
+                for m in re.findall(r'run_step\("([\w.]+)"', smk.read_text())
+            }
+        )
+        lines += [
+            f"  the other {cold_cpu - total:.1f} s: Snakemake's own process, its start-up and "
+            "scheduling and the steps it runs in its threads (scripts/common/in_process.py: "
+            + ", ".join(in_process)
+            + ")"
+        ]
     text = "\n".join(lines)
     print(text)
     OUT.parent.mkdir(parents=True, exist_ok=True)
