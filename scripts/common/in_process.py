@@ -15,8 +15,9 @@ rules, run the same way by the Snakemake that submits the jobs (which uses threa
 executor); in a SLURM group job Snakemake would start one more Snakemake process for each
 ``run:`` job (measured: 2.0 s a job on the default campaign). The step's inputs, outputs, params
 and log reach it exactly as through ``script:``, so its code and its ``code`` param (the stage's
-code hash) are the same either way. Steps that run a user's code or an external solver (the CFD, the mode
-mapping) or draw figures (matplotlib's state is per process) stay ``script:`` jobs.
+code hash) are the same either way. Steps that run a user's code or an external solver (the
+CFD, the mode mapping) or draw figures (matplotlib's state is per process) stay ``script:``
+jobs.
 
 Logging: in Snakemake's process the root logger and ``sys.excepthook`` are Snakemake's, and two
 steps may run at once. Each step's records go to its own log file through a handler that takes

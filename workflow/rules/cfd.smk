@@ -75,7 +75,8 @@ use rule cfd_unsteady as cfd_unsteady_second_amplitude with:
         code=CODE["cfd"],
 
 
-# all modes in one run: mode m's pulse shifted by m pulse spacings (scripts/cfd/motion.py Excitation)
+# all modes in one run: mode m's pulse shifted by m pulse spacings
+# (scripts/cfd/motion.py Excitation)
 use rule cfd_unsteady as cfd_simultaneous with:
     output:
         cp_history("results/cfd/{point}/simultaneous/cp.h5"),
