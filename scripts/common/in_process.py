@@ -38,6 +38,7 @@ from types import SimpleNamespace
 
 import scripts.common.logs as logs
 
+#: the records' format of logs.setup_logging
 FORMAT = "%(asctime)s %(name)s %(levelname)s %(message)s"
 
 _step = threading.local()
@@ -97,7 +98,7 @@ def run_step(module: str, input, output, params, log) -> None:
         step.main(SimpleNamespace(input=input, output=output, params=params, log=log))
     except Exception as err:
         logging.getLogger(__name__).error("failed", exc_info=True)
-        first = str(err).splitlines()[0] if str(err) else ""
+        first = str(err).splitlines()[0] if str(err) else type(err).__name__  # as logs.py's
         raise StepError(f"{type(err).__name__}: {first} (log: {_step.log})") from None
     finally:
         _step.log = None
