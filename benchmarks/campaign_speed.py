@@ -33,6 +33,8 @@ from pathlib import Path
 
 import pandas as pd
 
+from scripts.common.in_process import steps_in_rules
+
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "benchmarks/results/campaign_speed.txt"
 
@@ -270,7 +272,7 @@ def main(argv=None) -> None:
             {
                 m.rsplit(".", 1)[-1] + ".py"
                 for smk in (ROOT / "workflow/rules").glob("*.smk")
-                for m in re.findall(r'run_step\("([\w.]+)"', smk.read_text())
+                for m in steps_in_rules(smk.read_text())
             }
         )
         lines += [

@@ -33,6 +33,7 @@ from __future__ import annotations
 import functools
 import importlib
 import logging
+import re
 import threading
 from types import SimpleNamespace
 
@@ -40,6 +41,9 @@ import scripts.common.logs as logs
 
 #: the records' format of logs.setup_logging
 FORMAT = "%(asctime)s %(name)s %(levelname)s %(message)s"
+
+#: a rule's call of :func:`run_step`, as the rules files write it
+_RULE_CALL = re.compile(r'run_step\("([\w.]+)", input, output, params, log\)')
 
 _step = threading.local()
 _install_lock = threading.Lock()
@@ -104,3 +108,8 @@ def run_step(module: str, input, output, params, log) -> None:
         _step.log = None
         root.removeHandler(handler)
         handler.close()
+
+
+def steps_in_rules(text: str) -> list[str]:
+    """The step modules a rules file (its text) runs through :func:`run_step`."""
+    return _RULE_CALL.findall(text)

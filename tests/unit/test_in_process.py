@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 import scripts.common.logs as logs
-from scripts.common.in_process import StepError, run_step
+from scripts.common.in_process import StepError, run_step, steps_in_rules
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -137,7 +137,10 @@ def test_the_rules_run_in_process_are_short_steps_with_a_main():
     the mode mapping (a user's code) or the figures (matplotlib) runs in Snakemake's process."""
     calls = []
     for smk in sorted((ROOT / "workflow/rules").glob("*.smk")):
-        calls += re.findall(r'run_step\("([\w.]+)", input, output, params, log\)', smk.read_text())
+        text = smk.read_text()
+        calls += steps_in_rules(text)
+        # every call is of the one form steps_in_rules reads
+        assert text.count("run_step(") == len(steps_in_rules(text)), smk.name
     assert set(calls) == {
         "scripts.aero.project_forces",
         "scripts.aero.identify_gaf",

@@ -6,6 +6,8 @@ import ast
 import re
 from pathlib import Path
 
+from scripts.common.in_process import steps_in_rules
+
 ROOT = Path(__file__).resolve().parents[2]
 SCRIPTS = ROOT / "scripts"
 RULES = ROOT / "workflow" / "rules"
@@ -54,7 +56,7 @@ def test_one_package_per_rules_file_and_each_step_in_its_stage():
         text = smk.read_text()
         scripts = re.findall(r'^\s+"\.\./\.\./(scripts/[^"]+)"', text, re.M)
         # a step run in Snakemake's process (scripts/common/in_process.py) is named as a module
-        scripts += [f"{m.replace('.', '/')}.py" for m in re.findall(r'run_step\("([\w.]+)"', text)]
+        scripts += [f"{m.replace('.', '/')}.py" for m in steps_in_rules(text)]
         assert (smk.stem in NO_STEPS) == (not scripts), smk.name
         for s in scripts:
             assert s.startswith(f"scripts/{smk.stem}/"), f"{smk.name} runs {s}"

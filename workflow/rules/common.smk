@@ -199,8 +199,7 @@ def _mode_ids(structure, selection):
         pass
     with threadpool_limits(limits=1, user_api="blas"):
         ids = selected_mode_ids(structure, selection)
-    # a read-only working directory: solve again next time
-    write_memo(path, json.dumps(ids))
+    write_memo(path, json.dumps(ids))  # kept nowhere if read-only: solved again
     return ids
 
 
