@@ -47,6 +47,7 @@ BASE = dict(
     growth=0.25,
     farfield_body_lengths=10.0,
     wall_size_m=0.0,
+    wake_length_m=0.0,
     time_step_s=2.5e-4,
     record_s=0.15,
     inner_iter=40,
@@ -103,6 +104,32 @@ SETTINGS: dict[str, tuple[dict, str]] = {
             "wall_size_of": "surf_r1",
         },
         "surface 0.24 m x 30, base in rings at 0.24 m, surf_r1's wall size, growth 0.25",
+    ),
+    # surf_r1_base with the wall size kept in a cylinder of 1.5 base radii over 9 m (6 base
+    # radii) behind the base: is the base region's damping the resolution of the near wake?
+    "surf_r1_base_wake": (
+        {
+            "axial_spacing_m": 0.24,
+            "n_circumferential": 30,
+            "nose_cells": 10,
+            "base_spacing_m": 0.24,
+            "wall_size_of": "surf_r1",
+            "wake_length_m": 9.0,
+        },
+        "surf_r1_base with the wall size in a wake cylinder (r 2.25 m, 9 m), growth 0.25",
+    ),
+    # surf_r1_base with the time step halved (the same pulse): is the base region's damping the
+    # time resolution of the separated flow behind the sharp edge?
+    "surf_r1_base_dt_half": (
+        {
+            "axial_spacing_m": 0.24,
+            "n_circumferential": 30,
+            "nose_cells": 10,
+            "base_spacing_m": 0.24,
+            "wall_size_of": "surf_r1",
+            "time_step_s": 1.25e-4,
+        },
+        "surf_r1_base with the time step halved (1.25e-4 s), growth 0.25",
     ),
     # its steady SU2 solve stalls (rms[Rho] -3.3 to -3.4 from iteration 200 to 1000; docs/su2.md)
     "surf_r2_base": (
@@ -213,6 +240,7 @@ def adapter_options(p: dict, work_dir: Path) -> dict:
             "growth": p["growth"],
             # 0: the adapter's default, the mean surface edge
             "wall_size_m": p["wall_size_m"] or None,
+            "wake_length_m": p["wake_length_m"],
         },
         "steady": {"max_iter": 1000, "residual_minval": p["steady_minval"]},
         "unsteady": {

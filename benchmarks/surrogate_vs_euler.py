@@ -437,7 +437,7 @@ def su2_run(
     opts = adapter_options(p, work_dir)
     t0 = time.perf_counter()
     _, steady = run_steady(surf, flight, "su2", opts)
-    law = MotionLaw.from_params(README_PULSE)
+    law = MotionLaw.from_params({**README_PULSE, "time_step_s": p["time_step_s"]})
     _, mot, sol = run_unsteady(surf, flight, psi_nodes[1], law, steady.cp, "su2", opts)
     wall = time.perf_counter() - t0
     raw = UnsteadyCp("m2", sol.time_s, mot.q, sol.cp, flight.as_dict(), ("su2", "1.0"), None)

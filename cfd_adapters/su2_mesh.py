@@ -290,6 +290,12 @@ class VolumeMeshOptions:
     mirror : bool
         Mesh the half domain y >= 0 and mirror it: a mesh symmetric about the x-z plane, for
         ``motion.excitation: mirror_pairs`` (cfd_adapters/su2_mirror_mesh.py).
+    wake_length_m : float
+        Keep the wall size in a cylinder behind the base, this long (0: no such cylinder); the
+        size grows at ``growth`` from the cylinder as from the wall. For resolving the shear
+        layer and the convected wake that a sharp base edge sheds.
+    wake_radius_m : float or None
+        Radius of that cylinder; default 1.5 times the largest radius of the body's last 5 %.
     """
 
     farfield_body_lengths: float = 10.0
@@ -299,18 +305,53 @@ class VolumeMeshOptions:
     wall_marker: str = "wall"
     farfield_marker: str = "farfield"
     mirror: bool = False
+    wake_length_m: float = 0.0
+    wake_radius_m: float | None = None
 
     def __post_init__(self):
         for key in ("farfield_body_lengths", "growth"):
             v = getattr(self, key)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise ValueError(f"cfd.options.su2.volume_mesh.{key} = {v!r}: must be > 0")
+        v = self.wake_length_m
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+            raise ValueError(
+                f"cfd.options.su2.volume_mesh.wake_length_m = {v!r}: give a length >= 0 in "
+                "metres (0: no wake refinement)"
+            )
+        v = self.wake_radius_m
+        if v is not None and not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            raise ValueError(
+                f"cfd.options.su2.volume_mesh.wake_radius_m = {v!r}: give a radius > 0 in "
+                "metres, or leave it out for 1.5 base radii"
+            )
         if self.farfield_body_lengths < 2:
             raise ValueError(
                 f"cfd.options.su2.volume_mesh.farfield_body_lengths = "
                 f"{self.farfield_body_lengths!r}: give at least 2 body lengths (10 or more for "
                 "a far field that does not reflect)"
             )
+
+
+def size_formula(nodes: np.ndarray, opt: VolumeMeshOptions, h_wall: float, h_far: float) -> str:
+    """gmsh's MathEval cell size of the volume: ``h_wall`` growing at ``opt.growth`` with the
+    distance to the wall (``F{d}``, the distance field), capped at ``h_far``; with
+    ``opt.wake_length_m`` also at most ``h_wall`` growing from a cylinder on the axis behind the
+    base plane (the body's largest x)."""
+    size = f"Min({h_wall:.9g} + {opt.growth:.9g} * F{{d}}, {h_far:.9g})"
+    if not opt.wake_length_m:
+        return size
+    x = nodes[:, 0]
+    x_base = float(x.max())
+    r = np.hypot(nodes[:, 1], nodes[:, 2])
+    r_wake = opt.wake_radius_m or 1.5 * float(r[x >= x_base - 0.05 * np.ptp(x)].max())
+    x_end = x_base + opt.wake_length_m
+    # distance to the cylinder x_base <= x <= x_end, r <= r_wake (0 inside it)
+    d = (
+        f"Sqrt((Max(0, x - {x_end:.9g}) + Max(0, {x_base:.9g} - x))^2"
+        f" + Max(0, Sqrt(y^2 + z^2) - {r_wake:.9g})^2)"
+    )
+    return f"Min({size}, {h_wall:.9g} + {opt.growth:.9g} * {d})"
 
 
 def build_volume_mesh(surface: SurfaceMesh, options: VolumeMeshOptions | None = None) -> VolumeMesh:
@@ -370,7 +411,7 @@ def build_volume_mesh(surface: SurfaceMesh, options: VolumeMeshOptions | None = 
         gmsh,
         np.concatenate([nodes, sv]),
         [wall, sf + n0],
-        f"Min({h_wall:.9g} + {opt.growth:.9g} * F{{d}}, {h_far:.9g})",
+        size_formula(nodes, opt, h_wall, h_far),
     )
     xyz, index = renumbered(tags, xyz, n0)
     elements: dict[int, np.ndarray] = {}
@@ -383,12 +424,14 @@ def build_volume_mesh(surface: SurfaceMesh, options: VolumeMeshOptions | None = 
         {opt.wall_marker: {5: wall}, opt.farfield_marker: {5: index[sf + n0 + 1]}},
     )
     log.info(
-        "volume mesh: %d nodes, %d cells, far field %.1f m (%g body lengths), wall size %.3g m",
+        "volume mesh: %d nodes, %d cells, far field %.1f m (%g body lengths), wall size %.3g m,"
+        " wake refined over %g m",
         xyz.shape[0],
         mesh.n_elements,
         radius,
         opt.farfield_body_lengths,
         h_wall,
+        opt.wake_length_m,
     )
     return mesh
 

@@ -27,6 +27,7 @@ import numpy as np
 
 from cfd_adapters.contract import SurfaceMesh
 from cfd_adapters.su2_gmsh import renumbered, tetrahedra_between
+from cfd_adapters.su2_mesh import size_formula
 
 log = logging.getLogger(__name__)
 PLANE_TOLERANCE = 1e-9  # of the body length: nodes that lie on the plane y = 0
@@ -165,7 +166,7 @@ def mirrored_volume(surface: SurfaceMesh, wall: np.ndarray, opt, h_wall: float):
     to_b = np.concatenate([local[profile], n_w + np.arange(xyz2.shape[0] - n_prof)])
     b_points = np.concatenate([nodes[wall_ids], xyz2[n_prof:]])
     b_points[np.abs(b_points[:, 1]) <= tol, 1] = 0.0
-    size = f"Min({h_wall:.9g} + {opt.growth:.9g} * F{{d}}, {h_far:.9g})"
+    size = size_formula(nodes, opt, h_wall, h_far)
     tags, xyz, etypes, econn = tetrahedra_between(
         gmsh, b_points, [local[half], to_b[hemi], to_b[plane]], size
     )

@@ -192,3 +192,41 @@ def test_volume_mesh_options_are_checked():
         VolumeMeshOptions(farfield_body_lengths=1.0)
     with pytest.raises(ValueError, match="growth"):
         VolumeMeshOptions(growth=-1)
+    with pytest.raises(ValueError, match="wake_length_m = -1"):
+        VolumeMeshOptions(wake_length_m=-1)
+    with pytest.raises(ValueError, match="wake_radius_m = 0"):
+        VolumeMeshOptions(wake_radius_m=0)
+
+
+@pytest.mark.parametrize("mirror", [False, True])
+def test_wake_refinement_keeps_the_wall_size_behind_the_base(small_surface, mirror):
+    """volume_mesh.wake_length_m: the cells in the cylinder of 1.5 base radii behind the base
+    have the wall size (their mean edge within 50 % of it; gmsh's tets of a uniform size have a
+    mean edge of 1.29 times it), where without the option they grow with the distance to the
+    base; without it the size formula is the plain one (so existing meshes are unchanged), and
+    the cells ahead of the base plane are the same in number."""
+    pytest.importorskip("gmsh")
+    from cfd_adapters.su2_mesh import size_formula
+
+    h, length = 0.6, 8.0
+    nodes = small_surface.nodes_m
+    x_base = nodes[:, 0].max()
+    r_wake = 1.5 * np.hypot(nodes[:, 1], nodes[:, 2]).max()
+    plain = VolumeMeshOptions(4.0, 0.5, wall_size_m=h, mirror=mirror)
+    assert size_formula(nodes, plain, h, 10.0) == "Min(0.6 + 0.5 * F{d}, 10)"
+
+    def cells(opt):
+        m = build_volume_mesh(small_surface, opt)
+        p = m.points[m.elements[10]]
+        c = p.mean(axis=1)
+        inside = (c[:, 0] > x_base + h) & (c[:, 0] < x_base + length - h)
+        inside &= np.hypot(c[:, 1], c[:, 2]) < r_wake - h
+        edge = np.linalg.norm(p[:, [0, 0, 0, 1, 1, 2]] - p[:, [1, 2, 3, 2, 3, 3]], axis=-1)
+        return edge[inside].mean(), np.sum(c[:, 0] < x_base - 2 * h), m.n_elements
+
+    e0, ahead0, n0 = cells(plain)
+    e1, ahead1, n1 = cells(
+        VolumeMeshOptions(4.0, 0.5, wall_size_m=h, mirror=mirror, wake_length_m=length)
+    )
+    assert e1 < 1.5 * h and e0 > 2.5 * e1  # measured 0.81 / 0.87 m against 2.58 m
+    assert n1 > n0 and abs(ahead1 - ahead0) < 0.1 * ahead0
