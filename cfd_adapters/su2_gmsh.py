@@ -55,3 +55,24 @@ def renumbered(tags, xyz, n0: int):
     if not np.array_equal(index[1 : n0 + 1], np.arange(n0)):
         raise RuntimeError("gmsh renumbered the wall nodes (a bug in the mesh generator)")
     return xyz, index
+
+
+def size_formula(nodes: np.ndarray, opt, h_wall: float, h_far: float) -> str:
+    """gmsh's MathEval cell size of the volume (``opt`` a ``VolumeMeshOptions`` of
+    cfd_adapters/su2_mesh.py): ``h_wall`` growing at ``opt.growth`` with the distance to the wall
+    (``F{d}``, the distance field), capped at ``h_far``; with ``opt.wake_length_m`` also at most
+    ``h_wall`` growing from a cylinder on the axis behind the base plane (the body's largest x)."""
+    size = f"Min({h_wall:.9g} + {opt.growth:.9g} * F{{d}}, {h_far:.9g})"
+    if not opt.wake_length_m:
+        return size
+    x = nodes[:, 0]
+    x_base = float(x.max())
+    r = np.hypot(nodes[:, 1], nodes[:, 2])
+    r_wake = opt.wake_radius_m or 1.5 * float(r[x >= x_base - 0.05 * np.ptp(x)].max())
+    x_end = x_base + opt.wake_length_m
+    # distance to the cylinder x_base <= x <= x_end, r <= r_wake (0 inside it)
+    d = (
+        f"Sqrt((Max(0, x - {x_end:.9g}) + Max(0, {x_base:.9g} - x))^2"
+        f" + Max(0, Sqrt(y^2 + z^2) - {r_wake:.9g})^2)"
+    )
+    return f"Min({size}, {h_wall:.9g} + {opt.growth:.9g} * {d})"

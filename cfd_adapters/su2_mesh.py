@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from cfd_adapters.contract import SurfaceMesh
-from cfd_adapters.su2_gmsh import renumbered, tetrahedra_between
+from cfd_adapters.su2_gmsh import renumbered, size_formula, tetrahedra_between
 
 log = logging.getLogger(__name__)
 
@@ -331,27 +331,6 @@ class VolumeMeshOptions:
                 f"{self.farfield_body_lengths!r}: give at least 2 body lengths (10 or more for "
                 "a far field that does not reflect)"
             )
-
-
-def size_formula(nodes: np.ndarray, opt: VolumeMeshOptions, h_wall: float, h_far: float) -> str:
-    """gmsh's MathEval cell size of the volume: ``h_wall`` growing at ``opt.growth`` with the
-    distance to the wall (``F{d}``, the distance field), capped at ``h_far``; with
-    ``opt.wake_length_m`` also at most ``h_wall`` growing from a cylinder on the axis behind the
-    base plane (the body's largest x)."""
-    size = f"Min({h_wall:.9g} + {opt.growth:.9g} * F{{d}}, {h_far:.9g})"
-    if not opt.wake_length_m:
-        return size
-    x = nodes[:, 0]
-    x_base = float(x.max())
-    r = np.hypot(nodes[:, 1], nodes[:, 2])
-    r_wake = opt.wake_radius_m or 1.5 * float(r[x >= x_base - 0.05 * np.ptp(x)].max())
-    x_end = x_base + opt.wake_length_m
-    # distance to the cylinder x_base <= x <= x_end, r <= r_wake (0 inside it)
-    d = (
-        f"Sqrt((Max(0, x - {x_end:.9g}) + Max(0, {x_base:.9g} - x))^2"
-        f" + Max(0, Sqrt(y^2 + z^2) - {r_wake:.9g})^2)"
-    )
-    return f"Min({size}, {h_wall:.9g} + {opt.growth:.9g} * {d})"
 
 
 def build_volume_mesh(surface: SurfaceMesh, options: VolumeMeshOptions | None = None) -> VolumeMesh:

@@ -26,8 +26,7 @@ import math
 import numpy as np
 
 from cfd_adapters.contract import SurfaceMesh
-from cfd_adapters.su2_gmsh import renumbered, tetrahedra_between
-from cfd_adapters.su2_mesh import size_formula
+from cfd_adapters.su2_gmsh import renumbered, size_formula, tetrahedra_between
 
 log = logging.getLogger(__name__)
 PLANE_TOLERANCE = 1e-9  # of the body length: nodes that lie on the plane y = 0

@@ -206,7 +206,7 @@ def test_wake_refinement_keeps_the_wall_size_behind_the_base(small_surface, mirr
     base; without it the size formula is the plain one (so existing meshes are unchanged), and
     the cells ahead of the base plane are the same in number."""
     pytest.importorskip("gmsh")
-    from cfd_adapters.su2_mesh import size_formula
+    from cfd_adapters.su2_gmsh import size_formula
 
     h, length = 0.6, 8.0
     nodes = small_surface.nodes_m
