@@ -105,32 +105,6 @@ SETTINGS: dict[str, tuple[dict, str]] = {
         },
         "surface 0.24 m x 30, base in rings at 0.24 m, surf_r1's wall size, growth 0.25",
     ),
-    # surf_r1_base with the wall size kept in a cylinder of 1.5 base radii over 9 m (6 base
-    # radii) behind the base: is the base region's damping the resolution of the near wake?
-    "surf_r1_base_wake": (
-        {
-            "axial_spacing_m": 0.24,
-            "n_circumferential": 30,
-            "nose_cells": 10,
-            "base_spacing_m": 0.24,
-            "wall_size_of": "surf_r1",
-            "wake_length_m": 9.0,
-        },
-        "surf_r1_base with the wall size in a wake cylinder (r 2.25 m, 9 m), growth 0.25",
-    ),
-    # surf_r1_base with the time step halved (the same pulse): is the base region's damping the
-    # time resolution of the separated flow behind the sharp edge?
-    "surf_r1_base_dt_half": (
-        {
-            "axial_spacing_m": 0.24,
-            "n_circumferential": 30,
-            "nose_cells": 10,
-            "base_spacing_m": 0.24,
-            "wall_size_of": "surf_r1",
-            "time_step_s": 1.25e-4,
-        },
-        "surf_r1_base with the time step halved (1.25e-4 s), growth 0.25",
-    ),
     # its steady SU2 solve stalls (rms[Rho] -3.3 to -3.4 from iteration 200 to 1000; docs/su2.md)
     "surf_r2_base": (
         {
@@ -155,6 +129,17 @@ SETTINGS: dict[str, tuple[dict, str]] = {
         "surface 0.15 m x 32, growth 0.15",
     ),
 }
+# surf_r1_base with one thing changed (docs/surrogate.md, "The near wake refined"): is the base
+# region's damping the resolution of the near wake (the wall size kept in a cylinder of 1.5
+# base radii over 9 m, 6 base radii, behind the base) or of time (the same pulse)?
+SETTINGS["surf_r1_base_wake"] = (
+    {**SETTINGS["surf_r1_base"][0], "wake_length_m": 9.0},
+    "surf_r1_base with the wall size in a wake cylinder (r 2.25 m, 9 m), growth 0.25",
+)
+SETTINGS["surf_r1_base_dt_half"] = (
+    {**SETTINGS["surf_r1_base"][0], "time_step_s": 1.25e-4},
+    "surf_r1_base with the time step halved (1.25e-4 s), growth 0.25",
+)
 GAF_PARAMS = dict(k_max=1.1, frequency_resolution_rad_s=1.0, min_pulse_floor=1e-3, max_decay=1e-2)
 PULSE = dict(law="gaussian", amplitude=0.325, window_s=0.05, kappa=0.1)
 COLUMNS = [

@@ -228,5 +228,5 @@ def test_wake_refinement_keeps_the_wall_size_behind_the_base(small_surface, mirr
     e1, ahead1, n1 = cells(
         VolumeMeshOptions(4.0, 0.5, wall_size_m=h, mirror=mirror, wake_length_m=length)
     )
-    assert e1 < 1.5 * h and e0 > 2.5 * e1  # measured 0.81 / 0.87 m against 2.58 m
+    assert e1 < 1.5 * h and e0 > 2.5 * e1  # measured 0.81, 0.87 m (mirrored); 2.58 m without
     assert n1 > n0 and abs(ahead1 - ahead0) < 0.1 * ahead0
